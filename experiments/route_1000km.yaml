@@ -1,0 +1,17 @@
+# 1000 km route: the paper's capsule, cell and propulsion on route (19).
+name: route_1000km
+route: ../problems/routes/route_1000km.yaml
+capsule: ../problems/capsules/paper_capsule.yaml
+cell: ../problems/cells/kokam_slpb11543140h5.yaml
+propulsion: ../problems/propulsion/paper_lim_vsi.yaml
+pack:
+  v_pack_target_V: 1500.0   # paper II-B: pack OCV at SoC_max, IEC 60850 -> Ns = 358
+  n_parallel_min: 1
+  n_parallel_max: 250
+search:
+  population_size: 100
+  generations: 100
+  seed: 1
+  knots: {M1: 4, M2: 4, M3: 2}
+  objectives: [n_cells, -accel_norm]
+output: runs/{name}

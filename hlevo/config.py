@@ -1,0 +1,459 @@
+"""Experiment files: YAML -> frozen, validated dataclasses.
+
+Units in YAML keys are the ones a designer reads on a data sheet (km, km/h, min, g, %);
+every dataclass converts them to SI in properties whose names carry the unit.
+
+Every mistake in a file raises :class:`ConfigError`, whose message is one line naming the
+file, the key and what is allowed, e.g.::
+
+    experiments/x.yaml: pack.n_paralel: unknown key (did you mean 'n_parallel'?); allowed: ...
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import types
+import typing
+from dataclasses import MISSING, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+__all__ = [
+    "Capsule",
+    "Cell",
+    "ConfigError",
+    "Experiment",
+    "Pack",
+    "Propulsion",
+    "Route",
+    "Search",
+    "Zone",
+    "load_experiment",
+]
+
+
+class ConfigError(ValueError):
+    """A user error in an experiment or problem file (message: ``file: key: reason``)."""
+
+    def __init__(self, file: str | Path, key: str, reason: str):
+        self.file, self.key, self.reason = str(file), key, reason
+        super().__init__(f"{file}: {key}: {reason}" if key else f"{file}: {reason}")
+
+
+class _FromDict:
+    """``Cls.from_dict(mapping)``: build and validate as if read from a file."""
+
+    @classmethod
+    def from_dict(cls, data: dict, file: str = "<dict>"):
+        return _build(cls, data, file)
+
+
+def _num(lo=None, hi=None, *, lo_open=True, hint="", default=MISSING):
+    """A numeric field with an allowed range ``(lo, hi]`` (or ``[lo, hi]`` if not lo_open)."""
+    return field(default=default, metadata={"range": (lo, hi, lo_open, hint)})
+
+
+# ----------------------------------------------------------------------------- problem data
+
+
+@dataclass(frozen=True)
+class Cell(_FromDict):
+    """A battery cell: equivalent circuit (OCV source + series resistance) and limits."""
+
+    name: str
+    capacity_Ah: float = _num(0, 1e4)
+    r_cell_ohm: float = _num(0, 1.0, hint="give ohm, not milliohm")
+    i_max_A: float = _num(0, 1e5)
+    i_charge_max_A: float = _num(0, 1e5, lo_open=False)
+    soc_min_percent: float = _num(0, 100, lo_open=False, hint="give percent, not a fraction")
+    soc_max_percent: float = _num(0, 100, hint="give percent, not a fraction")
+    v_max_V: float = _num(0, 10)
+    v_cutoff_V: float = _num(0, 10)
+    mass_kg: float = _num(0, 100, hint="give kg, not g")
+    ocv_soc_percent: tuple[float, ...] = ()
+    ocv_V: tuple[float, ...] = ()
+
+    def _check(self, err):
+        if self.soc_min_percent >= self.soc_max_percent:
+            err("soc_min_percent", f"SoC_min = {self.soc_min_percent} % must be below "
+                f"soc_max_percent = {self.soc_max_percent} %")
+        if self.v_cutoff_V >= self.v_max_V:
+            err("v_cutoff_V", f"{self.v_cutoff_V} V must be below v_max_V = {self.v_max_V} V")
+        soc, ocv = np.asarray(self.ocv_soc_percent), np.asarray(self.ocv_V)
+        if len(soc) < 2 or len(soc) != len(ocv):
+            err("ocv_V", f"needs as many values as ocv_soc_percent (at least 2); got "
+                f"{len(ocv)} voltages for {len(soc)} SoC points")
+        if np.any(np.diff(soc) <= 0) or soc[0] < 0 or soc[-1] > 100:
+            err("ocv_soc_percent", "must increase strictly, within 0..100 %")
+        if np.any(np.diff(ocv) < 0) or np.any(ocv <= 0):
+            err("ocv_V", "open-circuit voltages must be positive and non-decreasing in SoC")
+        if not soc[0] <= self.soc_min_percent or not self.soc_max_percent <= soc[-1]:
+            err("ocv_soc_percent", f"the OCV table ({soc[0]:g}..{soc[-1]:g} %) must cover "
+                f"SoC_min..SoC_max = {self.soc_min_percent:g}..{self.soc_max_percent:g} %")
+        if self.ocv_at(self.soc_max) > self.v_max_V + 1e-9:
+            err("ocv_V", f"OCV at SoC_max ({self.ocv_at(self.soc_max):g} V) exceeds "
+                f"v_max_V = {self.v_max_V:g} V")
+        if self.r_cell_ohm * self.i_max_A >= self.ocv_at(self.soc_max):
+            err("i_max_A", "R_cell * I_max must stay below the OCV at SoC_max")
+
+    @property
+    def soc_min(self) -> float:
+        """Minimum state of charge [-]."""
+        return self.soc_min_percent / 100
+
+    @property
+    def soc_max(self) -> float:
+        """Maximum (initial) state of charge [-]."""
+        return self.soc_max_percent / 100
+
+    @property
+    def capacity_As(self) -> float:
+        """Cell capacity [A s]."""
+        return self.capacity_Ah * 3600.0
+
+    @property
+    def ocv_soc(self) -> np.ndarray:
+        """SoC breakpoints of the OCV table [-]."""
+        return np.asarray(self.ocv_soc_percent, dtype=float) / 100
+
+    def ocv_at(self, soc):
+        """Open-circuit voltage [V] at ``soc`` [-]: linear in the table, clamped outside."""
+        return np.interp(soc, self.ocv_soc, np.asarray(self.ocv_V, dtype=float))
+
+
+@dataclass(frozen=True)
+class Capsule(_FromDict):
+    """Passive capsule: payload, mechanics, aerodynamics."""
+
+    name: str
+    passengers: int = _num(0, 10_000)
+    mass_per_passenger_kg: float = _num(0, 1000)
+    mechanics_mass_kg: float = _num(0, 1e6, hint="give kg, not t")
+    frontal_area_m2: float = _num(0, 100)
+    drag_coefficient: float = _num(0, 10, lo_open=False)
+    charging_efficiency: float = _num(0, 1)
+
+    @property
+    def passive_mass_kg(self) -> float:
+        """m0 = payload + mechanics [kg], paper (5)."""
+        return self.passengers * self.mass_per_passenger_kg + self.mechanics_mass_kg
+
+
+@dataclass(frozen=True)
+class Propulsion(_FromDict):
+    """Motor + inverter technology: mass per unit power and joint efficiency."""
+
+    name: str
+    k_motor_kg_per_kW: float = _num(0, 100, lo_open=False)
+    k_inverter_kg_per_kW: float = _num(0, 100, lo_open=False)
+    efficiency: float = _num(0, 1)
+
+    @property
+    def k_kg_per_W(self) -> float:
+        """k1 + k2 [kg/W], paper (7)."""
+        return (self.k_motor_kg_per_kW + self.k_inverter_kg_per_kW) / 1000.0
+
+
+@dataclass(frozen=True)
+class Zone(_FromDict):
+    """A zone of the route, ``[previous end, end_km)``: propelled (with bounds) or braking."""
+
+    name: str
+    end_km: float = _num(0, 1e5)
+    a_min_g: float | None = _num(0, 2, lo_open=False, default=None,
+                                 hint="accelerations are in g, not m/s^2")
+    a_max_g: float | None = _num(0, 2, lo_open=False, default=None,
+                                 hint="accelerations are in g, not m/s^2")
+    braking: bool = False
+
+    def _check(self, err):
+        if self.braking:
+            for key in ("a_min_g", "a_max_g"):
+                if getattr(self, key) is not None:
+                    err(key, "a braking zone decelerates uniformly to rest; remove the bound")
+        else:
+            for key in ("a_min_g", "a_max_g"):
+                if getattr(self, key) is None:
+                    err(key, "missing: a propelled zone needs a_min_g and a_max_g "
+                        "(or braking: true for the braking zone)")
+            if self.a_min_g > self.a_max_g:
+                err("a_min_g", f"a_min = {self.a_min_g} g exceeds a_max_g = {self.a_max_g} g")
+
+
+@dataclass(frozen=True)
+class Route(_FromDict):
+    """Trajectory: length, sampling, zones, limits and the tube's air."""
+
+    name: str
+    length_km: float = _num(0, 1e5)
+    dx_m: float = _num(0, 1e5)
+    v_max_km_h: float = _num(0, 1e4, hint="give km/h")
+    t_max_min: float = _num(0, 1e4, hint="give minutes")
+    tube_air_density_kg_m3: float = _num(0, 2, lo_open=False)
+    gravity_m_s2: float = _num(9, 10.5)
+    zones: tuple[Zone, ...] = ()
+
+    def _check(self, err):
+        steps = self.length_m / self.dx_m
+        if abs(steps - round(steps)) > 1e-9 * steps:
+            err("dx_m", f"length {self.length_km} km is not a whole number of {self.dx_m} m steps")
+        if len(self.zones) < 2:
+            err("zones", "needs at least one propelled zone and the braking zone")
+        start = 0.0
+        for i, zone in enumerate(self.zones):
+            key = f"zones[{i}].end_km"
+            if zone.end_km <= start:
+                err(key, f"zone ends must increase: {zone.end_km} km after {start} km")
+            n = zone.end_km * 1000 / self.dx_m
+            if abs(n - round(n)) > 1e-9 * max(n, 1):
+                err(key, f"{zone.end_km} km is not a multiple of dx_m = {self.dx_m} m")
+            if zone.braking != (i == len(self.zones) - 1):
+                err(f"zones[{i}].braking", "exactly one braking zone, the last, is allowed"
+                    if zone.braking else "braking zone missing: the last zone must have braking: true")
+            start = zone.end_km
+        if abs(self.zones[-1].end_km - self.length_km) > 1e-9 * self.length_km:
+            err(f"zones[{len(self.zones) - 1}].end_km",
+                f"the last zone must end at length_km = {self.length_km} km")
+        if self.zones[0].a_min_g == 0 and self.zones[0].a_max_g == 0:
+            err("zones[0].a_max_g", "the capsule can never leave the station with a_max = 0")
+        t_fast = self.fastest_avg_time_s()
+        if t_fast > self.t_max_s:
+            err("t_max_min", f"T_max = {self.t_max_min:g} min is unreachable even at v_max with "
+                f"a_max in every zone (fastest T_avg = {t_fast / 60:.2f} min)")
+
+    @property
+    def length_m(self) -> float:
+        return self.length_km * 1000.0
+
+    @property
+    def n_steps(self) -> int:
+        """Number of steps N = L / dx."""
+        return round(self.length_m / self.dx_m)
+
+    @property
+    def propelled_zones(self) -> tuple[Zone, ...]:
+        return self.zones[:-1]
+
+    @property
+    def zone_steps(self) -> np.ndarray:
+        """Number of steps of each propelled zone."""
+        ends = np.round(np.array([z.end_km for z in self.propelled_zones]) * 1000 / self.dx_m)
+        return np.diff(ends, prepend=0).astype(np.int64)
+
+    @property
+    def n_propelled(self) -> int:
+        """Number of propelled steps (all steps before the braking zone)."""
+        return int(self.zone_steps.sum())
+
+    @property
+    def v_max_m_s(self) -> float:
+        return self.v_max_km_h / 3.6
+
+    @property
+    def t_max_s(self) -> float:
+        return self.t_max_min * 60.0
+
+    def accel_bounds_m_s2(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per propelled step lower and upper acceleration bounds [m/s^2]."""
+        g = self.gravity_m_s2
+        lo = np.repeat([z.a_min_g * g for z in self.propelled_zones], self.zone_steps)
+        hi = np.repeat([z.a_max_g * g for z in self.propelled_zones], self.zone_steps)
+        return lo, hi
+
+    def fastest_avg_time_s(self) -> float:
+        """Lowest possible T_avg [s]: a_max everywhere, capped at v_max, no power limit."""
+        lo, hi = self.accel_bounds_m_s2()
+        v2 = np.minimum(np.cumsum(2 * hi * self.dx_m), self.v_max_m_s**2)
+        v = np.sqrt(v2)
+        n_brake = self.n_steps - self.n_propelled
+        # uniform deceleration from v_q to rest: v_j^2 = v_q^2 (1 - j / n_brake)
+        v_brake = v[-1] * np.sqrt(1 - np.arange(1, n_brake + 1) / n_brake)
+        return self.length_m / np.mean(np.concatenate([v, v_brake]))
+
+
+# ----------------------------------------------------------------------------- design space
+
+
+@dataclass(frozen=True)
+class Pack(_FromDict):
+    """Battery pack design space: series count from a voltage target, parallel count searched."""
+
+    v_pack_target_V: float = _num(0, 1e5, hint="give V, not kV")
+    n_series: int | None = _num(0, 1e5, default=None)
+    n_parallel_min: int = _num(0, 1e5, default=1)
+    n_parallel_max: int = _num(0, 1e5, default=300)
+
+    def _check(self, err):
+        if self.n_parallel_min > self.n_parallel_max:
+            err("n_parallel_min", f"the Np bounds are empty: n_parallel_min = "
+                f"{self.n_parallel_min} > n_parallel_max = {self.n_parallel_max}")
+
+
+@dataclass(frozen=True)
+class Search(_FromDict):
+    """NSGA-II settings of the design explorer."""
+
+    population_size: int = _num(3, 1e6, default=100)
+    generations: int = _num(0, 1e6, default=100)
+    seed: int = _num(0, 2**32, lo_open=False, default=1)
+    knots: dict[str, int] = field(default_factory=dict)
+    objectives: tuple[str, ...] = ("n_cells", "-accel_norm")
+
+
+# ----------------------------------------------------------------------------- the experiment
+
+
+@dataclass(frozen=True)
+class Experiment(_FromDict):
+    """What to run: the problem data composed with the design space and the search settings."""
+
+    name: str
+    route: Route
+    capsule: Capsule
+    cell: Cell
+    propulsion: Propulsion
+    pack: Pack
+    search: Search = field(default_factory=Search)
+    output: str = "runs/{name}"
+    source: Path | None = field(default=None, metadata={"internal": True})
+
+    def _check(self, err):
+        names = [z.name for z in self.route.propelled_zones]
+        for key, value in self.search.knots.items():
+            if key not in names:
+                err(f"search.knots.{key}", f"not a propelled zone; allowed: {', '.join(names)}")
+            if value < 1:
+                err(f"search.knots.{key}", f"needs at least 1 knot, got {value}")
+
+    @property
+    def output_dir(self) -> Path:
+        """Run folder, relative to the current directory."""
+        return Path(self.output.format(name=self.name))
+
+
+# ----------------------------------------------------------------------------- loading
+
+
+def _load_yaml(path: Path) -> Any:
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return yaml.safe_load(fh)
+    except FileNotFoundError:
+        raise ConfigError(path, "", "file not found") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"line {mark.line + 1}" if mark else "YAML"
+        raise ConfigError(path, where, f"not valid YAML ({getattr(exc, 'problem', exc)})") from None
+
+
+def _type_name(tp) -> str:
+    return getattr(tp, "__name__", str(tp))
+
+
+def _convert(value, tp, file, key):
+    """Convert a YAML value to the field type ``tp`` or raise ConfigError."""
+    origin, args = typing.get_origin(tp), typing.get_args(tp)
+    if origin in (typing.Union, types.UnionType):
+        if value is None and type(None) in args:
+            return None
+        (tp,) = [a for a in args if a is not type(None)]
+        return _convert(value, tp, file, key)
+    if dataclasses.is_dataclass(tp):
+        return value if isinstance(value, tp) else _build(tp, value, file, key)
+    if origin is tuple:
+        if not isinstance(value, list):
+            raise ConfigError(file, key, f"expected a list, got {value!r}")
+        return tuple(_convert(v, args[0], file, f"{key}[{i}]") for i, v in enumerate(value))
+    if origin is dict:
+        if not isinstance(value, dict):
+            raise ConfigError(file, key, f"expected a mapping, got {value!r}")
+        return {str(k): _convert(v, args[1], file, f"{key}.{k}") for k, v in value.items()}
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise ConfigError(file, key, f"expected a finite number, got {value!r}")
+        return float(value)
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or value != int(value):
+            raise ConfigError(file, key, f"expected a whole number, got {value!r}")
+        return int(value)
+    if tp is bool or tp is str:
+        if not isinstance(value, tp):
+            raise ConfigError(file, key, f"expected {_type_name(tp)}, got {value!r}")
+        return value
+    raise TypeError(f"unsupported field type {tp}")  # pragma: no cover - programming error
+
+
+def _check_range(value, meta, file, key):
+    lo, hi, lo_open, hint = meta
+    if value is None:
+        return
+    bad_lo = lo is not None and (value <= lo if lo_open else value < lo)
+    bad_hi = hi is not None and value > hi
+    if bad_lo or bad_hi:
+        allowed = f"{'(' if lo_open else '['}{lo:g}, {hi:g}]"
+        raise ConfigError(file, key, f"{value:g} is outside the allowed range {allowed}"
+                          + (f" ({hint})" if hint else ""))
+
+
+def _build(cls, data, file, prefix=""):
+    """Build dataclass ``cls`` from a mapping: unknown keys, all missing keys, types, ranges."""
+    fields = {f.name: f for f in dataclasses.fields(cls) if not f.metadata.get("internal")}
+    dot = f"{prefix}." if prefix else ""
+    if not isinstance(data, dict):
+        raise ConfigError(file, prefix or "top level",
+                          f"expected a mapping with keys {', '.join(fields)}; got {data!r}")
+    for key in data:
+        if key not in fields:
+            close = difflib.get_close_matches(str(key), fields, n=1)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            raise ConfigError(file, f"{dot}{key}",
+                              f"unknown key{hint}; allowed: {', '.join(fields)}")
+    missing = [n for n, f in fields.items()
+               if f.default is MISSING and f.default_factory is MISSING and n not in data]
+    if missing:
+        raise ConfigError(file, prefix or "top level", f"missing keys: {', '.join(missing)}")
+    hints = typing.get_type_hints(cls)
+    values = {}
+    for name, value in data.items():
+        key = f"{dot}{name}"
+        values[name] = _convert(value, hints[name], file, key)
+        if "range" in fields[name].metadata:
+            _check_range(values[name], fields[name].metadata["range"], file, key)
+    obj = cls(**values)
+    if hasattr(obj, "_check"):
+        def err(key, reason):
+            raise ConfigError(file, f"{dot}{key}", reason)
+        obj._check(err)
+    return obj
+
+
+_PARTS = {"route": Route, "capsule": Capsule, "cell": Cell, "propulsion": Propulsion}
+
+
+def load_experiment(path: str | Path) -> Experiment:
+    """Load and validate an experiment file.
+
+    ``route``, ``capsule``, ``cell`` and ``propulsion`` are paths to problem files (relative
+    to the experiment file) or inline mappings. Raises :class:`ConfigError` on any mistake.
+    """
+    path = Path(path)
+    data = _load_yaml(path)
+    if not isinstance(data, dict):
+        raise ConfigError(path, "top level", "expected a mapping of experiment keys")
+    data = dict(data)
+    for key, cls in _PARTS.items():
+        ref = data.get(key)
+        if isinstance(ref, str):
+            part_path = path.parent / ref
+            data[key] = _build(cls, _load_yaml(part_path), part_path)
+        elif isinstance(ref, dict):
+            data[key] = _build(cls, ref, path, key)
+        elif key in data:
+            raise ConfigError(path, key, f"expected a path to a {key} file or a mapping, got {ref!r}")
+    exp = _build(Experiment, data, path)
+    return dataclasses.replace(exp, source=path)

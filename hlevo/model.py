@@ -1,0 +1,226 @@
+"""Public forward model: validated wrappers around the Numba kernel.
+
+* :func:`evaluate` - a population of designs -> metrics and violations (one kernel call);
+* :func:`simulate` - one design -> :class:`Simulation` with metrics, violations and the
+  per-step profile along the whole route.
+
+A design is one acceleration per propelled step [m/s^2] and the pack size (Np, and
+optionally Ns; by default Ns comes from the pack voltage target).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from . import kernel
+from .config import Experiment
+from .physics import capsule_mass_kg, max_cell_power_W, series_cells
+
+__all__ = ["METRICS", "NEVER_ARRIVES_S", "Evaluation", "Simulation", "default_n_series",
+           "evaluate", "simulate"]
+
+#: Travel time [s] reported for a capsule that never reaches the end of the route.
+NEVER_ARRIVES_S = 1e12
+
+#: Metric names of :func:`evaluate` and :attr:`Simulation.metrics`, in order.
+METRICS = ("n_series", "n_parallel", "n_cells", "mass_kg", "bess_mass_kg", "ps_mass_kg",
+           "accel_norm", "peak_speed_m_s", "peak_accel_m_s2", "peak_traction_power_W",
+           "peak_cell_current_A", "soc_end_cruise", "soc_final", "travel_time_avg_s",
+           "travel_time_s", "energy_Wh_per_pax_km", "O1_MW_per_min", "O2_Wh_per_km_pax_min",
+           "feasible")
+
+_ACCEL_TOL_M_S2 = 1e-9  # accelerations this far outside a zone's bounds are rounding
+
+
+def default_n_series(experiment: Experiment) -> int:
+    """Ns of the experiment's pack: given, or ``ceil(V_pack_target / V_oc(SoC_max))``."""
+    pack, cell = experiment.pack, experiment.cell
+    if pack.n_series is not None:
+        return pack.n_series
+    return series_cells(pack.v_pack_target_V, float(cell.ocv_at(cell.soc_max)))
+
+
+def kernel_params(experiment: Experiment) -> kernel.Params:
+    """The kernel's parameters of an experiment, in SI units."""
+    route, cell, capsule = experiment.route, experiment.cell, experiment.capsule
+    soc, ocv = cell.ocv_soc, np.asarray(cell.ocv_V, dtype=float)
+    return kernel.Params(
+        n_steps=route.n_steps,
+        dx_m=route.dx_m,
+        v_max_m_s=route.v_max_m_s,
+        v_mean_min_m_s=route.length_m / route.t_max_s,
+        half_rho_s_cd_kg_m=0.5 * route.tube_air_density_kg_m3 * capsule.frontal_area_m2
+        * capsule.drag_coefficient,
+        efficiency=experiment.propulsion.efficiency,
+        r_cell_ohm=cell.r_cell_ohm,
+        i_max_A=cell.i_max_A,
+        i_charge_max_A=cell.i_charge_max_A,
+        capacity_As=cell.capacity_As,
+        soc_start=cell.soc_max,
+        soc_min=cell.soc_min,
+        ocv_soc=soc,
+        ocv_V=ocv,
+        ocv_slope=np.diff(ocv) / np.diff(soc),
+    )
+
+
+def pack_masses_kg(experiment: Experiment, n_cells):
+    """``(capsule mass, BESS mass, propulsion-system mass)`` [kg] for ``n_cells``, paper (6)-(9)."""
+    cell, prop = experiment.cell, experiment.propulsion
+    p_max = max_cell_power_W(float(cell.ocv_at(cell.soc_max)), cell.r_cell_ohm, cell.i_max_A)
+    m0 = experiment.capsule.passive_mass_kg
+    mass = capsule_mass_kg(n_cells, m0, cell.mass_kg, p_max, prop.k_kg_per_W, prop.efficiency)
+    bess = n_cells * cell.mass_kg
+    return mass, bess, mass - m0 - bess
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Results for a population: each value is an array with one entry per design."""
+
+    metrics: dict[str, np.ndarray]
+    violations: dict[str, np.ndarray]
+
+    def frame(self) -> pd.DataFrame:
+        """Metrics and violations (prefixed ``violation_``) as one DataFrame."""
+        return pd.DataFrame({**self.metrics,
+                             **{f"violation_{k}": v for k, v in self.violations.items()}})
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """One design's trip: scalar metrics, violation amounts and the per-step profile."""
+
+    metrics: dict
+    violations: dict
+    profile: pd.DataFrame
+
+
+def _as_int_array(values, name, n):
+    arr = np.broadcast_to(np.asarray(values), (n,))
+    if arr.dtype.kind == "f" and np.all(np.isfinite(arr)) and np.all(arr == np.round(arr)):
+        arr = arr.astype(np.int64)
+    if arr.dtype.kind not in "iu":
+        raise ValueError(f"{name} must be whole numbers of cells, got {values!r}")
+    if np.any(arr < 1):
+        raise ValueError(f"{name} must be at least 1, got {arr.min()}")
+    return np.ascontiguousarray(arr, dtype=np.int64)
+
+
+def _check_accel(experiment: Experiment, accel: np.ndarray) -> None:
+    route = experiment.route
+    if accel.ndim != 2 or accel.shape[1] != route.n_propelled:
+        raise ValueError(f"expected {route.n_propelled} accelerations per design (one per "
+                         f"propelled step of {route.name}), got shape {accel.shape}")
+    if not np.all(np.isfinite(accel)):
+        raise ValueError("accelerations must be finite numbers")
+    lo, hi = route.accel_bounds_m_s2()
+    bad = (accel < lo - _ACCEL_TOL_M_S2) | (accel > hi + _ACCEL_TOL_M_S2)
+    if bad.any():
+        d, j = np.argwhere(bad)[0]
+        zone = route.propelled_zones[np.searchsorted(np.cumsum(route.zone_steps), j, "right")]
+        g = route.gravity_m_s2
+        raise ValueError(f"acceleration {accel[d, j]:.6g} m/s^2 ({accel[d, j] / g:.6g} g) at "
+                         f"step {j} is outside zone {zone.name}'s bounds [{lo[j] / g:.6g}, "
+                         f"{hi[j] / g:.6g}] g")
+
+
+def _metrics(experiment: Experiment, raw: np.ndarray, n_series, n_parallel) -> dict:
+    """Derived metrics, vectorised over designs, from the kernel's raw results."""
+    r = {name: raw[:, i] for i, name in enumerate(kernel.RAW)}
+    route, capsule = experiment.route, experiment.capsule
+    n_cells = n_series * n_parallel
+    mass, bess, ps = pack_masses_kg(experiment, n_cells)
+    arrived = r["arrived"] > 0
+    safe_sum = np.where(arrived, r["sum_speed"], 1.0)
+    t_avg = np.where(arrived, route.length_m**2 / (route.dx_m * safe_sum), NEVER_ARRIVES_S)
+    e_pkm = ((r["energy_out"] - r["energy_in"]) / 3600.0 / capsule.charging_efficiency
+             / (capsule.passengers * route.length_km))
+    t_min = t_avg / 60.0
+    return {
+        "n_series": n_series, "n_parallel": n_parallel, "n_cells": n_cells,
+        "mass_kg": mass, "bess_mass_kg": bess, "ps_mass_kg": ps,
+        "accel_norm": r["accel_norm"], "peak_speed_m_s": r["peak_speed"],
+        "peak_accel_m_s2": r["peak_accel"], "peak_traction_power_W": r["peak_power"],
+        "peak_cell_current_A": r["peak_current"], "soc_end_cruise": r["soc_end_cruise"],
+        "soc_final": r["soc_final"], "travel_time_avg_s": t_avg,
+        "travel_time_s": np.where(arrived, r["time"], NEVER_ARRIVES_S),
+        "energy_Wh_per_pax_km": e_pkm,
+        "O1_MW_per_min": r["peak_power"] / 1e6 / t_min,
+        "O2_Wh_per_km_pax_min": e_pkm / t_min,
+    }
+
+
+def _prepare(experiment: Experiment, accel_m_s2, n_parallel, n_series):
+    """Validated, contiguous kernel inputs: accel, Ns, Np, n_cells and capsule mass."""
+    accel = np.ascontiguousarray(np.atleast_2d(np.asarray(accel_m_s2, dtype=float)))
+    _check_accel(experiment, accel)
+    n = accel.shape[0]
+    n_parallel = _as_int_array(n_parallel, "n_parallel", n)
+    ns = default_n_series(experiment) if n_series is None else n_series
+    n_series = _as_int_array(ns, "n_series", n)
+    n_cells = n_series * n_parallel
+    mass = pack_masses_kg(experiment, n_cells)[0]
+    return accel, n_series, n_parallel, n_cells.astype(float), mass
+
+
+def _finish(experiment, raw, viol, n_series, n_parallel) -> Evaluation:
+    metrics = _metrics(experiment, raw, n_series, n_parallel)
+    metrics["feasible"] = np.all(viol == 0.0, axis=1)
+    violations = {name: viol[:, i] for i, name in enumerate(kernel.VIOLATIONS)}
+    return Evaluation(metrics, violations)
+
+
+def evaluate(experiment: Experiment, accel_m_s2, n_parallel, n_series=None) -> Evaluation:
+    """Evaluate a population of designs with one parallel kernel call.
+
+    Parameters
+    ----------
+    experiment : the loaded experiment (route, capsule, cell, propulsion, pack).
+    accel_m_s2 : (designs, propelled steps) accelerations [m/s^2], inside each zone's bounds.
+    n_parallel : (designs,) cells in parallel, whole numbers >= 1.
+    n_series : (designs,) cells in series; default :func:`default_n_series`.
+    """
+    accel, n_series, n_parallel, n_cells, mass = _prepare(experiment, accel_m_s2, n_parallel,
+                                                          n_series)
+    raw = np.empty((accel.shape[0], len(kernel.RAW)))
+    viol = np.empty((accel.shape[0], len(kernel.VIOLATIONS)))
+    kernel._batch(accel, n_cells, mass, *kernel_params(experiment), raw, viol)
+    return _finish(experiment, raw, viol, n_series, n_parallel)
+
+
+def simulate(experiment: Experiment, accel_m_s2, n_parallel: int, n_series: int | None = None
+             ) -> Simulation:
+    """Simulate one design along the whole route, braking included.
+
+    Parameters
+    ----------
+    experiment : the loaded experiment.
+    accel_m_s2 : one acceleration [m/s^2] per propelled step (all steps before braking).
+    n_parallel, n_series : pack size; ``n_series`` defaults to :func:`default_n_series`.
+
+    Returns
+    -------
+    Simulation with ``metrics`` (see :data:`METRICS`), ``violations`` (see
+    :data:`hlevo.kernel.VIOLATIONS`; all zero when feasible) and ``profile``, one row per
+    step (end-of-step values; truncated where a capsule stops).
+    """
+    if np.ndim(accel_m_s2) != 1:
+        raise ValueError(f"accel_m_s2 must be one design's 1-D array, got shape "
+                         f"{np.shape(accel_m_s2)}")
+    accel, n_series, n_parallel, n_cells, mass = _prepare(experiment, accel_m_s2, n_parallel,
+                                                          n_series)
+    params = kernel_params(experiment)
+    raw = np.empty((1, len(kernel.RAW)))
+    viol = np.empty((1, len(kernel.VIOLATIONS)))
+    trace = np.zeros((len(kernel.TRACE), params.n_steps))
+    kernel._simulate_one(accel[0], n_cells[0], mass[0], *params, raw[0], viol[0], trace)
+    result = _finish(experiment, raw, viol, n_series, n_parallel)
+    metrics = {k: v[0].item() for k, v in result.metrics.items()}
+    violations = {k: v[0].item() for k, v in result.violations.items()}
+    steps = int(raw[0, kernel.RAW.index("steps_done")])
+    profile = pd.DataFrame(trace[:, :steps].T, columns=list(kernel.TRACE))
+    return Simulation(metrics, violations, profile)

@@ -1,0 +1,115 @@
+"""The paper's physics as small functions with units (Tudor & Paolone, section II).
+
+Each function is compiled with Numba so that the forward-model kernel (:mod:`hlevo.kernel`)
+inlines the very same code; they are plain callables on scalars from Python too.
+Equation numbers refer to the paper; the discrete forms are those of DESIGN.md section 2.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+__all__ = [
+    "capsule_mass_kg",
+    "cell_current_A",
+    "drag_force_N",
+    "max_cell_power_W",
+    "ocv_V",
+    "series_cells",
+    "step_speed_m_s",
+    "step_time_s",
+    "traction_power_W",
+]
+
+
+def series_cells(v_pack_target_V: float, v_ocv_max_V: float) -> int:
+    """Cells in series, ``Ns = ceil(V_pack_target / V_oc(SoC_max))`` [-].
+
+    Parameters
+    ----------
+    v_pack_target_V : pack open-circuit voltage at SoC_max [V] (paper: 1.5 kV, IEC 60850).
+    v_ocv_max_V : cell open-circuit voltage at SoC_max [V].
+    """
+    return math.ceil(round(v_pack_target_V / v_ocv_max_V, 9))
+
+
+def max_cell_power_W(v_ocv_max_V: float, r_cell_ohm: float, i_max_A: float) -> float:
+    """``P_maxCell = (V_oc(SoC_max) - R_cell I_max) I_max`` [W], paper (3) at I_max."""
+    return (v_ocv_max_V - r_cell_ohm * i_max_A) * i_max_A
+
+
+def capsule_mass_kg(n_cells, passive_mass_kg, cell_mass_kg, p_max_cell_W, k_kg_per_W, efficiency):
+    """Total capsule mass [kg], paper (9).
+
+    ``m = m0 + n_cells m_cell + n_cells P_maxCell (k1 + k2) / eta``: the propulsion system
+    (motor + inverter, ``k`` [kg/W]) is sized for the pack's maximum power.
+    Works on scalars and NumPy arrays of ``n_cells``.
+    """
+    return passive_mass_kg + n_cells * (cell_mass_kg + p_max_cell_W * k_kg_per_W / efficiency)
+
+
+@njit(cache=True)
+def step_speed_m_s(v_prev_m_s, accel_m_s2, dx_m):
+    """Speed at the end of a uniformly accelerated step ``sqrt(v^2 + 2 a dx)`` [m/s].
+
+    Returns -1.0 when the radicand is negative (the capsule stops within the step).
+    """
+    radicand = v_prev_m_s * v_prev_m_s + 2.0 * accel_m_s2 * dx_m
+    if radicand < 0.0:
+        return -1.0
+    return math.sqrt(radicand)
+
+
+@njit(cache=True)
+def step_time_s(v_prev_m_s, v_m_s, dx_m):
+    """Duration of a uniformly accelerated step ``2 dx / (v_prev + v)`` [s] (no 1/a)."""
+    return 2.0 * dx_m / (v_prev_m_s + v_m_s)
+
+
+@njit(cache=True)
+def drag_force_N(v_m_s, half_rho_s_cd_kg_m):
+    """Aerodynamic drag ``1/2 S Cd rho v^2`` [N], paper (10); pass ``1/2 S Cd rho`` [kg/m]."""
+    return half_rho_s_cd_kg_m * v_m_s * v_m_s
+
+
+@njit(cache=True)
+def traction_power_W(mass_kg, accel_m_s2, v_m_s, half_rho_s_cd_kg_m):
+    """Traction power ``(m a + F_drag) v`` [W], paper (13)."""
+    return (mass_kg * accel_m_s2 + drag_force_N(v_m_s, half_rho_s_cd_kg_m)) * v_m_s
+
+
+@njit(cache=True)
+def cell_current_A(v_ocv_V, r_cell_ohm, p_cell_W):
+    """Cell current [A] delivering terminal power ``p_cell`` from an OCV source behind R.
+
+    Solves ``p = (V_oc - R I) I`` for its smaller root, written as
+    ``I = 2 p / (V_oc + sqrt(V_oc^2 - 4 R p))`` (no cancellation at small power).
+    Returns ``(I, radicand)``; a negative radicand [V^2] means ``p`` exceeds the cell's
+    maximum power ``V_oc^2 / (4 R)``, and then ``I = V_oc / (2 R)`` (the current of maximum
+    power) is returned so the simulation can go on with finite values.
+    """
+    radicand = v_ocv_V * v_ocv_V - 4.0 * r_cell_ohm * p_cell_W
+    if radicand < 0.0:
+        return v_ocv_V / (2.0 * r_cell_ohm), radicand
+    return 2.0 * p_cell_W / (v_ocv_V + math.sqrt(radicand)), radicand
+
+
+@njit(cache=True)
+def ocv_V(soc, soc_table, v_table, slope_table, k):
+    """Open-circuit voltage [V] at ``soc`` [-], linear in the table and clamped outside.
+
+    Same value as ``numpy.interp(soc, soc_table, v_table)``. ``k`` is a segment index to
+    start from (SoC moves little per step, so the walk is short); returns ``(V_oc, k)``.
+    """
+    last = soc_table.shape[0] - 1
+    if soc <= soc_table[0]:
+        return v_table[0], 0
+    if soc >= soc_table[last]:
+        return v_table[last], last - 1
+    while soc < soc_table[k]:
+        k -= 1
+    while soc >= soc_table[k + 1]:
+        k += 1
+    return v_table[k] + slope_table[k] * (soc - soc_table[k]), k

@@ -1,0 +1,16 @@
+# Kokam SLPB 11543140H5 lithium-polymer NMC pouch cell.
+name: Kokam SLPB 11543140H5
+capacity_Ah: 5.0            # paper (21): 5 Ah
+r_cell_ohm: 0.0044          # paper (21): 4.4 mOhm, measured at 15-35 degC
+i_max_A: 150.0              # paper (21): 30C continuous discharge
+i_charge_max_A: 5.0         # paper (21): 1C charge
+soc_min_percent: 10.0       # paper (21)
+soc_max_percent: 100.0      # paper (21)
+v_max_V: 4.2                # TUM FTM cell database, Kokam_SLPB11543140H5
+v_cutoff_V: 2.7             # TUM FTM cell database, Kokam_SLPB11543140H5
+mass_kg: 0.128              # TUM FTM cell database, Kokam_SLPB11543140H5
+# Open-circuit voltage vs SoC: full-cell OCV of a Kokam NMC pouch cell built from the
+# Ecker 2015 electrode potentials in PyBaMM's parameter sets. A proxy: the H5's own
+# curve is not public (DESIGN.md section 3). Linear between points, clamped outside.
+ocv_soc_percent: [0, 5, 10, 20, 30, 40, 50, 60, 70, 80, 90, 95, 100]
+ocv_V: [2.500, 3.294, 3.459, 3.587, 3.709, 3.770, 3.787, 3.815, 3.882, 3.987, 4.079, 4.135, 4.200]

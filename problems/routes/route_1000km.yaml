@@ -1,0 +1,13 @@
+# 1000 km route, zones of paper (19), limits of paper (20).
+name: 1000 km route
+length_km: 1000                 # paper III-A
+dx_m: 100.0                     # paper III-A: sampling distance
+v_max_km_h: 1200.0              # paper (20)
+t_max_min: 88.5                 # paper (20): L / (11.3 km/min)
+tube_air_density_kg_m3: 0.0594  # 50 mbar (paper II-A) at 20 degC: rho = p / (287.05 J/(kg K) * 293.15 K)
+gravity_m_s2: 9.81              # paper (20)
+zones:                          # paper (19); accelerations of paper (20)
+  - {name: M1, end_km: 5, a_min_g: 0.05, a_max_g: 0.9}
+  - {name: M2, end_km: 26, a_min_g: 0.05, a_max_g: 0.6}
+  - {name: M3, end_km: 980, a_min_g: 0.0, a_max_g: 0.001}
+  - {name: M4, end_km: 1000, braking: true}   # braking, last 20 km

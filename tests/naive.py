@@ -1,0 +1,114 @@
+"""Slow, obviously-correct pure-Python twin of the forward model (DESIGN.md section 2).
+
+Written line by line from the specification, sharing no code with hlevo's kernel or
+wrappers: only the validated experiment data is read. One plain loop per zone kind.
+"""
+
+import math
+
+import numpy as np
+
+
+def simulate_naive(exp, accel, n_parallel, n_series=None):
+    """Return ``(metrics, violations, profile)`` for one design, as plain Python values."""
+    route, cell, cap, prop, pack = exp.route, exp.cell, exp.capsule, exp.propulsion, exp.pack
+    soc_table = [s / 100 for s in cell.ocv_soc_percent]
+
+    def ocv(soc):
+        return float(np.interp(soc, soc_table, cell.ocv_V))
+
+    soc_max, soc_min = cell.soc_max_percent / 100, cell.soc_min_percent / 100
+    if n_series is None:
+        n_series = pack.n_series or math.ceil(pack.v_pack_target_V / ocv(soc_max) - 1e-9)
+    n_cells = n_series * n_parallel
+    p_max_cell = (ocv(soc_max) - cell.r_cell_ohm * cell.i_max_A) * cell.i_max_A
+    k = (prop.k_motor_kg_per_kW + prop.k_inverter_kg_per_kW) / 1000
+    eta, R = prop.efficiency, cell.r_cell_ohm
+    m0 = cap.passengers * cap.mass_per_passenger_kg + cap.mechanics_mass_kg
+    m = m0 + n_cells * cell.mass_kg + n_cells * p_max_cell * k / eta
+    dx = route.dx_m
+    L = route.length_km * 1000
+    N = round(L / dx)
+    C = cell.capacity_Ah
+    v_max = route.v_max_km_h / 3.6
+    T_max = route.t_max_min * 60
+
+    def drag(v):
+        return 0.5 * cap.frontal_area_m2 * cap.drag_coefficient * route.tube_air_density_kg_m3 * v**2
+
+    rows = []
+    v_prev, soc, t, E_out, E_in = 0.0, soc_max, 0.0, 0.0, 0.0
+    speeds, currents, socs = [], [], []
+    power_violation = 0.0
+    arrived = True
+    for a in accel:
+        radicand = v_prev**2 + 2 * a * dx
+        if radicand < 0 or v_prev + math.sqrt(radicand) == 0:
+            arrived = False
+            break
+        v = math.sqrt(radicand)
+        dt = 2 * dx / (v_prev + v)
+        P_tr = (m * a + drag(v)) * v
+        p_cell = P_tr / (eta * n_cells)
+        V_oc = ocv(soc)
+        rad = V_oc**2 - 4 * R * p_cell
+        if rad < 0:
+            power_violation = max(power_violation, -rad * n_cells / (4 * R))
+            I = V_oc / (2 * R)
+        else:
+            I = (V_oc - math.sqrt(rad)) / (2 * R)
+        soc = soc - I * dt / (3600 * C)
+        E_out += n_cells * p_cell * dt
+        t += dt
+        speeds.append(v)
+        currents.append(I)
+        socs.append(soc)
+        rows.append(((len(speeds)) * dx, t, v, a, P_tr, I, V_oc - R * I, soc))
+        v_prev = v
+    soc_end_cruise = soc
+    n_q = len(speeds)
+    if arrived:
+        L_b = (N - len(accel)) * dx
+        a_b = -v_prev**2 / (2 * L_b)
+        for i in range(N - len(accel)):
+            v = math.sqrt(max(0.0, v_prev**2 + 2 * a_b * dx)) if i < N - len(accel) - 1 else 0.0
+            dt = 2 * dx / (v_prev + v)
+            V_oc = ocv(soc)
+            v_bar = (v_prev + v) / 2
+            I_ch = min(cell.i_charge_max_A,
+                       eta * max(0.0, m * abs(a_b) - drag(v)) * v_bar / (n_cells * V_oc))
+            soc = soc + I_ch * dt / (3600 * C)
+            E_in += n_cells * (V_oc + R * I_ch) * I_ch * dt
+            t += dt
+            speeds.append(v)
+            rows.append((len(speeds) * dx, t, v, a_b, (m * a_b + drag(v)) * v, -I_ch,
+                         V_oc + R * I_ch, soc))
+            v_prev = v
+
+    accel_q = list(accel[:n_q])
+    T_avg = L**2 / (dx * sum(speeds)) if arrived else None
+    E_pkm = (E_out - E_in) / 3600 / cap.charging_efficiency / (cap.passengers * route.length_km)
+    metrics = dict(
+        n_series=n_series, n_parallel=n_parallel, n_cells=n_cells, mass_kg=m,
+        bess_mass_kg=n_cells * cell.mass_kg, ps_mass_kg=n_cells * p_max_cell * k / eta,
+        accel_norm=math.sqrt(sum(a * a for a in accel_q)),
+        peak_speed_m_s=max(speeds[:n_q], default=0.0),
+        peak_accel_m_s2=max(accel_q, default=accel[0]),
+        peak_traction_power_W=max([0.0] + [r[4] for r in rows[:n_q]]),
+        peak_cell_current_A=max([0.0] + currents),
+        soc_end_cruise=soc_end_cruise, soc_final=soc,
+        travel_time_avg_s=T_avg, travel_time_s=t if arrived else None,
+        energy_Wh_per_pax_km=E_pkm,
+    )
+    if arrived:
+        metrics["O1_MW_per_min"] = metrics["peak_traction_power_W"] / 1e6 / (T_avg / 60)
+        metrics["O2_Wh_per_km_pax_min"] = E_pkm / (T_avg / 60)
+    violations = dict(
+        speed=max(0.0, max(speeds[:n_q], default=0.0) - v_max),
+        current=max(0.0, max(currents, default=0.0) - cell.i_max_A),
+        power=power_violation,
+        soc=max(0.0, soc_min - min([soc_max] + socs)),
+        time=max(0.0, L / T_max - sum(speeds) / N) if arrived else L / T_max,
+    )
+    metrics["feasible"] = all(v == 0 for v in violations.values())
+    return metrics, violations, rows

@@ -1,0 +1,121 @@
+"""Hand-checkable cases: closed forms of the discrete model (DESIGN.md section 2)."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import hlevo
+from hlevo.config import Route
+from hlevo.model import default_n_series, pack_masses_kg
+from hlevo.profile import constant_per_zone
+from hlevo.physics import cell_current_A, max_cell_power_W, ocv_V, series_cells
+
+
+def straight_route(accel_max_g=1.0, a_min_g=0.0, t_max_min=1000.0, **kw):
+    """10 km of one propelled zone, then 2 km of braking."""
+    data = dict(name="test", length_km=12, dx_m=100.0, v_max_km_h=1200.0, t_max_min=t_max_min,
+                tube_air_density_kg_m3=0.0594, gravity_m_s2=9.81,
+                zones=[{"name": "A", "end_km": 10, "a_min_g": a_min_g, "a_max_g": accel_max_g},
+                       {"name": "B", "end_km": 12, "braking": True}])
+    data.update(kw)
+    return Route.from_dict(data)
+
+
+def test_paper_pack_has_358_cells_in_series(gz):
+    assert default_n_series(gz) == 358
+    assert series_cells(1500.0, 4.2) == 358
+    assert [358 * n for n in (46, 59, 89)] == [16468, 21122, 31862]  # the paper's packs
+    assert series_cells(4200.0, 4.2) == 1000  # an exact ratio is not rounded up
+
+
+def test_mass_model_paper_eq9(gz):
+    p_max = max_cell_power_W(4.2, 0.0044, 150.0)
+    assert p_max == pytest.approx((4.2 - 0.66) * 150)  # 531 W
+    mass, bess, ps = pack_masses_kg(gz, 16468)
+    assert bess == pytest.approx(16468 * 0.128)
+    assert ps == pytest.approx(16468 * 531.0 * 0.166e-3 / 0.95)
+    assert mass == pytest.approx(8000 + bess + ps)
+
+
+def test_constant_acceleration_from_rest_closed_form(gz):
+    a = 2.0
+    exp = dataclasses.replace(gz, route=straight_route())
+    sim = hlevo.simulate(exp, np.full(100, a), 60)
+    prop = sim.profile.iloc[:100]
+    x = prop.position_m.to_numpy()
+    np.testing.assert_allclose(prop.speed_m_s, np.sqrt(2 * a * x), rtol=1e-12)
+    np.testing.assert_allclose(prop.time_s, np.sqrt(2 * x / a), rtol=1e-12)
+    # braking: uniform deceleration from v_q to rest in 2 km takes 2 L_b / v_q
+    v_q = np.sqrt(2 * a * 10_000)
+    t_brake = sim.profile.time_s.iloc[-1] - prop.time_s.iloc[-1]
+    assert t_brake == pytest.approx(2 * 2000 / v_q, rel=1e-9)
+    assert sim.profile.speed_m_s.iloc[-1] == 0.0
+    assert sim.metrics["travel_time_s"] == pytest.approx(np.sqrt(2 * 10_000 / a) + 2 * 2000 / v_q,
+                                                         rel=1e-12)
+    # T_avg = L^2 / (dx sum v)
+    assert sim.metrics["travel_time_avg_s"] == pytest.approx(
+        12_000**2 / (100 * sim.profile.speed_m_s.sum()), rel=1e-12)
+
+
+def lossless(exp, route):
+    """No drag, no motor/inverter or resistive losses, flat OCV, no charge-current limit."""
+    cell = dataclasses.replace(exp.cell, r_cell_ohm=0.0, i_charge_max_A=1e9,
+                               ocv_soc_percent=(0.0, 100.0), ocv_V=(3.7, 3.7))
+    return dataclasses.replace(
+        exp, route=dataclasses.replace(route, tube_air_density_kg_m3=0.0), cell=cell,
+        propulsion=dataclasses.replace(exp.propulsion, efficiency=1.0),
+        capsule=dataclasses.replace(exp.capsule, charging_efficiency=1.0, passengers=1))
+
+
+@pytest.mark.parametrize("dx_m", [100.0, 10.0])
+def test_energy_balance_without_drag_or_losses(gz, dx_m):
+    a, n_parallel = 1.0, 30
+    exp = lossless(gz, straight_route(dx_m=dx_m))
+    n = round(10_000 / dx_m)
+    sim = hlevo.simulate(exp, np.full(n, a), n_parallel)
+    m = sim.metrics["mass_kg"]
+    kinetic = 0.5 * m * 2 * a * 10_000
+    # battery energy out: power at end-of-step speed, sum_j m a v_j dt_j (closed form)
+    j = np.arange(1, n + 1)
+    e_out = m * a * dx_m * np.sum(2 * np.sqrt(j) / (np.sqrt(j - 1) + np.sqrt(j)))
+    e_in = kinetic  # regeneration: sum_j m |a_b| vbar_j dt_j = m |a_b| L_b telescopes exactly
+    e_net = sim.metrics["energy_Wh_per_pax_km"] * 3600 * 12.0
+    assert e_net == pytest.approx(e_out - e_in, rel=1e-9)
+    # power at the end-of-step speed overestimates the energy by about ln(n) / 2n:
+    # 2.1 % with 100 m steps over 10 km, 0.27 % with 10 m steps
+    assert 0 < e_out / kinetic - 1 < np.log(n) / n
+    # charge balance at a flat 3.7 V
+    n_cells = sim.metrics["n_cells"]
+    capacity_J = n_cells * 3.7 * exp.cell.capacity_As
+    assert sim.metrics["soc_end_cruise"] == pytest.approx(1 - e_out / capacity_J, rel=1e-12)
+    assert sim.metrics["soc_final"] == pytest.approx(1 - (e_out - e_in) / capacity_J, rel=1e-12)
+
+
+def test_regenerative_current_is_limited_to_one_c(gz):
+    accel = constant_per_zone(gz.route, [0.3, 0.1, 0.0005])
+    sim = hlevo.simulate(gz, accel, 50)
+    braking = sim.profile.iloc[gz.route.n_propelled:]
+    assert braking.cell_current_A.min() == pytest.approx(-5.0)  # charging at 1C
+    assert np.all(braking.cell_current_A >= -5.0)
+    assert np.all(np.diff(braking.soc) >= 0)
+    assert sim.metrics["soc_final"] > sim.metrics["soc_end_cruise"]
+
+
+def test_cell_current_solves_the_power_equation():
+    for voc, r, p in [(4.2, 0.0044, 500.0), (3.5, 0.01, 10.0), (3.7, 0.0044, 0.0)]:
+        i, radicand = cell_current_A(voc, r, p)
+        assert radicand >= 0
+        assert (voc - r * i) * i == pytest.approx(p, abs=1e-9)
+    i, radicand = cell_current_A(3.7, 0.0044, 1000.0)  # beyond V^2 / 4R = 778 W
+    assert radicand < 0 and i == pytest.approx(3.7 / (2 * 0.0044))
+
+
+def test_ocv_equals_numpy_interp(gz):
+    soc, v = gz.cell.ocv_soc, np.asarray(gz.cell.ocv_V)
+    slope = np.diff(v) / np.diff(soc)
+    x = np.concatenate([np.linspace(-0.2, 1.2, 3001), soc])
+    k = len(soc) - 2
+    for xi in x:  # walk from the previous segment, both directions
+        value, k = ocv_V(xi, soc, v, slope, k)
+        assert abs(value - np.interp(xi, soc, v)) <= 1e-12
