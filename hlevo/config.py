@@ -79,6 +79,9 @@ class Cell(_FromDict):
     ocv_V: tuple[float, ...] = ()
 
     def _check(self, err):
+        if self.soc_max_percent <= 1:
+            err("soc_max_percent", f"{self.soc_max_percent:g} % looks like a fraction; "
+                "SoC is given in percent (100 = full)")
         if self.soc_min_percent >= self.soc_max_percent:
             err("soc_min_percent", f"SoC_min = {self.soc_min_percent} % must be below "
                 f"soc_max_percent = {self.soc_max_percent} %")

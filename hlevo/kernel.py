@@ -1,10 +1,10 @@
 """Numba forward model of one capsule trip (DESIGN.md section 2). Private: use hlevo.model.
 
-Two entry points on the same step loop :func:`_simulate_one`:
+Two entry points on the same step loop :func:`_simulate_block`:
 
 * batch mode, :func:`_batch`: a population (one row of per-step accelerations each) ->
-  raw results and constraint violations, parallel over designs;
-* profile mode, :func:`_simulate_one` with a trace array: one design -> per-step arrays.
+  raw results and constraint violations, parallel over blocks of designs;
+* profile mode, :func:`_simulate_block` on one design with a trace array -> per-step arrays.
 
 Nothing here returns NaN or inf: a capsule that stops, or a power demand beyond what the
 cell can deliver, gives finite values and a positive violation amount.
@@ -53,115 +53,116 @@ class Params(NamedTuple):
     ocv_slope: np.ndarray        # V per unit SoC on each segment
 
 
+# Column indices, fixed at compile time.
+_A2, _PEAK_V, _PEAK_A, _PEAK_P, _PEAK_I, _SOC_CRUISE, _SOC_FINAL, _SUM_V, _TIME, _E_OUT, \
+    _E_IN, _ARRIVED, _STEPS = range(len(RAW))
+_SPEED, _CURRENT, _POWER, _SOC, _T_AVG = range(len(VIOLATIONS))
+#: Designs simulated in lockstep by one thread: their independent step chains overlap in
+#: the CPU, which hides the latency of each step's square roots and divisions.
+BLOCK = 4
+
+
 @njit(cache=True)
-def _simulate_one(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half_rho_s_cd, eta,
-                  r_cell, i_max, i_charge_max, capacity_As, soc_start, soc_min, ocv_soc, ocv_v,
-                  ocv_slope, raw, viol, trace):
-    """Simulate one trip; fill ``raw`` (len(RAW)), ``viol`` (len(VIOLATIONS)) and, if it has
-    columns, ``trace`` (len(TRACE) x n_steps)."""
-    record = trace.shape[1] > 0
-    n_prop = accel.shape[0]
-    v_prev = 0.0
-    soc = soc_start
-    k = ocv_soc.shape[0] - 2
-    t = sum_v = e_out = e_in = a2 = 0.0
-    peak_v = peak_p = peak_i = 0.0
-    peak_a = accel[0]
-    soc_low = soc_start
-    p_over = 0.0
-    arrived = True
-    j = 0
-    # Propelled zones: the design's acceleration on each step.
-    while j < n_prop:
-        a = accel[j]
-        v = step_speed_m_s(v_prev, a, dx)
-        if v < 0.0 or v_prev + v <= 0.0:  # stops within the step, or never moves
-            arrived = False
-            break
-        dt = step_time_s(v_prev, v, dx)
-        p_tr = traction_power_W(mass_kg, a, v, half_rho_s_cd)
-        voc, k = ocv_V(soc, ocv_soc, ocv_v, ocv_slope, k)
-        i, radicand = cell_current_A(voc, r_cell, p_tr / (eta * n_cells))
-        if radicand < 0.0:
-            p_over = max(p_over, -radicand * n_cells / (4.0 * r_cell))
-        soc -= i * dt / capacity_As
-        t += dt
-        sum_v += v
-        e_out += p_tr / eta * dt
-        a2 += a * a
-        peak_a = max(peak_a, a)
-        peak_v = max(peak_v, v)
-        peak_p = max(peak_p, p_tr)
-        peak_i = max(peak_i, i)
-        soc_low = min(soc_low, soc)
-        if record:
-            trace[0, j] = (j + 1) * dx
-            trace[1, j] = t
-            trace[2, j] = v
-            trace[3, j] = a
-            trace[4, j] = p_tr
-            trace[5, j] = i
-            trace[6, j] = voc - r_cell * i
-            trace[7, j] = soc
-        v_prev = v
-        j += 1
-    soc_end_cruise = soc
-    # Braking zone: uniform deceleration to rest, regenerative charging up to i_charge_max.
-    if arrived:
-        a_b = -v_prev * v_prev / (2.0 * (n_steps - n_prop) * dx)
-        while j < n_steps:
-            # at rest at the end by construction: sqrt of the last radicand is rounding noise
-            v = max(step_speed_m_s(v_prev, a_b, dx), 0.0) if j < n_steps - 1 else 0.0
-            if v_prev + v <= 0.0:
-                arrived = False
-                break
-            dt = step_time_s(v_prev, v, dx)
-            f_drag = drag_force_N(v, half_rho_s_cd)
-            voc, k = ocv_V(soc, ocv_soc, ocv_v, ocv_slope, k)
-            p_regen = eta * max(0.0, -mass_kg * a_b - f_drag) * 0.5 * (v_prev + v)
-            i_ch = min(i_charge_max, p_regen / (n_cells * voc))
-            soc += i_ch * dt / capacity_As
-            e_in += n_cells * (voc + r_cell * i_ch) * i_ch * dt
-            t += dt
-            sum_v += v
+def _simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half_rho_s_cd, eta,
+                    r_cell, i_max, i_charge_max, capacity_As, soc_start, soc_min, ocv_soc, ocv_v,
+                    ocv_slope, raw, viol, trace):
+    """Simulate the designs ``accel[b]`` (a few rows) in lockstep, step by step.
+
+    Fills ``raw[b]`` (see RAW), ``viol[b]`` (see VIOLATIONS) and, if its last axis is not
+    empty, ``trace[b]`` (TRACE x n_steps, end-of-step values).
+    """
+    n_des, n_prop = accel.shape
+    record = trace.shape[2] > 0
+    inv_eta, inv_cap = 1.0 / eta, 1.0 / capacity_As
+    v_prev = np.zeros(n_des)
+    soc = np.full(n_des, soc_start)
+    soc_low = np.full(n_des, soc_start)
+    seg = np.full(n_des, ocv_soc.shape[0] - 2)   # OCV table segment of the current SoC
+    inv_eta_cells = 1.0 / (eta * n_cells)        # pack traction power -> cell power
+    a_brake = np.zeros(n_des)
+    moving = np.ones(n_des, dtype=np.bool_)
+    raw[:, :] = 0.0
+    viol[:, :] = 0.0
+    raw[:, _PEAK_A] = accel[:, 0]
+    raw[:, _STEPS] = n_steps
+    for j in range(n_steps):
+        braking = j >= n_prop
+        if j == n_prop:  # braking zone: uniform deceleration from v_q to rest
+            for b in range(n_des):
+                raw[b, _SOC_CRUISE] = soc[b]
+                a_brake[b] = -v_prev[b] * v_prev[b] / (2.0 * (n_steps - n_prop) * dx)
+        for b in range(n_des):
+            if not moving[b]:
+                continue
+            vp = v_prev[b]
+            if braking:
+                a = a_brake[b]
+                # at rest at the end by construction: sqrt of the last radicand is rounding
+                # noise; below zero before that only from rounding too
+                v = max(step_speed_m_s(vp, a, dx), 0.0) if j < n_steps - 1 else 0.0
+            else:
+                a = accel[b, j]
+                v = step_speed_m_s(vp, a, dx)
+            if v < 0.0 or vp + v <= 0.0:  # stops within the step, or never moves
+                moving[b] = False
+                raw[b, _STEPS] = j
+                continue
+            dt = step_time_s(vp, v, dx)
+            voc, seg[b] = ocv_V(soc[b], ocv_soc, ocv_v, ocv_slope, seg[b])
+            if braking:  # regenerative charging, up to i_charge_max
+                f_drag = drag_force_N(v, half_rho_s_cd)
+                p_regen = eta * max(0.0, -mass_kg[b] * a - f_drag) * 0.5 * (vp + v)
+                i = -min(i_charge_max, p_regen / (n_cells[b] * voc))
+                raw[b, _E_IN] -= n_cells[b] * (voc - r_cell * i) * i * dt
+                p_tr = (mass_kg[b] * a + f_drag) * v
+            else:
+                p_tr = traction_power_W(mass_kg[b], a, v, half_rho_s_cd)
+                i, radicand = cell_current_A(voc, r_cell, p_tr * inv_eta_cells[b])
+                if radicand < 0.0:
+                    viol[b, _POWER] = max(viol[b, _POWER], -radicand * n_cells[b] / (4.0 * r_cell))
+                raw[b, _E_OUT] += p_tr * inv_eta * dt
+                raw[b, _A2] += a * a
+                raw[b, _PEAK_A] = max(raw[b, _PEAK_A], a)
+                raw[b, _PEAK_V] = max(raw[b, _PEAK_V], v)
+                raw[b, _PEAK_P] = max(raw[b, _PEAK_P], p_tr)
+                raw[b, _PEAK_I] = max(raw[b, _PEAK_I], i)
+            soc[b] -= i * dt * inv_cap
+            if not braking:
+                soc_low[b] = min(soc_low[b], soc[b])
+            raw[b, _TIME] += dt
+            raw[b, _SUM_V] += v
             if record:
-                trace[0, j] = (j + 1) * dx
-                trace[1, j] = t
-                trace[2, j] = v
-                trace[3, j] = a_b
-                trace[4, j] = (mass_kg * a_b + f_drag) * v
-                trace[5, j] = -i_ch
-                trace[6, j] = voc + r_cell * i_ch
-                trace[7, j] = soc
-            v_prev = v
-            j += 1
-    raw[0] = np.sqrt(a2)
-    raw[1] = peak_v
-    raw[2] = peak_a
-    raw[3] = peak_p
-    raw[4] = peak_i
-    raw[5] = soc_end_cruise
-    raw[6] = soc
-    raw[7] = sum_v
-    raw[8] = t
-    raw[9] = e_out
-    raw[10] = e_in
-    raw[11] = 1.0 if arrived else 0.0
-    raw[12] = j
-    viol[0] = max(0.0, peak_v - v_max)
-    viol[1] = max(0.0, peak_i - i_max)
-    viol[2] = p_over
-    viol[3] = max(0.0, soc_min - soc_low)
-    viol[4] = max(0.0, v_mean_min - sum_v / n_steps) if arrived else v_mean_min
+                trace[b, 0, j] = (j + 1) * dx
+                trace[b, 1, j] = raw[b, _TIME]
+                trace[b, 2, j] = v
+                trace[b, 3, j] = a
+                trace[b, 4, j] = p_tr
+                trace[b, 5, j] = i
+                trace[b, 6, j] = voc - r_cell * i
+                trace[b, 7, j] = soc[b]
+            v_prev[b] = v
+    for b in range(n_des):
+        if raw[b, _STEPS] <= n_prop:  # stopped before braking
+            raw[b, _SOC_CRUISE] = soc[b]
+        raw[b, _A2] = np.sqrt(raw[b, _A2])
+        raw[b, _SOC_FINAL] = soc[b]
+        raw[b, _ARRIVED] = 1.0 if moving[b] else 0.0
+        viol[b, _SPEED] = max(0.0, raw[b, _PEAK_V] - v_max)
+        viol[b, _CURRENT] = max(0.0, raw[b, _PEAK_I] - i_max)
+        viol[b, _SOC] = max(0.0, soc_min - soc_low[b])
+        viol[b, _T_AVG] = max(0.0, v_mean_min - raw[b, _SUM_V] / n_steps) if moving[b] else v_mean_min
 
 
 @njit(cache=True, parallel=True)
 def _batch(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half_rho_s_cd, eta, r_cell,
            i_max, i_charge_max, capacity_As, soc_start, soc_min, ocv_soc, ocv_v, ocv_slope,
            raw, viol):
-    """Simulate every row of ``accel`` (designs x propelled steps) in parallel."""
-    no_trace = np.empty((_N_TRACE, 0))
-    for p in prange(accel.shape[0]):
-        _simulate_one(accel[p], n_cells[p], mass_kg[p], n_steps, dx, v_max, v_mean_min,
-                      half_rho_s_cd, eta, r_cell, i_max, i_charge_max, capacity_As, soc_start,
-                      soc_min, ocv_soc, ocv_v, ocv_slope, raw[p], viol[p], no_trace)
+    """Simulate every row of ``accel`` (designs x propelled steps), BLOCK rows per task."""
+    no_trace = np.empty((BLOCK, _N_TRACE, 0))
+    n = accel.shape[0]
+    for blk in prange((n + BLOCK - 1) // BLOCK):
+        lo, hi = blk * BLOCK, min(n, (blk + 1) * BLOCK)
+        _simulate_block(accel[lo:hi], n_cells[lo:hi], mass_kg[lo:hi], n_steps, dx, v_max,
+                        v_mean_min, half_rho_s_cd, eta, r_cell, i_max, i_charge_max, capacity_As,
+                        soc_start, soc_min, ocv_soc, ocv_v, ocv_slope, raw[lo:hi], viol[lo:hi],
+                        no_trace)

@@ -216,11 +216,11 @@ def simulate(experiment: Experiment, accel_m_s2, n_parallel: int, n_series: int 
     params = kernel_params(experiment)
     raw = np.empty((1, len(kernel.RAW)))
     viol = np.empty((1, len(kernel.VIOLATIONS)))
-    trace = np.zeros((len(kernel.TRACE), params.n_steps))
-    kernel._simulate_one(accel[0], n_cells[0], mass[0], *params, raw[0], viol[0], trace)
+    trace = np.zeros((1, len(kernel.TRACE), params.n_steps))
+    kernel._simulate_block(accel, n_cells, mass, *params, raw, viol, trace)
     result = _finish(experiment, raw, viol, n_series, n_parallel)
     metrics = {k: v[0].item() for k, v in result.metrics.items()}
     violations = {k: v[0].item() for k, v in result.violations.items()}
     steps = int(raw[0, kernel.RAW.index("steps_done")])
-    profile = pd.DataFrame(trace[:, :steps].T, columns=list(kernel.TRACE))
+    profile = pd.DataFrame(trace[0, :, :steps].T, columns=list(kernel.TRACE))
     return Simulation(metrics, violations, profile)

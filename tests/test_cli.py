@@ -1,0 +1,53 @@
+"""The command line: what a designer types, and the one-line errors they get."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+from conftest import EXPERIMENTS
+
+from hlevo.cli import main
+
+GZ = str(EXPERIMENTS["geneva_zurich"])
+
+
+def test_evaluate_prints_feasible_metrics(capsys):
+    assert main(["evaluate", GZ, "--np", "20", "--accel-g", "0.2,0.05,0.001"]) == 0
+    out = capsys.readouterr().out
+    assert "Ns x Np = 358 x 20" in out
+    assert "feasible: yes" in out
+    assert "peak speed" in out and "km/h" in out
+
+
+def test_evaluate_json_and_infeasible_design(capsys):
+    assert main(["evaluate", GZ, "--np", "5", "--accel-g", "0.5,0.05,0.001", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["metrics"]["feasible"] is False
+    assert result["violations"]["current"] > 0
+    assert main(["evaluate", GZ, "--np", "5", "--accel-g", "0.5,0.05,0.001"]) == 0
+    assert "feasible: no (violated by current" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("args,expected", [
+    (["--np", "20", "--accel-g", "0.2,0.05"], "expected one acceleration per propelled zone (M1, M2, M3)"),
+    (["--np", "20", "--accel-g", "0.2,0.05,0.01"], "outside zone M3's bounds [0, 0.001] g"),
+    (["--np", "0", "--accel-g", "0.2,0.05,0.001"], "n_parallel must be at least 1"),
+])
+def test_user_errors_are_one_line_with_exit_code_2(capsys, args, expected):
+    assert main(["evaluate", GZ, *args]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and expected in err
+
+
+def test_console_script_reports_config_errors_without_traceback(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text((EXPERIMENTS["geneva_zurich"]).read_text().replace("n_parallel_max", "n_paralel_max")
+                   .replace("../problems", str(EXPERIMENTS["geneva_zurich"].parents[1] / "problems")))
+    proc = subprocess.run([sys.executable, "-m", "hlevo.cli", "evaluate", str(bad), "--np", "2",
+                           "--accel-g", "0.1,0.1,0"], capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == (f"hlevo: error: {bad}: pack.n_paralel_max: unknown key (did you "
+                                   "mean 'n_parallel_max'?); allowed: v_pack_target_V, n_series, "
+                                   "n_parallel_min, n_parallel_max")
+    assert "Traceback" not in proc.stderr

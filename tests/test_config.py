@@ -1,0 +1,108 @@
+"""Config loading fails loudly: one line naming the file, the key and what is allowed."""
+
+import copy
+from pathlib import Path
+
+import pytest
+import yaml
+
+import hlevo
+from hlevo import ConfigError
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def part(name):
+    paths = {"route": "routes/geneva_zurich_226km.yaml", "capsule": "capsules/paper_capsule.yaml",
+             "cell": "cells/kokam_slpb11543140h5.yaml", "propulsion": "propulsion/paper_lim_vsi.yaml"}
+    return yaml.safe_load((ROOT / "problems" / paths[name]).read_text())
+
+
+def base():
+    exp = yaml.safe_load((ROOT / "experiments" / "geneva_zurich.yaml").read_text())
+    for key in ("route", "capsule", "cell", "propulsion"):
+        exp[key] = part(key)  # inline, so one temporary file holds everything
+    return exp
+
+
+def load(tmp_path, data):
+    path = tmp_path / "exp.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return hlevo.load_experiment(path)
+
+
+def error(tmp_path, edit):
+    data = copy.deepcopy(base())
+    edit(data)
+    with pytest.raises(ConfigError) as info:
+        load(tmp_path, data)
+    message = str(info.value)
+    assert "\n" not in message
+    assert message.startswith(str(tmp_path / "exp.yaml"))
+    return message
+
+
+def test_inline_and_file_parts_give_the_same_experiment(tmp_path, gz):
+    exp = load(tmp_path, base())
+    assert exp.route == gz.route and exp.cell == gz.cell and exp.capsule == gz.capsule
+
+
+def test_unknown_key_names_the_closest_and_the_allowed(tmp_path):
+    msg = error(tmp_path, lambda d: d["pack"].update(n_paralel_max=3))
+    assert "pack.n_paralel_max: unknown key (did you mean 'n_parallel_max'?)" in msg
+    assert "allowed: v_pack_target_V, n_series, n_parallel_min, n_parallel_max" in msg
+
+
+def test_all_missing_keys_in_one_message(tmp_path):
+    def edit(d):
+        del d["cell"]["capacity_Ah"], d["cell"]["mass_kg"]
+    assert "cell: missing keys: capacity_Ah, mass_kg" in error(tmp_path, edit)
+
+
+@pytest.mark.parametrize("edit,expected", [
+    (lambda d: d["route"]["zones"][1].update(end_km=4), "route.zones[1].end_km: zone ends must increase"),
+    (lambda d: d["route"]["zones"][0].update(end_km=5.05), "not a multiple of dx_m = 100.0 m"),
+    (lambda d: d["route"].update(length_km=226.05), "not a whole number of 100.0 m steps"),
+    (lambda d: d["route"]["zones"][0].update(a_min_g=0.95), "a_min = 0.95 g exceeds a_max_g = 0.9 g"),
+    (lambda d: d["route"]["zones"][3].update(braking=False, a_min_g=0, a_max_g=0.001),
+     "route.zones[3].braking: braking zone missing"),
+    (lambda d: d["route"]["zones"][3].pop("braking"), "(or braking: true for the braking zone)"),
+    (lambda d: d["route"]["zones"].insert(1, {"name": "B", "end_km": 10, "braking": True}),
+     "route.zones[1].braking: exactly one braking zone, the last"),
+    (lambda d: d["route"]["zones"][2].pop("a_max_g"), "zones[2].a_max_g: missing"),
+    (lambda d: d["cell"].update(soc_min_percent=100), "SoC_min = 100.0 % must be below"),
+    (lambda d: d["cell"].update(capacity_Ah=0), "cell.capacity_Ah: 0 is outside the allowed range"),
+    (lambda d: d["capsule"].update(mechanics_mass_kg=-6000), "capsule.mechanics_mass_kg: -6000"),
+    (lambda d: d["route"].update(t_max_min=10), "T_max = 10 min is unreachable even at v_max"),
+    (lambda d: d["pack"].update(n_parallel_min=50, n_parallel_max=40), "the Np bounds are empty"),
+    (lambda d: d["route"]["zones"][0].update(a_max_g=8.83), "accelerations are in g, not m/s^2"),
+    (lambda d: d["cell"].update(r_cell_ohm=4.4), "give ohm, not milliohm"),
+    (lambda d: d["cell"].update(soc_max_percent=1.0, soc_min_percent=0.1), "looks like a fraction"),
+    (lambda d: d["cell"].update(ocv_V=[3.0, 4.0]), "needs as many values as ocv_soc_percent"),
+    (lambda d: d["route"].update(dx_m="100 m"), "route.dx_m: expected a finite number, got '100 m'"),
+    (lambda d: d["pack"].update(n_parallel_max=10.5), "expected a whole number"),
+    (lambda d: d["search"]["knots"].update(M4=3), "search.knots.M4: not a propelled zone"),
+    (lambda d: d.update(route=3), "route: expected a path to a route file or a mapping"),
+])
+def test_impossible_input_is_rejected_with_the_reason(tmp_path, edit, expected):
+    assert expected in error(tmp_path, edit)
+
+
+def test_error_in_a_referenced_file_names_that_file(tmp_path):
+    route = part("route")
+    route["zones"][0]["a_max_g"] = 0.01
+    route["zones"][0]["a_min_g"] = 0.02
+    (tmp_path / "route.yaml").write_text(yaml.safe_dump(route))
+    data = base()
+    data["route"] = "route.yaml"
+    with pytest.raises(ConfigError, match=r"route\.yaml: zones\[0\]\.a_min_g: a_min"):
+        load(tmp_path, data)
+
+
+def test_missing_file_and_bad_yaml(tmp_path):
+    with pytest.raises(ConfigError, match="nope.yaml: file not found"):
+        hlevo.load_experiment(tmp_path / "nope.yaml")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: [unclosed\n")
+    with pytest.raises(ConfigError, match="bad.yaml: line 2: not valid YAML"):
+        hlevo.load_experiment(bad)

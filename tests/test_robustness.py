@@ -1,0 +1,69 @@
+"""The kernel never returns NaN or inf: impossible states become finite violation amounts."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from test_physics import straight_route
+
+import hlevo
+from hlevo import kernel
+from hlevo.model import NEVER_ARRIVES_S, kernel_params
+
+FINITE = dict(allow_nan=False, allow_infinity=False)
+
+
+@settings(max_examples=200, deadline=None)
+@given(accel=st.lists(st.floats(-50, 50, **FINITE), min_size=1, max_size=40),
+       n_cells=st.floats(1, 1e7, **FINITE), mass=st.floats(1, 1e7, **FINITE),
+       r_cell=st.floats(1e-6, 1.0, **FINITE), rho=st.floats(0, 2, **FINITE),
+       n_brake=st.integers(1, 20))
+def test_kernel_is_finite_under_extreme_inputs(gz, accel, n_cells, mass, r_cell, rho, n_brake):
+    params = kernel_params(gz)._replace(n_steps=len(accel) + n_brake, r_cell_ohm=r_cell,
+                                        half_rho_s_cd_kg_m=0.3 * rho)
+    raw = np.empty((1, len(kernel.RAW)))
+    viol = np.empty((1, len(kernel.VIOLATIONS)))
+    kernel._batch(np.array([accel]), np.array([n_cells]), np.array([mass]), *params, raw, viol)
+    assert np.all(np.isfinite(raw)) and np.all(np.isfinite(viol))
+    assert np.all(viol >= 0)
+    if raw[0, kernel.RAW.index("arrived")] == 0:  # a capsule that stops misses T_max entirely
+        assert viol[0, kernel.VIOLATIONS.index("time")] == params.v_mean_min_m_s
+
+
+@settings(max_examples=60, deadline=None)
+@given(level=st.lists(st.floats(0, 1, **FINITE), min_size=3, max_size=3),
+       n_parallel=st.integers(1, 100_000))
+def test_any_in_bounds_design_gives_finite_metrics(gz, level, n_parallel):
+    lo, hi = gz.route.accel_bounds_m_s2()
+    frac = np.repeat(level, gz.route.zone_steps)
+    sim = hlevo.simulate(gz, lo + frac * (hi - lo), n_parallel)
+    values = [v for v in sim.metrics.values()] + list(sim.violations.values())
+    assert np.all(np.isfinite(np.array(values, dtype=float)))
+    assert np.all(np.isfinite(sim.profile.to_numpy()))
+    assert sim.metrics["feasible"] == all(v == 0 for v in sim.violations.values())
+
+
+def test_capsule_that_never_moves_is_infeasible_not_nan(gz):
+    exp = dataclasses.replace(gz, route=straight_route(a_min_g=0.0))
+    sim = hlevo.simulate(exp, np.zeros(100), 10)
+    assert not sim.metrics["feasible"]
+    assert sim.violations["time"] > 0
+    assert sim.metrics["travel_time_avg_s"] == NEVER_ARRIVES_S
+    assert len(sim.profile) == 0
+
+
+def test_public_functions_reject_bad_designs(gz):
+    accel = np.full(gz.route.n_propelled, 0.05 * 9.81)
+    accel[260:] = 0.0
+    with pytest.raises(ValueError, match="expected 2060 accelerations"):
+        hlevo.simulate(gz, accel[:-1], 10)
+    with pytest.raises(ValueError, match="outside zone M1's bounds"):
+        hlevo.simulate(gz, np.where(np.arange(2060) == 3, 9.0, accel), 10)
+    with pytest.raises(ValueError, match="finite"):
+        hlevo.simulate(gz, np.where(np.arange(2060) == 3, np.nan, accel), 10)
+    with pytest.raises(ValueError, match="whole numbers"):
+        hlevo.simulate(gz, accel, 10.5)
+    with pytest.raises(ValueError, match="at least 1"):
+        hlevo.evaluate(gz, accel[None, :], [0])
