@@ -9,8 +9,8 @@ pack:
   n_parallel_min: 1
   n_parallel_max: 250
 search:
-  population_size: 100
-  generations: 100
+  population_size: 300
+  generations: 400
   seed: 1
   knots: {M1: 4, M2: 4, M3: 2}
   objectives: [n_cells, -accel_norm]

@@ -1,4 +1,4 @@
-"""Command line: ``hlevo evaluate``.
+"""Command line: ``hlevo run``, ``hlevo evaluate``.
 
 User errors (bad files, keys, values) print one line to stderr and exit with code 2.
 """
@@ -10,28 +10,9 @@ import json
 import sys
 
 from .config import ConfigError, load_experiment
-from .model import simulate
+from .model import DISPLAY, display_value, simulate
 from .profile import constant_per_zone
 
-#: How metrics are shown to a designer: key, label, scale from SI ("g": 1/g), unit, format.
-DISPLAY = (
-    ("n_cells", "cells (Ns x Np)", 1, "", "{:,.0f}"),
-    ("mass_kg", "capsule mass", 1, "kg", "{:,.0f}"),
-    ("bess_mass_kg", "battery mass", 1, "kg", "{:,.0f}"),
-    ("ps_mass_kg", "motor + inverter mass", 1, "kg", "{:,.0f}"),
-    ("accel_norm", "||a||_2", 1, "m/s^2", "{:.3f}"),
-    ("peak_speed_m_s", "peak speed", 3.6, "km/h", "{:.1f}"),
-    ("peak_accel_m_s2", "peak acceleration", "g", "g", "{:.3f}"),
-    ("peak_traction_power_W", "peak traction power", 1e-6, "MW", "{:.3f}"),
-    ("peak_cell_current_A", "peak cell current", 1, "A", "{:.1f}"),
-    ("soc_end_cruise", "SoC before braking", 100, "%", "{:.1f}"),
-    ("soc_final", "SoC at arrival", 100, "%", "{:.1f}"),
-    ("travel_time_avg_s", "average travel time T_avg", 1 / 60, "min", "{:.2f}"),
-    ("travel_time_s", "travel time", 1 / 60, "min", "{:.2f}"),
-    ("energy_Wh_per_pax_km", "energy", 1, "Wh/(pax km)", "{:.2f}"),
-    ("O1_MW_per_min", "O1 = max P / T_avg", 1, "MW/min", "{:.4f}"),
-    ("O2_Wh_per_km_pax_min", "O2 = E / T_avg", 1, "Wh/(km pax min)", "{:.4f}"),
-)
 VIOLATION_UNITS = {"speed": "m/s", "current": "A", "power": "W", "soc": "(SoC)",
                    "time": "m/s of mean speed"}
 
@@ -54,15 +35,53 @@ def _cmd_evaluate(args) -> int:
     zones = ", ".join(f"{z.name} {a:g} g" for z, a in zip(exp.route.propelled_zones, args.accel_g))
     print(f"{exp.route.name} ({exp.route.length_km:g} km), Ns x Np = {m['n_series']} x "
           f"{m['n_parallel']}, {zones}")
-    for key, label, scale, unit, fmt in DISPLAY:
-        scale = 1 / exp.route.gravity_m_s2 if scale == "g" else scale
-        print(f"  {label:<28}{fmt.format(m[key] * scale):>14} {unit}")
+    for key, (label, _, unit, fmt) in DISPLAY.items():
+        print(f"  {label:<28}{fmt.format(display_value(exp, key, m[key])):>14} {unit}")
     if m["feasible"]:
         print("feasible: yes")
     else:
         bad = ", ".join(f"{k} {v:.4g} {VIOLATION_UNITS[k]}"
                         for k, v in sim.violations.items() if v > 0)
         print(f"feasible: no (violated by {bad})")
+    return 0
+
+
+class _ProgressPrinter:
+    """Progress on stderr: one updating line on a terminal, every 10 % otherwise."""
+
+    def __init__(self):
+        self.tty = sys.stderr.isatty()
+
+    def __call__(self, progress):
+        if self.tty:
+            end = "\n" if progress.generation == progress.generations else ""
+            print(f"\r{progress.line()}", end=end, file=sys.stderr, flush=True)
+        elif progress.generation % max(1, progress.generations // 10) == 0:
+            print(progress.line(), file=sys.stderr, flush=True)
+
+
+def _cmd_run(args) -> int:
+    from .explore import run_explorer  # pymoo and matplotlib load only when needed
+
+    exp = load_experiment(args.experiment)
+    run = run_explorer(exp, args.out, resume=args.resume,
+                       on_progress=None if args.quiet else _ProgressPrinter())
+    info, front = run.info, run.front
+    if info["status"] != "complete":
+        print(f"hlevo: interrupted after generation {info['generations_done']}: the front so far "
+              f"is in {run.path}; continue with: hlevo run {args.experiment} --resume"
+              + (f" --out {args.out}" if args.out else ""), file=sys.stderr)
+        return 130
+    if len(front):
+        print(f"{len(front)} Pareto-optimal feasible designs: Np {front.n_parallel.min()}.."
+              f"{front.n_parallel.max()} ({front.n_cells.min():,}..{front.n_cells.max():,} cells), "
+              f"||a||_2 {front.accel_norm.min():.2f}..{front.accel_norm.max():.2f} m/s^2, "
+              f"T_avg {front.travel_time_avg_s.max() / 60:.1f}..{front.travel_time_avg_s.min() / 60:.1f}"
+              f" min; {info['n_eval']:,} designs in {info['wall_time_s']:.1f} s")
+    else:
+        print(f"no feasible design found in {info['n_eval']:,} evaluations")
+    print(f"wrote {run.path}/: front.csv, evaluations.parquet, run.json, pareto.png, "
+          "hypervolume.png")
     return 0
 
 
@@ -78,6 +97,12 @@ def build_parser() -> argparse.ArgumentParser:
                     help="one acceleration per propelled zone, in g")
     ev.add_argument("--json", action="store_true", help="print metrics as JSON")
     ev.set_defaults(func=_cmd_evaluate)
+    run = sub.add_parser("run", help="NSGA-II: the Pareto front of pack size vs ||a||_2")
+    run.add_argument("experiment", help="experiment YAML file")
+    run.add_argument("--out", default=None, help="run folder (default: the experiment's output)")
+    run.add_argument("--resume", action="store_true", help="continue an interrupted run")
+    run.add_argument("--quiet", action="store_true", help="no progress display")
+    run.set_defaults(func=_cmd_run)
     return parser
 
 

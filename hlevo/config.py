@@ -301,11 +301,24 @@ class Pack(_FromDict):
 class Search(_FromDict):
     """NSGA-II settings of the design explorer."""
 
-    population_size: int = _num(3, 1e6, default=100)
-    generations: int = _num(0, 1e6, default=100)
+    population_size: int = _num(3, 1e6, default=300)
+    generations: int = _num(0, 1e6, default=400)
     seed: int = _num(0, 2**32, lo_open=False, default=1)
     knots: dict[str, int] = field(default_factory=dict)
     objectives: tuple[str, ...] = ("n_cells", "-accel_norm")
+    checkpoint_every: int = _num(0, 1e6, default=10)
+
+    def _check(self, err):
+        from .explore import OBJECTIVES  # the registry lives with the explorer
+
+        if not 2 <= len(self.objectives) <= 3:
+            err("objectives", f"give two or three objectives, got {len(self.objectives)}")
+        for i, name in enumerate(self.objectives):
+            if name.lstrip("-") not in OBJECTIVES:
+                err(f"objectives[{i}]", f"unknown objective {name!r}; allowed: "
+                    f"{', '.join(OBJECTIVES)} (a leading '-' maximises)")
+        if len({n.lstrip("-") for n in self.objectives}) < len(self.objectives):
+            err("objectives", "each metric may appear once")
 
 
 # ----------------------------------------------------------------------------- the experiment

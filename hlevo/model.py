@@ -32,6 +32,34 @@ METRICS = ("n_series", "n_parallel", "n_cells", "mass_kg", "bess_mass_kg", "ps_m
            "travel_time_s", "energy_Wh_per_pax_km", "O1_MW_per_min", "O2_Wh_per_km_pax_min",
            "feasible")
 
+#: How a designer reads each metric: label, scale from SI (``"g"``: divide by the route's g),
+#: unit and number format. One place for the CLI, tables and figure axes.
+DISPLAY = {
+    "n_cells": ("cells Ns x Np", 1, "", "{:,.0f}"),
+    "mass_kg": ("capsule mass", 1e-3, "t", "{:.3f}"),
+    "bess_mass_kg": ("battery mass", 1e-3, "t", "{:.3f}"),
+    "ps_mass_kg": ("motor + inverter mass", 1e-3, "t", "{:.3f}"),
+    "accel_norm": ("||a||_2", 1, "m/s^2", "{:.3f}"),
+    "peak_speed_m_s": ("peak speed", 3.6, "km/h", "{:.1f}"),
+    "peak_accel_m_s2": ("peak acceleration", "g", "g", "{:.3f}"),
+    "peak_traction_power_W": ("peak traction power", 1e-6, "MW", "{:.3f}"),
+    "peak_cell_current_A": ("peak cell current", 1, "A", "{:.1f}"),
+    "soc_end_cruise": ("SoC before braking", 100, "%", "{:.1f}"),
+    "soc_final": ("SoC at arrival", 100, "%", "{:.1f}"),
+    "travel_time_avg_s": ("average travel time T_avg", 1 / 60, "min", "{:.2f}"),
+    "travel_time_s": ("travel time", 1 / 60, "min", "{:.2f}"),
+    "energy_Wh_per_pax_km": ("energy", 1, "Wh/(pax km)", "{:.2f}"),
+    "O1_MW_per_min": ("O1 = max P / T_avg", 1, "MW/min", "{:.4f}"),
+    "O2_Wh_per_km_pax_min": ("O2 = E / T_avg", 1, "Wh/(km pax min)", "{:.4f}"),
+}
+
+
+def display_value(experiment: Experiment, key: str, value):
+    """``value`` of metric ``key`` in the unit of :data:`DISPLAY`."""
+    scale = DISPLAY[key][1]
+    return value / experiment.route.gravity_m_s2 if scale == "g" else value * scale
+
+
 _ACCEL_TOL_M_S2 = 1e-9  # accelerations this far outside a zone's bounds are rounding
 
 

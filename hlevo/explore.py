@@ -1,0 +1,373 @@
+"""NSGA-II design explorer: the whole front of pack size against acceleration norm.
+
+The pymoo problem evaluates a whole population with one batch-kernel call; constraints are
+pymoo inequality constraints (``G <= 0``), so NSGA-II's feasibility-first rule applies.
+Np is a whole number throughout: sampled, crossed and mutated as a real gene, then rounded
+by :class:`WholeNp` before any evaluation.
+"""
+
+from __future__ import annotations
+
+import pickle
+import signal
+import time
+from collections.abc import Callable
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from pymoo.algorithms.moo.nsga2 import NSGA2
+from pymoo.core.problem import Problem
+from pymoo.core.repair import Repair
+from pymoo.core.sampling import Sampling
+from pymoo.indicators.hv import HV
+from pymoo.operators.crossover.sbx import SBX
+from pymoo.operators.mutation.pm import PM
+from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
+
+from . import kernel, plots, store
+from .config import ConfigError, Experiment
+from .model import Evaluation, default_n_series, evaluate, pack_masses_kg
+from .physics import max_cell_power_W
+from .profile import DesignSpace
+
+__all__ = ["OBJECTIVES", "CapsuleProblem", "ProfileSampling", "Progress", "WholeNp", "constraints", "explore",
+           "front_indices", "hypervolume", "make_algorithm", "objectives"]
+
+
+def _n_cells_range(e: Experiment):
+    ns = default_n_series(e)
+    return ns * e.pack.n_parallel_min, ns * e.pack.n_parallel_max
+
+
+def _p_max_cell(e: Experiment) -> float:
+    c = e.cell
+    return max_cell_power_W(float(c.ocv_at(c.soc_max)), c.r_cell_ohm, c.i_max_A)
+
+
+def _energy_range(e: Experiment):
+    """Energy per pax km cannot exceed the largest pack's usable energy."""
+    c, cap = e.cell, e.capsule
+    wh = (_n_cells_range(e)[1] * c.capacity_Ah * c.v_max_V * (c.soc_max - c.soc_min)
+          / cap.charging_efficiency)
+    return 0.0, wh / (cap.passengers * e.route.length_km)
+
+
+#: Metrics that may be objectives, with the range [best, worst] each takes over feasible
+#: designs of an experiment: the fixed normalisation of the hypervolume.
+OBJECTIVES: dict[str, Callable[[Experiment], tuple[float, float]]] = {
+    "n_cells": _n_cells_range,
+    "accel_norm": lambda e: tuple(float(np.linalg.norm(b)) for b in e.route.accel_bounds_m_s2()),
+    "travel_time_avg_s": lambda e: (e.route.fastest_avg_time_s(), e.route.t_max_s),
+    "energy_Wh_per_pax_km": _energy_range,
+    "peak_traction_power_W": lambda e: (0.0, e.propulsion.efficiency * _n_cells_range(e)[1]
+                                        * _p_max_cell(e)),
+    "mass_kg": lambda e: tuple(float(m) for m in pack_masses_kg(e, np.array(_n_cells_range(e)))[0]),
+    "peak_cell_current_A": lambda e: (0.0, e.cell.i_max_A),
+}
+
+
+def objectives(experiment: Experiment, metrics: dict) -> np.ndarray:
+    """(designs, objectives) to minimise: the metric, negated for a '-' (maximised) one."""
+    cols = [(-1.0 if name.startswith("-") else 1.0) * np.asarray(metrics[name.lstrip("-")], float)
+            for name in experiment.search.objectives]
+    return np.column_stack(cols)
+
+
+def _normalised(experiment: Experiment, F: np.ndarray) -> np.ndarray:
+    """Objectives scaled so that the range of :data:`OBJECTIVES` maps to [0, 1] (0 = best)."""
+    best, worst = [], []
+    for name in experiment.search.objectives:
+        lo, hi = OBJECTIVES[name.lstrip("-")](experiment)
+        best.append(-hi if name.startswith("-") else lo)
+        worst.append(-lo if name.startswith("-") else hi)
+    best, worst = np.array(best), np.array(worst)
+    return (F - best) / (worst - best)
+
+
+def hypervolume(experiment: Experiment, F: np.ndarray) -> float:
+    """Hypervolume of objective vectors ``F`` in the normalised box, reference point at 1."""
+    if len(F) == 0:
+        return 0.0
+    Fn = _normalised(experiment, np.atleast_2d(F))
+    return float(HV(ref_point=np.ones(Fn.shape[1]))(Fn))
+
+
+def constraints(experiment: Experiment, result: Evaluation) -> np.ndarray:
+    """(designs, 5) pymoo inequality constraints: each violation over its natural scale.
+
+    All are 0 for a feasible design and positive otherwise: speed / v_max, current / I_max,
+    power / pack maximum power, SoC shortfall, mean-speed shortfall / required mean speed.
+    """
+    route, cell, v = experiment.route, experiment.cell, result.violations
+    n_cells = result.metrics["n_cells"]
+    scale = {"speed": route.v_max_m_s, "current": cell.i_max_A,
+             "power": n_cells * _p_max_cell(experiment), "soc": 1.0,
+             "time": route.length_m / route.t_max_s}
+    return np.column_stack([v[name] / scale[name] for name in kernel.VIOLATIONS])
+
+
+def front_indices(F: np.ndarray, G: np.ndarray) -> np.ndarray:
+    """Indices of the feasible, non-dominated, distinct rows of ``F`` (first of equal rows)."""
+    feasible = np.flatnonzero(np.all(G <= 0, axis=1))
+    if feasible.size == 0:
+        return feasible
+    _, first = np.unique(F[feasible], axis=0, return_index=True)
+    candidates = feasible[np.sort(first)]
+    nd = NonDominatedSorting().do(F[candidates], only_non_dominated_front=True)
+    return np.sort(candidates[nd])
+
+
+class CapsuleProblem(Problem):
+    """pymoo problem over an experiment's :class:`DesignSpace`, vectorised over the population."""
+
+    def __init__(self, experiment: Experiment):
+        self.experiment = experiment
+        self.space = DesignSpace(experiment)
+        xl, xu = self.space.bounds
+        super().__init__(n_var=self.space.n_var, n_obj=len(experiment.search.objectives),
+                         n_ieq_constr=len(kernel.VIOLATIONS), xl=xl, xu=xu)
+
+    def evaluate_designs(self, X) -> Evaluation:
+        """hlevo metrics of design vectors (one batch-kernel call)."""
+        return evaluate(self.experiment, self.space.accel(X), self.space.n_parallel(X))
+
+    def _evaluate(self, X, out, *args, **kwargs):
+        result = self.evaluate_designs(X)
+        out["F"] = objectives(self.experiment, result.metrics)
+        out["G"] = constraints(self.experiment, result)
+
+
+class ProfileSampling(Sampling):
+    """Initial designs: spline coefficients ``u**p``, ``p`` log-uniform in [1, 20] per design.
+
+    Uniform coefficients give mid-range accelerations that only large packs can deliver;
+    raising them to a random power spreads the first population from such profiles down to
+    the gentle ones that the smallest feasible packs need. Np is uniform over its bounds.
+    """
+
+    def _do(self, problem, n_samples, random_state=None, **kwargs):
+        X = random_state.random((n_samples, problem.n_var))
+        power = np.exp(random_state.uniform(0.0, np.log(20.0), (n_samples, 1)))
+        X[:, :-1] **= power
+        X[:, -1] = problem.xl[-1] + X[:, -1] * (problem.xu[-1] - problem.xl[-1])
+        return X
+
+
+class WholeNp(Repair):
+    """Round the Np gene (the last) to a whole number of cells."""
+
+    def _do(self, problem, X, **kwargs):
+        X[:, -1] = np.clip(np.round(X[:, -1]), problem.xl[-1], problem.xu[-1])
+        return X
+
+
+def make_algorithm(experiment: Experiment) -> NSGA2:
+    """NSGA-II (SBX, polynomial mutation; pymoo's defaults), whole-number Np, no duplicates."""
+    s = experiment.search
+    algorithm = NSGA2(pop_size=s.population_size, sampling=ProfileSampling(),
+                      crossover=SBX(eta=15, prob=0.9), mutation=PM(eta=20), repair=WholeNp(),
+                      eliminate_duplicates=True)
+    algorithm.setup(CapsuleProblem(experiment), termination=("n_gen", s.generations),
+                    seed=s.seed, verbose=False)
+    return algorithm
+
+
+@dataclass
+class State:
+    """Everything a run needs to go on where it stopped: pickled as the checkpoint."""
+
+    algorithm: NSGA2
+    config_hash: str
+    generations: list[np.ndarray] = field(default_factory=list)  # per evaluation
+    X: list[np.ndarray] = field(default_factory=list)
+    F: list[np.ndarray] = field(default_factory=list)
+    G: list[np.ndarray] = field(default_factory=list)
+    history: list[dict] = field(default_factory=list)  # per generation
+    elapsed_s: float = 0.0
+
+    @property
+    def n_eval(self) -> int:
+        return int(sum(len(x) for x in self.X))
+
+    def arrays(self):
+        """All evaluations so far: generation, X, F, G."""
+        n_var = self.algorithm.problem.n_var
+        if not self.X:
+            n_obj, n_g = self.algorithm.problem.n_obj, self.algorithm.problem.n_ieq_constr
+            return np.empty(0, int), np.empty((0, n_var)), np.empty((0, n_obj)), np.empty((0, n_g))
+        return (np.concatenate(self.generations), np.vstack(self.X), np.vstack(self.F),
+                np.vstack(self.G))
+
+    def dumps(self) -> bytes:
+        return pickle.dumps(self, protocol=pickle.HIGHEST_PROTOCOL)
+
+
+@dataclass(frozen=True)
+class Progress:
+    """What a run reports after each generation."""
+
+    generation: int
+    generations: int
+    n_eval: int
+    feasible_share: float
+    hypervolume: float
+    elapsed_s: float
+
+    @property
+    def eta_s(self) -> float:
+        return self.elapsed_s / self.generation * (self.generations - self.generation)
+
+    def line(self) -> str:
+        return (f"gen {self.generation:>4}/{self.generations}  evals {self.n_eval:>7,}  "
+                f"feasible {100 * self.feasible_share:5.1f} %  HV {self.hypervolume:.4f}  "
+                f"ETA {self.eta_s:5.1f} s")
+
+
+class _StopRequest:
+    """First Ctrl-C asks the loop to stop after the current generation; a second one aborts."""
+
+    def __init__(self):
+        self.requested = False
+
+    def __call__(self, signum, frame):
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
+
+
+@contextmanager
+def _graceful_sigint():
+    stop = _StopRequest()
+    try:
+        previous = signal.signal(signal.SIGINT, stop)
+    except ValueError:  # not the main thread: no signal handling
+        previous = None
+    try:
+        yield stop
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
+
+
+def explore(state: State, on_generation: Callable[[State, Progress], None] | None = None,
+            checkpoint: Callable[[State], None] | None = None) -> bool:
+    """Advance NSGA-II generation by generation until done or interrupted (SIGINT).
+
+    ``on_generation`` is called after each generation, ``checkpoint`` every
+    ``search.checkpoint_every`` generations. Returns True when the run is complete.
+    """
+    algorithm = state.algorithm
+    experiment = algorithm.problem.experiment
+    every = experiment.search.checkpoint_every
+    with _graceful_sigint() as stop:
+        while algorithm.has_next() and not stop.requested:
+            t0 = time.perf_counter()
+            infills = algorithm.ask()
+            algorithm.evaluator.eval(algorithm.problem, infills, algorithm=algorithm)
+            algorithm.tell(infills=infills)
+            X, F, G = infills.get("X", "F", "G")
+            gen = int(algorithm.n_iter) - 1
+            state.generations.append(np.full(len(X), gen))
+            state.X.append(X)
+            state.F.append(F)
+            state.G.append(G)
+            pop_F, pop_G = algorithm.pop.get("F", "G")
+            feasible = np.all(pop_G <= 0, axis=1)
+            hv = hypervolume(experiment, pop_F[feasible])
+            share = float(np.mean(feasible))
+            state.elapsed_s += time.perf_counter() - t0
+            state.history.append({"generation": gen, "n_eval": state.n_eval,
+                                  "hypervolume": hv, "feasible_share": share})
+            if on_generation is not None:
+                on_generation(state, Progress(gen, experiment.search.generations, state.n_eval,
+                                              share, hv, state.elapsed_s))
+            if checkpoint is not None and every and gen % every == 0:
+                checkpoint(state)
+    return not algorithm.has_next()
+
+
+
+def evaluations_frame(state: State) -> pd.DataFrame:
+    """Every evaluated design: generation, decision vector, F (f:...) and G (g:...)."""
+    problem = state.algorithm.problem
+    gen, X, F, G = state.arrays()
+    frame = pd.DataFrame(X, columns=problem.space.names)
+    frame.insert(0, "generation", gen)
+    for k, name in enumerate(problem.experiment.search.objectives):
+        frame[f"f:{name}"] = F[:, k]
+    for k, name in enumerate(kernel.VIOLATIONS):
+        frame[f"g:{name}"] = G[:, k]
+    return frame
+
+
+def front_frame(state: State) -> pd.DataFrame:
+    """The feasible, non-dominated designs among all evaluations, with all their metrics."""
+    problem = state.algorithm.problem
+    evals = evaluations_frame(state)
+    F = evals.filter(like="f:").to_numpy()
+    G = evals.filter(like="g:").to_numpy()
+    front = evals.iloc[front_indices(F, G)].drop(columns=evals.filter(like="g:").columns)
+    front = front.reset_index(drop=True)
+    front["n_parallel"] = front["n_parallel"].astype(np.int64)
+    if len(front):
+        X = front[problem.space.names].to_numpy()
+        metrics = problem.evaluate_designs(X).frame().drop(columns=["n_parallel"])
+        front = pd.concat([front, metrics], axis=1)
+    return front.sort_values(f"f:{problem.experiment.search.objectives[0]}",
+                             kind="stable").reset_index(drop=True)
+
+
+def write_results(folder: Path, state: State, complete: bool) -> None:
+    """Write the run folder (front, evaluations, run.json, figures) for ``state``."""
+    experiment = state.algorithm.problem.experiment
+    front, evals = front_frame(state), evaluations_frame(state)
+    history = pd.DataFrame(state.history)
+    store.write_frame_csv(folder / "front.csv", front)
+    store.write_frame_parquet(folder / "evaluations.parquet", evals)
+    s = experiment.search
+    store.write_json(folder / "run.json", {
+        "kind": "nsga2", "status": "complete" if complete else "interrupted",
+        "experiment": str(experiment.source), "seed": s.seed,
+        "population_size": s.population_size, "generations": s.generations,
+        "generations_done": len(state.history), "objectives": list(s.objectives),
+        "config_hash": state.config_hash, "versions": store.versions(),
+        "wall_time_s": round(state.elapsed_s, 3), "n_eval": state.n_eval, "n_front": len(front),
+        "history": state.history,
+    })
+    plots.save(plots.pareto_figure(experiment, evals, front), folder, "pareto")
+    plots.save(plots.hypervolume_figure(history), folder, "hypervolume")
+
+
+def run_explorer(experiment: Experiment, out: str | Path | None = None, *, resume: bool = False,
+                 on_progress: Callable[[Progress], None] | None = None) -> store.Run:
+    """Run NSGA-II on ``experiment`` into a run folder; Ctrl-C stops cleanly, resumable.
+
+    ``out`` defaults to the experiment's ``output``. With ``resume`` the interrupted run in
+    ``out`` continues from its checkpoint. Returns the run folder read back.
+    """
+    folder = Path(out) if out is not None else experiment.output_dir
+    if resume:
+        state = store.load_checkpoint(folder, experiment)
+        state.algorithm.problem.experiment = experiment  # same hash: same content, new source
+    else:
+        if (folder / store.CHECKPOINT).exists():
+            raise ConfigError(folder, "--out", "holds an interrupted run: continue it with "
+                              "--resume, or choose another folder")
+        folder.mkdir(parents=True, exist_ok=True)
+        state = State(make_algorithm(experiment), store.config_hash(experiment))
+    store.write_config(folder, experiment)
+
+    def report(state, progress):
+        if on_progress is not None:
+            on_progress(progress)
+
+    complete = explore(state, report, checkpoint=lambda s: store.save_checkpoint(folder, s))
+    if not complete:
+        store.save_checkpoint(folder, state)
+    write_results(folder, state, complete)
+    if complete:
+        (folder / store.CHECKPOINT).unlink(missing_ok=True)
+    return store.load_run(folder)

@@ -1,0 +1,97 @@
+"""Figures for design reviews: one style, units on every axis, PNG and SVG."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from .config import Experiment  # noqa: E402
+from .model import DISPLAY, display_value  # noqa: E402
+from .store import write_atomic  # noqa: E402
+
+__all__ = ["axis_label", "hypervolume_figure", "pareto_figure", "save"]
+
+STYLE = {
+    "figure.figsize": (7.0, 4.4), "figure.dpi": 110, "savefig.dpi": 160,
+    "font.size": 10, "axes.titlesize": 11, "axes.labelsize": 10, "axes.grid": True,
+    "grid.alpha": 0.3, "axes.spines.top": False, "axes.spines.right": False,
+    "legend.frameon": False, "svg.fonttype": "none",
+}
+FRONT_COLOR = "#d62728"
+CMAP = "viridis"
+
+
+def axis_label(key: str) -> str:
+    """'label [unit]' of a metric, from :data:`hlevo.model.DISPLAY`."""
+    label, _, unit, _ = DISPLAY[key]
+    label = label.replace("||a||_2", r"$\|a\|_2$")
+    return f"{label} [{unit.replace('^2', '²')}]" if unit else label
+
+
+def save(fig, folder: Path, name: str) -> list[Path]:
+    """Write ``fig`` as ``name.png`` and ``name.svg`` (atomically) and close it."""
+    paths = []
+    for ext in ("png", "svg"):
+        buf = io.BytesIO()
+        fig.savefig(buf, format=ext, bbox_inches="tight")
+        path = Path(folder) / f"{name}.{ext}"
+        write_atomic(path, buf.getvalue())
+        paths.append(path)
+    plt.close(fig)
+    return paths
+
+
+def _metric_of_objective(name: str) -> str:
+    return name.lstrip("-")
+
+
+def pareto_figure(experiment: Experiment, evaluations: pd.DataFrame, front: pd.DataFrame,
+                  title: str | None = None):
+    """Front of the first two objectives, coloured by average travel time.
+
+    Every evaluated feasible design is a grey dot; the front's designs are connected and
+    coloured by T_avg. Axes show the objectives' metrics in designer units.
+    """
+    objectives = experiment.search.objectives
+    xk, yk = (_metric_of_objective(o) for o in objectives[:2])
+    sign = [(-1.0 if o.startswith("-") else 1.0) for o in objectives[:2]]
+    with plt.rc_context(STYLE):
+        fig, ax = plt.subplots()
+        feasible = evaluations[(evaluations.filter(like="g:") <= 0).all(axis=1)]
+        ax.scatter(display_value(experiment, xk, sign[0] * feasible[f"f:{objectives[0]}"]),
+                   display_value(experiment, yk, sign[1] * feasible[f"f:{objectives[1]}"]),
+                   s=4, color="0.75", lw=0, label=f"feasible designs evaluated ({len(feasible):,})",
+                   rasterized=True)
+        if len(front):
+            x = display_value(experiment, xk, front[xk])
+            y = display_value(experiment, yk, front[yk])
+            ax.plot(x, y, color=FRONT_COLOR, lw=1, zorder=2)
+            sc = ax.scatter(x, y, c=front["travel_time_avg_s"] / 60, cmap=CMAP, s=28,
+                            edgecolor=FRONT_COLOR, linewidth=0.8, zorder=3,
+                            label=f"Pareto front ({len(front)} designs)")
+            fig.colorbar(sc, ax=ax, label=axis_label("travel_time_avg_s"))
+        ax.set_xlabel(axis_label(xk))
+        ax.set_ylabel(axis_label(yk))
+        ax.set_title(title or f"{experiment.route.name} ({experiment.route.length_km:g} km)")
+        ax.legend(loc="lower right")
+    return fig
+
+
+def hypervolume_figure(history: pd.DataFrame, title: str = "Convergence"):
+    """Hypervolume of the feasible front against the number of evaluations."""
+    with plt.rc_context(STYLE):
+        fig, ax = plt.subplots(figsize=(6.0, 3.6))
+        ax.plot(history["n_eval"], history["hypervolume"], color=FRONT_COLOR, lw=1.5)
+        ax.set_xlabel("designs evaluated")
+        ax.set_ylabel("hypervolume (normalised objectives)")
+        ax.set_ylim(bottom=0)
+        final = history["hypervolume"].iloc[-1] if len(history) else np.nan
+        ax.set_title(f"{title}: final hypervolume {final:.4f}")
+    return fig

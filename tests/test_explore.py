@@ -1,0 +1,176 @@
+"""The NSGA-II explorer: design vector, pymoo problem, determinism, resume, run folders."""
+
+import dataclasses
+import itertools
+import json
+import signal
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import hlevo
+from hlevo import explore
+from hlevo.cli import main
+from hlevo.profile import DesignSpace, bspline_basis, constant_per_zone
+from hlevo.store import load_run
+
+
+def small(exp, population=24, generations=8, seed=3, **search):
+    return dataclasses.replace(exp, search=dataclasses.replace(
+        exp.search, population_size=population, generations=generations, seed=seed, **search))
+
+
+@pytest.mark.parametrize("n_knots", [1, 2, 3, 4, 7])
+def test_bspline_basis_is_a_partition_of_unity(n_knots):
+    basis = bspline_basis(n_knots, 210)
+    assert basis.shape == (210, n_knots)
+    assert np.all(basis >= 0)
+    np.testing.assert_allclose(basis.sum(axis=1), 1.0, rtol=1e-14)
+
+
+def test_design_vector_maps_inside_the_zone_bounds(gz):
+    space = DesignSpace(gz)
+    assert space.names == ["M1_c0", "M1_c1", "M1_c2", "M1_c3", "M2_c0", "M2_c1", "M2_c2",
+                           "M2_c3", "M3_c0", "M3_c1", "n_parallel"]
+    rng = np.random.default_rng(0)
+    xl, xu = space.bounds
+    X = xl + rng.random((500, space.n_var)) * (xu - xl)
+    X[:, -1] = np.round(X[:, -1])
+    X[:5, :-1] = [[0], [1], [0.5], [1e-300], [1 - 1e-16]]  # extremes
+    accel = space.accel(X)
+    lo, hi = gz.route.accel_bounds_m_s2()
+    assert accel.shape == (500, gz.route.n_propelled)
+    assert np.all(accel >= lo) and np.all(accel <= hi)
+    np.testing.assert_allclose(accel[0], lo, rtol=1e-15)  # basis sums to 1 within an ulp
+    np.testing.assert_allclose(accel[1], hi, rtol=1e-15)
+    # equal coefficients in a zone give a constant acceleration there
+    np.testing.assert_allclose(accel[2], constant_per_zone(gz.route, [0.475, 0.325, 0.0005]),
+                               rtol=1e-12)
+    with pytest.raises(ValueError, match="whole number"):
+        space.n_parallel(X[:1] + np.append(np.zeros(space.n_var - 1), 0.5))
+
+
+def test_population_is_evaluated_in_one_kernel_call(gz, monkeypatch):
+    calls = []
+    original = explore.evaluate
+    monkeypatch.setattr(explore, "evaluate", lambda *a, **k: calls.append(len(a[1])) or original(*a, **k))
+    algorithm = explore.make_algorithm(small(gz))
+    state = explore.State(algorithm, "test")
+    assert explore.explore(state)
+    assert len(calls) == 8 and sum(calls) == state.n_eval
+    gen, X, F, G = state.arrays()
+    assert np.all(X[:, -1] == np.round(X[:, -1]))  # whole Np throughout
+    assert np.all((X[:, -1] >= 1) & (X[:, -1] <= gz.pack.n_parallel_max))
+
+
+def test_front_indices_keeps_feasible_nondominated_distinct():
+    F = np.array([[1, 5], [2, 3], [2, 3], [3, 4], [0, 9], [4, 1]], float)
+    G = np.array([[0], [0], [0], [0], [0.1], [0]], float)
+    np.testing.assert_array_equal(explore.front_indices(F, G), [0, 1, 5])
+
+
+def test_same_seed_same_front(gz, tmp_path):
+    a = explore.run_explorer(small(gz), tmp_path / "a").front
+    b = explore.run_explorer(small(gz), tmp_path / "b").front
+    pd.testing.assert_frame_equal(a, b)
+    c = explore.run_explorer(small(gz, seed=4), tmp_path / "c").front
+    assert not c.equals(a)
+
+
+def test_interrupted_run_resumes_to_the_uninterrupted_front(gz, tmp_path):
+    exp = small(gz, generations=10, checkpoint_every=3)
+    reference = explore.run_explorer(exp, tmp_path / "ref").front
+
+    def ctrl_c_at_generation_5(progress):
+        if progress.generation == 5:
+            signal.raise_signal(signal.SIGINT)
+
+    stopped = explore.run_explorer(exp, tmp_path / "run", on_progress=ctrl_c_at_generation_5)
+    assert stopped.info["status"] == "interrupted"
+    assert stopped.info["generations_done"] == 5
+    assert (tmp_path / "run" / "checkpoint.pkl").exists()
+    assert len(stopped.front) > 0  # the front so far is written
+    with pytest.raises(hlevo.ConfigError, match="interrupted run"):
+        explore.run_explorer(exp, tmp_path / "run")  # would overwrite it
+    with pytest.raises(hlevo.ConfigError, match="differs"):
+        explore.run_explorer(small(gz, generations=11), tmp_path / "run", resume=True)
+    resumed = explore.run_explorer(exp, tmp_path / "run", resume=True)
+    assert resumed.info["status"] == "complete"
+    assert not (tmp_path / "run" / "checkpoint.pkl").exists()
+    pd.testing.assert_frame_equal(resumed.front, reference)
+    assert resumed.info["n_eval"] == load_run(tmp_path / "ref").info["n_eval"]
+    with pytest.raises(hlevo.ConfigError, match="complete: nothing to resume"):
+        explore.run_explorer(exp, tmp_path / "run", resume=True)
+
+
+def test_run_folder_and_front_rows_resimulate(gz, tmp_path):
+    run = explore.run_explorer(small(gz, population=40, generations=15), tmp_path / "run")
+    for name in ("front.csv", "evaluations.parquet", "config.yaml", "run.json", "pareto.png",
+                 "pareto.svg", "hypervolume.png", "hypervolume.svg"):
+        assert (tmp_path / "run" / name).stat().st_size > 0, name
+    info = json.loads((tmp_path / "run" / "run.json").read_text())
+    assert info["n_eval"] == len(run.evaluations) == 40 * 15
+    assert [h["generation"] for h in info["history"]] == list(range(1, 16))
+    assert set(info["versions"]) >= {"numpy", "numba", "pymoo"}
+    front = run.front
+    assert len(front) > 3 and front["n_parallel"].dtype == np.int64
+    assert front["feasible"].all()
+    for i in range(len(front)):
+        sim = run.simulate(i)
+        assert sim.metrics["feasible"]
+        assert sim.metrics["n_cells"] == front.loc[i, "n_cells"] == front.loc[i, "f:n_cells"]
+        assert sim.metrics["accel_norm"] == pytest.approx(-front.loc[i, "f:-accel_norm"], rel=1e-12)
+        assert sim.metrics["travel_time_avg_s"] == pytest.approx(front.loc[i, "travel_time_avg_s"],
+                                                                 rel=1e-12)
+    # non-dominated: more cells always buys a larger ||a||_2
+    assert np.all(np.diff(front["n_cells"]) > 0) and np.all(np.diff(front["accel_norm"]) > 0)
+
+
+def constant_profile_front_hv(exp):
+    """Brute force over constant-per-zone profiles and every Np: a front to beat."""
+    levels = itertools.product(np.linspace(0.05, 0.9, 12), np.linspace(0.05, 0.6, 8),
+                               np.linspace(0, 0.001, 3))
+    A = np.array([constant_per_zone(exp.route, lv) for lv in levels])
+    n_par = np.arange(1, exp.pack.n_parallel_max + 1)
+    ev = hlevo.evaluate(exp, np.repeat(A, len(n_par), 0), np.tile(n_par, len(A)))
+    F = explore.objectives(exp, ev.metrics)
+    G = explore.constraints(exp, ev)
+    return explore.hypervolume(exp, F[explore.front_indices(F, G)])
+
+
+@pytest.mark.slow
+def test_front_beats_brute_force_over_constant_profiles(gz, tmp_path):
+    exp = small(gz, population=100, generations=60, seed=1)
+    run = explore.run_explorer(exp, tmp_path / "run")
+    hv = explore.hypervolume(exp, run.front.filter(like="f:").to_numpy())
+    assert hv > 1.02 * constant_profile_front_hv(exp)
+
+
+@pytest.mark.slow
+def test_main_job_spans_the_front_from_the_smallest_pack(tmp_path, capsys):
+    """``hlevo run experiments/geneva_zurich.yaml`` with its default budget."""
+    from conftest import EXPERIMENTS
+    assert main(["run", str(EXPERIMENTS["geneva_zurich"]), "--out", str(tmp_path), "--quiet"]) == 0
+    run = load_run(tmp_path)
+    front = run.front
+    assert len(front) >= 40
+    # the smallest feasible pack with constant accelerations per zone is Np = 17 (358 x 17)
+    assert front.n_parallel.min() <= 18
+    assert front.n_parallel.max() >= 100  # up to where ||a||_2 gains little per cell
+    for i in range(0, len(front), 7):
+        assert run.simulate(i).metrics["feasible"]
+
+
+def test_cli_run_and_its_errors(gz, tmp_path, capsys):
+    path = tmp_path / "exp.yaml"
+    text = (gz.source.read_text().replace("population_size: 300", "population_size: 16")
+            .replace("generations: 400", "generations: 4")
+            .replace("../problems", str(gz.source.parents[1] / "problems")))
+    path.write_text(text)
+    out = tmp_path / "run"
+    assert main(["run", str(path), "--out", str(out), "--quiet"]) == 0
+    stdout = capsys.readouterr().out
+    assert "Pareto-optimal feasible designs" in stdout and str(out) in stdout
+    assert main(["run", str(path), "--out", str(out), "--resume"]) == 2
+    assert "nothing to resume" in capsys.readouterr().err
