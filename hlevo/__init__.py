@@ -2,7 +2,8 @@
 
 from .config import ConfigError, Experiment, load_experiment
 from .model import Evaluation, Simulation, evaluate, simulate
+from .store import Run, load_run
 
-__all__ = ["ConfigError", "Evaluation", "Experiment", "Simulation", "evaluate",
-           "load_experiment", "simulate"]
+__all__ = ["ConfigError", "Evaluation", "Experiment", "Run", "Simulation", "evaluate",
+           "load_experiment", "load_run", "simulate"]
 __version__ = "0.1.0"

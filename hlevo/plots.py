@@ -13,7 +13,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from .config import Experiment  # noqa: E402
-from .model import DISPLAY, display_value  # noqa: E402
+from .model import DISPLAY, default_n_series, display_value  # noqa: E402
 from .store import write_atomic  # noqa: E402
 
 __all__ = ["axis_label", "hypervolume_figure", "pareto_figure", "save"]
@@ -79,7 +79,12 @@ def pareto_figure(experiment: Experiment, evaluations: pd.DataFrame, front: pd.D
             fig.colorbar(sc, ax=ax, label=axis_label("travel_time_avg_s"))
         ax.set_xlabel(axis_label(xk))
         ax.set_ylabel(axis_label(yk))
-        ax.set_title(title or f"{experiment.route.name} ({experiment.route.length_km:g} km)")
+        if xk == "n_cells":  # Ns is fixed: a second axis in Np
+            ns = default_n_series(experiment)
+            top = ax.secondary_xaxis("top", functions=(lambda n: n / ns, lambda p: p * ns))
+            top.set_xlabel(f"cells in parallel Np (Ns = {ns})")
+        ax.set_title(title or f"{experiment.route.name} ({experiment.route.length_km:g} km): "
+                     "Pareto front")
         ax.legend(loc="lower right")
     return fig
 

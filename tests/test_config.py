@@ -83,6 +83,10 @@ def test_all_missing_keys_in_one_message(tmp_path):
     (lambda d: d["pack"].update(n_parallel_max=10.5), "expected a whole number"),
     (lambda d: d["search"]["knots"].update(M4=3), "search.knots.M4: not a propelled zone"),
     (lambda d: d.update(route=3), "route: expected a path to a route file or a mapping"),
+    (lambda d: d["search"].update(objectives=["n_cells", "-accel"]),
+     "search.objectives[1]: unknown objective '-accel'; allowed: n_cells, accel_norm"),
+    (lambda d: d["search"].update(objectives=["n_cells"]), "give two or three objectives"),
+    (lambda d: d["search"].update(population_size=2), "search.population_size: 2 is outside"),
 ])
 def test_impossible_input_is_rejected_with_the_reason(tmp_path, edit, expected):
     assert expected in error(tmp_path, edit)

@@ -174,3 +174,14 @@ def test_cli_run_and_its_errors(gz, tmp_path, capsys):
     assert "Pareto-optimal feasible designs" in stdout and str(out) in stdout
     assert main(["run", str(path), "--out", str(out), "--resume"]) == 2
     assert "nothing to resume" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("objectives", [("n_cells", "travel_time_avg_s"),
+                                        ("n_cells", "-accel_norm", "energy_Wh_per_pax_km")])
+def test_other_objectives_from_the_metric_names(gz, tmp_path, objectives):
+    run = explore.run_explorer(small(gz, objectives=objectives), tmp_path / "run")
+    assert [c for c in run.front if c.startswith("f:")] == [f"f:{o}" for o in objectives]
+    assert len(run.front) > 0 and run.front.feasible.all()
+    F = run.front.filter(like="f:").to_numpy()
+    assert explore.front_indices(F, np.zeros((len(F), 1))).size == len(F)  # non-dominated
+    assert 0 < run.info["history"][-1]["hypervolume"] <= 1
