@@ -1,4 +1,4 @@
-"""Command line: ``hlevo run``, ``hlevo evaluate``.
+"""Command line: ``hlevo run``, ``hlevo report``, ``hlevo evaluate``.
 
 User errors (bad files, keys, values) print one line to stderr and exit with code 2.
 """
@@ -8,6 +8,8 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+
+import pandas as pd
 
 from .config import ConfigError, load_experiment
 from .model import DISPLAY, display_value, simulate
@@ -82,6 +84,25 @@ def _cmd_run(args) -> int:
         print(f"no feasible design found in {info['n_eval']:,} evaluations")
     print(f"wrote {run.path}/: front.csv, evaluations.parquet, run.json, pareto.png, "
           "hypervolume.png")
+    if not args.no_report and len(front):
+        _print_report(run.path, None)
+    return 0
+
+
+def _print_report(path, weights) -> None:
+    from .report import write_report
+
+    report = write_report(path, weights)
+    picks = pd.read_csv(report.parent / "picks.csv")
+    for _, row in picks.iterrows():
+        print(f"  {row['pick']:<16} Np {row['n_parallel']:>4}  {row['n_cells']:>7,} cells  "
+              f"T_avg {row['travel_time_avg_s'] / 60:5.2f} min  O1 {row['O1_MW_per_min']:.4f}"
+              f"  O2 {row['O2_Wh_per_km_pax_min']:.4f}   ({row['criterion']})")
+    print(f"wrote {report} with its figures")
+
+
+def _cmd_report(args) -> int:
+    _print_report(args.run, args.weights)
     return 0
 
 
@@ -102,7 +123,13 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--out", default=None, help="run folder (default: the experiment's output)")
     run.add_argument("--resume", action="store_true", help="continue an interrupted run")
     run.add_argument("--quiet", action="store_true", help="no progress display")
+    run.add_argument("--no-report", action="store_true", help="skip the design-review report")
     run.set_defaults(func=_cmd_run)
+    rep = sub.add_parser("report", help="design-review report of a run folder")
+    rep.add_argument("run", help="run folder written by hlevo run")
+    rep.add_argument("--weights", type=_floats, default=None, metavar="W1,W2",
+                     help="preference per objective for the pseudo-weights pick (default: equal)")
+    rep.set_defaults(func=_cmd_report)
     return parser
 
 

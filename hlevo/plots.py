@@ -100,3 +100,78 @@ def hypervolume_figure(history: pd.DataFrame, title: str = "Convergence"):
         final = history["hypervolume"].iloc[-1] if len(history) else np.nan
         ax.set_title(f"{title}: final hypervolume {final:.4f}")
     return fig
+
+
+PICK_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#17becf")
+#: Per-step quantities of the profile figure: column, label, scale, unit.
+PROFILE_PANELS = (
+    ("speed_m_s", "speed", 3.6, "km/h"),
+    ("traction_power_W", "traction power", 1e-6, "MW"),
+    ("cell_current_A", "cell current", 1.0, "A"),
+    ("soc", "state of charge", 100.0, "%"),
+)
+
+
+def profiles_figure(experiment: Experiment, simulations: dict, title: str | None = None):
+    """Speed, traction power, cell current and SoC along the route (paper Fig. 5-7).
+
+    ``simulations`` maps a legend label to a :class:`hlevo.Simulation`. Zone boundaries are
+    dotted; negative current is regenerative charging in the braking zone.
+    """
+    ends = [z.end_km for z in experiment.route.zones[:-1]]
+    with plt.rc_context(STYLE):
+        fig, axes = plt.subplots(len(PROFILE_PANELS), 1, figsize=(7.5, 8.5), sharex=True)
+        for (label, sim), color in zip(simulations.items(), PICK_COLORS):
+            x = sim.profile["position_m"] / 1000
+            for ax, (col, _, scale, _) in zip(axes, PROFILE_PANELS):
+                ax.plot(x, sim.profile[col] * scale, color=color, lw=1.3, label=label)
+        for ax, (_, name, _, unit) in zip(axes, PROFILE_PANELS):
+            ax.set_ylabel(f"{name} [{unit}]")
+            for end in ends:
+                ax.axvline(end, color="0.5", lw=0.8, ls=":")
+        axes[-1].set_xlabel("position along the route [km]")
+        axes[0].legend(loc="lower right", fontsize=8)
+        axes[0].set_title(title or f"{experiment.route.name}: profiles of the chosen designs")
+        fig.align_ylabels(axes)
+    return fig
+
+
+#: Across-front panels: (metric columns, labels), y label.
+FRONT_PANELS = (
+    (("accel_norm",), None),
+    (("mass_kg", "bess_mass_kg"), "mass [t]"),
+    (("peak_speed_m_s",), None),
+    (("peak_accel_m_s2",), None),
+    (("peak_traction_power_W",), None),
+    (("soc_final",), None),
+    (("travel_time_avg_s", "travel_time_s"), "travel time [min]"),
+    (("energy_Wh_per_pax_km",), None),
+)
+
+
+def front_metrics_figure(experiment: Experiment, front: pd.DataFrame, picks: dict,
+                         title: str | None = None):
+    """Key figures of every front design against its pack size (paper Fig. 8-15, over cells
+    rather than over w). ``picks`` maps a label to a front row, marked on every panel."""
+    x = front["n_cells"]
+    with plt.rc_context(STYLE):
+        fig, axes = plt.subplots(4, 2, figsize=(9.0, 10.0), sharex=True)
+        for ax, (keys, ylabel) in zip(axes.flat, FRONT_PANELS):
+            for k, key in enumerate(keys):
+                ax.plot(x, display_value(experiment, key, front[key]), lw=1.2,
+                        color="0.2" if k == 0 else "0.55", ls="-" if k == 0 else "--",
+                        label=DISPLAY[key][0])
+                for (label, row), color in zip(picks.items(), PICK_COLORS):
+                    ax.plot(x[row], display_value(experiment, key, front.loc[row, key]), "o",
+                            color=color, ms=6, label=label if k == 0 else None, zorder=3)
+            ax.set_ylabel(ylabel or axis_label(keys[0]))
+            if len(keys) > 1:
+                ax.legend(handles=ax.get_lines()[::len(picks) + 1], fontsize=8)
+        for ax in axes[-1]:
+            ax.set_xlabel(axis_label("n_cells"))
+        handles = [ax_line for ax_line in axes.flat[0].get_lines()[1:]]
+        fig.legend(handles=handles, labels=list(picks), loc="upper center", ncol=len(picks),
+                   fontsize=8, bbox_to_anchor=(0.5, 1.0))
+        fig.suptitle(title or f"{experiment.route.name}: the front against pack size", y=1.03)
+        fig.tight_layout()
+    return fig

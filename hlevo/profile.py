@@ -91,7 +91,10 @@ class DesignSpace:
         for zone, basis in zip(route.propelled_zones, self._bases):
             coef = np.clip(X[:, start:start + basis.shape[1]], 0.0, 1.0)
             lo, hi = zone.a_min_g * g, zone.a_max_g * g
-            parts.append(np.clip(lo + (coef @ basis.T) * (hi - lo), lo, hi))  # clip: rounding
+            # einsum's own loop, not BLAS: each design's profile is bitwise the same whatever
+            # the batch it is decoded in
+            shape = np.einsum("pk,sk->ps", coef, basis, optimize=False)
+            parts.append(np.clip(lo + shape * (hi - lo), lo, hi))  # clip: rounding only
             start += basis.shape[1]
         return np.hstack(parts)
 

@@ -83,7 +83,8 @@ def versions() -> dict:
 
 
 def write_frame_csv(path: Path, frame: pd.DataFrame) -> None:
-    write_atomic(path, frame.to_csv(index=False))
+    """CSV with every float to 17 significant digits: designs and metrics round-trip exactly."""
+    write_atomic(path, frame.to_csv(index=False, float_format="%.17g"))
 
 
 def write_frame_parquet(path: Path, frame: pd.DataFrame) -> None:

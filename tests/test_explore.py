@@ -47,6 +47,9 @@ def test_design_vector_maps_inside_the_zone_bounds(gz):
     # equal coefficients in a zone give a constant acceleration there
     np.testing.assert_allclose(accel[2], constant_per_zone(gz.route, [0.475, 0.325, 0.0005]),
                                rtol=1e-12)
+    # a design decodes bitwise the same alone or in a batch (objectives reproduce exactly)
+    for i in (0, 7, 499):
+        np.testing.assert_array_equal(space.accel(X[i])[0], accel[i])
     with pytest.raises(ValueError, match="whole number"):
         space.n_parallel(X[:1] + np.append(np.zeros(space.n_var - 1), 0.5))
 

@@ -1,0 +1,91 @@
+"""Choosing designs on a front: the paper's dominance metrics O1, O2 and standard picks.
+
+* ``O1 = max P_traction [MW] / T_avg [min]`` and ``O2 = E_pkm [Wh/(pax km)] / T_avg [min]``
+  (paper III-E; hlevo computes both for every design, see ``hlevo.simulate``): the design
+  that minimises each;
+* the knee: pymoo's high trade-off point (``HighTradeoffPoints``) of the normalised front;
+* pseudo-weights: pymoo's ``PseudoWeights`` for a given preference over the objectives;
+* the two ends of the front: the smallest pack and the best second objective.
+
+Feasible designs only. Ties go to the smaller pack (then the earlier row).
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+from pymoo.mcdm.high_tradeoff import HighTradeoffPoints
+from pymoo.mcdm.pseudo_weights import PseudoWeights
+
+__all__ = ["Pick", "pick_designs"]
+
+
+@dataclass(frozen=True)
+class Pick:
+    """One chosen design: a short name, why it was chosen, and its row in the front."""
+
+    name: str
+    criterion: str
+    row: int
+
+
+def _argmin(values: np.ndarray, n_cells: np.ndarray) -> int:
+    """Row of the smallest value; ties to the smaller pack, then the earlier row."""
+    return int(np.lexsort((np.arange(len(values)), n_cells, values))[0])
+
+
+def _normalised(F: np.ndarray) -> np.ndarray:
+    span = F.max(axis=0) - F.min(axis=0)
+    return (F - F.min(axis=0)) / np.where(span > 0, span, 1.0)
+
+
+def pick_designs(front: pd.DataFrame, weights=None) -> list[Pick]:
+    """The designs a review looks at, from a front written by ``hlevo run``.
+
+    Parameters
+    ----------
+    front : ``Run.front``: objective columns ``f:...`` and the metrics of hlevo.simulate.
+    weights : preference per objective for the pseudo-weights pick (default: equal).
+
+    Raises ValueError with a clear message when no feasible design is there to choose from.
+    """
+    feasible = front[front["feasible"].astype(bool)] if "feasible" in front else front
+    if len(feasible) == 0:
+        raise ValueError("the front has no feasible design: nothing to choose from")
+    objectives = [c for c in front.columns if c.startswith("f:")]
+    rows = feasible.index.to_numpy()
+    cells = feasible["n_cells"].to_numpy()
+    F = feasible[objectives].to_numpy(dtype=float)
+    weights = np.full(len(objectives), 1 / len(objectives)) if weights is None else np.asarray(
+        weights, dtype=float)
+    if weights.shape != (len(objectives),) or np.any(weights < 0) or weights.sum() <= 0:
+        raise ValueError(f"pseudo-weights need one non-negative weight per objective "
+                         f"({', '.join(o[2:] for o in objectives)}), got {weights.tolist()}")
+    weights = weights / weights.sum()
+
+    picks = [
+        Pick("O1", "min O1 = max P_traction / T_avg",
+             rows[_argmin(feasible["O1_MW_per_min"].to_numpy(), cells)]),
+        Pick("O2", "min O2 = E_pkm / T_avg",
+             rows[_argmin(feasible["O2_Wh_per_km_pax_min"].to_numpy(), cells)]),
+    ]
+    if len(feasible) >= 3:
+        Fn = _normalised(F)
+        with warnings.catch_warnings():  # pymoo divides by zero gains on purpose
+            warnings.simplefilter("ignore")
+            knees = HighTradeoffPoints()(Fn)
+        if knees is not None:
+            # several high trade-off points: the one nearest the ideal point
+            best = knees[_argmin(np.linalg.norm(Fn[knees], axis=1), cells[knees])]
+            picks.append(Pick("knee", "high trade-off point (pymoo)", rows[best]))
+        i = PseudoWeights(weights)(Fn)
+        label = ", ".join(f"{w:.2g}" for w in weights)
+        picks.append(Pick("weights", f"pseudo-weights ({label}) (pymoo)", rows[int(i)]))
+    picks.append(Pick("smallest", "smallest pack", rows[_argmin(cells.astype(float), cells)]))
+    second = objectives[1][2:]
+    best = f"max {second[1:]}" if second.startswith("-") else f"min {second}"
+    picks.append(Pick(best, f"other end of the front: {best}", rows[_argmin(F[:, 1], cells)]))
+    return picks
