@@ -106,6 +106,39 @@ def _cmd_report(args) -> int:
     return 0
 
 
+def _cmd_baseline(args) -> int:
+    from .baseline import run_baseline
+
+    exp = load_experiment(args.experiment)
+
+    def on_solve(k, total, solve):
+        if not args.quiet:
+            print(f"solve {k:>4}/{total}  w {solve.w:8.0e}  a_init {solve.a_init_m_s2:4.2f}  "
+                  f"NsNp_init {solve.nsnp_init:6.0f}  {solve.status:<28} {solve.iterations:>5} it "
+                  f"{solve.seconds:6.2f} s  Np {solve.n_parallel_continuous:7.3f}",
+                  file=sys.stderr, flush=True)
+
+    run = run_baseline(exp, args.out, profile=args.profile, on_solve=on_solve)
+    info, front = run.info, run.front
+    print(f"{info['n_success']}/{info['n_solves']} solves succeeded, "
+          f"{info['seconds_per_solve']:.2f} s per solve, {info['wall_time_s']:.1f} s in all")
+    for _, row in front.iterrows():
+        print(f"  w {row['w']:8.0e}  Np {row['n_parallel_continuous']:8.3f} -> {row['n_parallel']:>4}"
+              f"  ||a||_2 {row['accel_norm']:6.2f} m/s^2  T_avg {row['travel_time_avg_s'] / 60:5.2f}"
+              f" min  {'feasible' if row['feasible'] else 'INFEASIBLE after rounding'}")
+    print(f"wrote {run.path}/: front.csv, solves.csv, accelerations.npy, run.json, pareto.png")
+    return 0 if info["status"] == "complete" else 130
+
+
+def _cmd_compare(args) -> int:
+    from .compare import compare_runs
+
+    table = compare_runs(args.runs, args.out)
+    print(table.to_markdown(index=False, floatfmt=".4g"))
+    print(f"wrote {args.out}/: compare.csv, compare.md, compare.png")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="hlevo", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -130,6 +163,18 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--weights", type=_floats, default=None, metavar="W1,W2",
                      help="preference per objective for the pseudo-weights pick (default: equal)")
     rep.set_defaults(func=_cmd_report)
+    base = sub.add_parser("baseline", help="the paper's weighted-sum gradient method (IPOPT)")
+    base.add_argument("experiment", help="experiment YAML file")
+    base.add_argument("--out", default=None, help="run folder (default: baseline.output)")
+    base.add_argument("--profile", choices=("steps", "spline"), default=None,
+                      help="decision variables: one acceleration per step, or the explorer's "
+                      "splines (default: baseline.profile)")
+    base.add_argument("--quiet", action="store_true", help="no per-solve lines")
+    base.set_defaults(func=_cmd_baseline)
+    cmp_ = sub.add_parser("compare", help="indicators and an overlay of several runs' fronts")
+    cmp_.add_argument("runs", nargs="+", help="run folders")
+    cmp_.add_argument("--out", default="runs/compare", help="folder for the table and figure")
+    cmp_.set_defaults(func=_cmd_compare)
     return parser
 
 

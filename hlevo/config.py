@@ -25,6 +25,7 @@ import yaml
 
 __all__ = [
     "Capsule",
+    "Baseline",
     "Cell",
     "ConfigError",
     "Experiment",
@@ -321,6 +322,29 @@ class Search(_FromDict):
             err("objectives", "each metric may appear once")
 
 
+@dataclass(frozen=True)
+class Baseline(_FromDict):
+    """The paper's weighted-sum gradient method: weights, multi-start grid, NLP options."""
+
+    weights: tuple[float, ...] = tuple(10.0**k for k in range(9))  # paper: w = 10^0 .. 10^8
+    a_init_m_s2: tuple[float, ...] = (0.2, 0.6)     # paper: 0 .. 1 step 0.1 (11 values)
+    nsnp_init: tuple[float, ...] = (2000.0, 8000.0)  # paper: 0 .. 10000 step 1000 (11 values)
+    profile: str = "steps"
+    max_iter: int = _num(0, 1e6, default=3000)
+    output: str = "runs/{name}_baseline"
+
+    def _check(self, err):
+        if self.profile not in ("steps", "spline"):
+            err("profile", f"{self.profile!r} is not a profile; allowed: steps (one "
+                "acceleration per step, the paper's), spline (the explorer's design vector)")
+        for key in ("weights", "a_init_m_s2", "nsnp_init"):
+            values = getattr(self, key)
+            if not values:
+                err(key, "needs at least one value")
+            if min(values) < 0 or (key == "weights" and min(values) <= 0):
+                err(key, f"values must be {'positive' if key == 'weights' else 'non-negative'}")
+
+
 # ----------------------------------------------------------------------------- the experiment
 
 
@@ -335,6 +359,7 @@ class Experiment(_FromDict):
     propulsion: Propulsion
     pack: Pack
     search: Search = field(default_factory=Search)
+    baseline: Baseline = field(default_factory=Baseline)
     output: str = "runs/{name}"
     source: Path | None = field(default=None, metadata={"internal": True})
 
@@ -348,8 +373,13 @@ class Experiment(_FromDict):
 
     @property
     def output_dir(self) -> Path:
-        """Run folder, relative to the current directory."""
+        """Run folder of the explorer, relative to the current directory."""
         return Path(self.output.format(name=self.name))
+
+    @property
+    def baseline_dir(self) -> Path:
+        """Run folder of the weighted-sum baseline."""
+        return Path(self.baseline.output.format(name=self.name))
 
 
 # ----------------------------------------------------------------------------- loading
@@ -390,6 +420,11 @@ def _convert(value, tp, file, key):
             raise ConfigError(file, key, f"expected a mapping, got {value!r}")
         return {str(k): _convert(v, args[1], file, f"{key}.{k}") for k, v in value.items()}
     if tp is float:
+        if isinstance(value, str):  # PyYAML reads 1e8 (no dot) as a string
+            try:
+                value = float(value)
+            except ValueError:
+                raise ConfigError(file, key, f"expected a finite number, got {value!r}") from None
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
             raise ConfigError(file, key, f"expected a finite number, got {value!r}")
         return float(value)

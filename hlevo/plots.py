@@ -175,3 +175,53 @@ def front_metrics_figure(experiment: Experiment, front: pd.DataFrame, picks: dic
         fig.suptitle(title or f"{experiment.route.name}: the front against pack size", y=1.03)
         fig.tight_layout()
     return fig
+
+
+def _label_w(ax, x, y, w):
+    """Label points by weight; coincident points (same design) share one label."""
+    groups: dict = {}
+    for xi, yi, wi in zip(x, y, w):
+        groups.setdefault((round(float(xi), -2), round(float(yi))), []).append(wi)
+    for (xi, yi), ws in groups.items():
+        text = ", ".join(f"1e{np.log10(wi):.0f}" for wi in ws)
+        ax.annotate(f"w = {text}", (xi, yi), fontsize=7, xytext=(4, -9),
+                    textcoords="offset points", color="0.25")
+
+
+def weighted_sum_figure(experiment: Experiment, front: pd.DataFrame):
+    """The weighted-sum designs (integer Np, re-simulated), labelled by their weight w."""
+    with plt.rc_context(STYLE):
+        fig, ax = plt.subplots()
+        x = display_value(experiment, "n_cells", front["n_cells"])
+        y = display_value(experiment, "accel_norm", front["accel_norm"])
+        ax.plot(x, y, "s", color=PICK_COLORS[1], ms=6, label="weighted sum, best start per w")
+        _label_w(ax, x, y, front["w"])
+        ax.set_xlabel(axis_label("n_cells"))
+        ax.set_ylabel(axis_label("accel_norm"))
+        ax.set_title(f"{experiment.route.name}: weighted-sum designs")
+        ax.legend(loc="lower right")
+    return fig
+
+
+def compare_figure(runs: dict, experiment: Experiment):
+    """Overlay of the fronts of several runs (label -> Run); weighted-sum points show w."""
+    objectives = experiment.search.objectives
+    xk, yk = (_metric_of_objective(o) for o in objectives[:2])
+    with plt.rc_context(STYLE):
+        fig, ax = plt.subplots()
+        for (label, run), color in zip(runs.items(), PICK_COLORS):
+            front = run.front
+            if "nondominated" in front:
+                front = front[front["feasible"].astype(bool)]
+            x = display_value(experiment, xk, front[xk])
+            y = display_value(experiment, yk, front[yk])
+            if run.info.get("kind") == "baseline":
+                ax.plot(x, y, "s", color=color, ms=6, label=f"{label} (weighted sum)", zorder=3)
+                _label_w(ax, x, y, front["w"])
+            else:
+                ax.plot(x, y, "o-", color=color, ms=3, lw=1, label=f"{label} (NSGA-II)")
+        ax.set_xlabel(axis_label(xk))
+        ax.set_ylabel(axis_label(yk))
+        ax.set_title(f"{experiment.route.name}: fronts compared")
+        ax.legend(loc="lower right")
+    return fig

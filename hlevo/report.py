@@ -39,22 +39,17 @@ def pick_table(run: Run, weights=None) -> tuple[pd.DataFrame, dict]:
 
 
 def _markdown(run: Run, table: pd.DataFrame) -> str:
+    """The picks as a Markdown table in designer units."""
     exp = run.experiment
-    def header(key):
+    out = pd.DataFrame({"design": table["pick"], "chosen by": table["criterion"]})
+    for key in TABLE:
         if key == "n_parallel":
-            return "Np"
-        label, _, unit, _ = DISPLAY[key]
-        return f"{label} [{unit}]" if unit else label
-
-    head = ["design", "chosen by"] + [header(k) for k in TABLE]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for _, row in table.iterrows():
-        cells = [row["pick"], row["criterion"]]
-        for k in TABLE:
-            cells.append(str(int(row[k])) if k == "n_parallel"
-                         else DISPLAY[k][3].format(display_value(exp, k, row[k])))
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+            out["Np"] = table[key].astype(int).astype(str)
+            continue
+        label, _, unit, fmt = DISPLAY[key]
+        out[f"{label} [{unit}]" if unit else label] = [
+            fmt.format(display_value(exp, key, v)) for v in table[key]]
+    return out.to_markdown(index=False, disable_numparse=True)
 
 
 def write_report(path: str | Path, weights=None) -> Path:

@@ -137,6 +137,9 @@ class Run:
 
     def accel(self, i: int) -> np.ndarray:
         """Per-step accelerations [m/s^2] of front row ``i``."""
+        stored = self.path / "accelerations.npy"  # the baseline's per-step designs
+        if stored.exists():
+            return np.load(stored)[i]
         space = DesignSpace(self.experiment)
         return space.accel(self.front.loc[i, space.names].to_numpy(dtype=float))[0]
 

@@ -110,3 +110,16 @@ def test_missing_file_and_bad_yaml(tmp_path):
     bad.write_text("name: [unclosed\n")
     with pytest.raises(ConfigError, match="bad.yaml: line 2: not valid YAML"):
         hlevo.load_experiment(bad)
+
+
+def test_baseline_settings(tmp_path):
+    data = base()
+    data["baseline"] = {"weights": ["1e2", 1e5], "profile": "spline"}  # PyYAML: '1e2' is a str
+    exp = load(tmp_path, data)
+    assert exp.baseline.weights == (100.0, 1e5) and exp.baseline.profile == "spline"
+    data["baseline"] = {"profile": "knots"}
+    with pytest.raises(ConfigError, match="baseline.profile: 'knots' is not a profile"):
+        load(tmp_path, data)
+    data["baseline"] = {"weights": [0, 1]}
+    with pytest.raises(ConfigError, match="baseline.weights: values must be positive"):
+        load(tmp_path, data)

@@ -1,0 +1,101 @@
+"""The paper's weighted-sum method on hlevo's model, and the comparison of fronts."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from test_explore import small
+
+import hlevo
+from hlevo.baseline import WeightedSumNLP, run_baseline
+from hlevo.cli import main
+from hlevo.compare import compare_runs, coverage
+from hlevo.explore import hypervolume, run_explorer
+from hlevo.profile import DesignSpace
+
+
+def with_baseline(exp, **kw):
+    return dataclasses.replace(exp, baseline=dataclasses.replace(exp.baseline, **kw))
+
+
+@pytest.fixture(scope="module")
+def nlp(gz):
+    return WeightedSumNLP(gz)
+
+
+def test_solution_is_consistent_with_the_kernel(gz, nlp):
+    solve = nlp.solve(100.0, 0.6, 2000.0)
+    assert solve.success and solve.iterations > 0
+    n_par = int(np.ceil(solve.n_parallel_continuous - 1e-6))
+    sim = hlevo.simulate(gz, solve.accel_m_s2, n_par)
+    assert sim.metrics["feasible"]  # more cells than the relaxed optimum: still feasible
+    norm = np.linalg.norm(solve.accel_m_s2)
+    assert solve.objective == pytest.approx(358 * solve.n_parallel_continuous - 100 * norm,
+                                            rel=1e-6)
+    # the relaxed optimum sits on the constraints: with its own (continuous) pack the SoC
+    # before braking is at SoC_min, with the rounded-up pack it is above
+    assert sim.metrics["soc_end_cruise"] >= gz.cell.soc_min
+    assert sim.metrics["travel_time_avg_s"] <= gz.route.t_max_s * (1 + 1e-9)
+
+
+def test_failed_solves_are_logged_not_fatal(gz, tmp_path):
+    exp = with_baseline(gz, weights=(100.0,), a_init_m_s2=(0.6,), nsnp_init=(2000.0,), max_iter=2)
+    run = run_baseline(exp, tmp_path / "run")
+    solves = (tmp_path / "run" / "solves.csv").read_text()
+    assert "Maximum_Iterations_Exceeded" in solves
+    assert run.info["n_success"] == 0 and len(run.front) == 0
+    assert run.info["status"] == "complete"
+
+
+def test_baseline_run_folder(gz, tmp_path):
+    exp = with_baseline(gz, weights=(10.0, 1e5), a_init_m_s2=(0.6,), nsnp_init=(2000.0,))
+    run = run_baseline(exp, tmp_path / "run")
+    front = run.front
+    assert list(front.w) == [10.0, 1e5]
+    assert {"n_parallel_continuous", "n_parallel", "f:n_cells", "f:-accel_norm", "status",
+            "iterations", "seconds", "nondominated"} <= set(front.columns)
+    assert np.all(front.n_parallel >= front.n_parallel_continuous - 1e-6)
+    for i in range(len(front)):
+        sim = run.simulate(i)
+        assert sim.metrics["n_parallel"] == front.n_parallel[i]
+        assert sim.metrics["accel_norm"] == front.accel_norm[i]
+        assert sim.metrics["feasible"] == front.feasible[i]
+    assert front.n_parallel[1] > front.n_parallel[0]  # a larger w buys a larger pack
+    assert run.info["kind"] == "baseline" and run.info["n_solves"] == 2
+    assert (tmp_path / "run" / "pareto.png").exists()
+
+
+def test_spline_profile_stays_in_the_explorers_family(gz, tmp_path):
+    nlp = WeightedSumNLP(gz, profile="spline")
+    solve = nlp.solve(100.0, 0.6, 2000.0)
+    assert solve.success
+    space = DesignSpace(gz)
+    X = np.append(solve.coefficients, 1.0)[None]
+    np.testing.assert_allclose(space.accel(X)[0], solve.accel_m_s2, rtol=1e-9, atol=1e-12)
+
+
+def test_coverage():
+    A = np.array([[0.0, 1.0], [1.0, 0.0]])
+    B = np.array([[0.5, 1.0], [2.0, 2.0], [-1.0, 3.0]])
+    assert coverage(A, B) == pytest.approx(2 / 3)
+    assert coverage(B, A) == 0.0
+    assert coverage(A, A) == 1.0
+
+
+def test_compare_table_and_overlay(gz, tmp_path, capsys):
+    nsga = run_explorer(small(gz, population=30, generations=6), tmp_path / "nsga")
+    base = run_baseline(with_baseline(gz, weights=(100.0, 1e5), a_init_m_s2=(0.6,),
+                                      nsnp_init=(2000.0,)), tmp_path / "base")
+    table = compare_runs([tmp_path / "nsga", tmp_path / "base"], tmp_path / "cmp")
+    assert list(table.kind) == ["nsga2", "baseline"]
+    assert table.hypervolume[0] == pytest.approx(
+        hypervolume(gz, nsga.front.filter(like="f:").to_numpy()))
+    feasible = base.front[base.front.feasible]
+    assert table.hypervolume[1] <= hypervolume(gz, feasible.filter(like="f:").to_numpy()) + 1e-12
+    assert np.all((table["C(this, others)"] >= 0) & (table["C(this, others)"] <= 1))
+    assert np.all(table["IGD+"] >= 0) and np.all(table["eps+"] >= 0)
+    for name in ("compare.csv", "compare.md", "compare.png", "compare.svg"):
+        assert (tmp_path / "cmp" / name).stat().st_size > 0
+    assert main(["compare", str(tmp_path / "nsga"), str(tmp_path / "base"), "--out",
+                 str(tmp_path / "cmp2")]) == 0
+    assert "hypervolume" in capsys.readouterr().out
