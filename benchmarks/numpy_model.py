@@ -27,7 +27,7 @@ def simulate_population(accel, n_cells, mass, p: kernel.Params):
         ok = rad >= 0
         i = np.where(ok, (voc - np.sqrt(np.where(ok, rad, 0))) / (2 * p.r_cell_ohm),
                      voc / (2 * p.r_cell_ohm))
-        p_over = np.maximum(p_over, np.where(ok, 0, -rad * n_cells / (4 * p.r_cell_ohm)))
+        p_over = np.maximum(p_over, np.where(ok, 0, -rad))
         soc = soc - i * dt / p.capacity_As
         t += dt; sum_v += v; e_out += p_tr / p.efficiency * dt
         peak_v = np.maximum(peak_v, v); peak_p = np.maximum(peak_p, p_tr)

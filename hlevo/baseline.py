@@ -94,8 +94,7 @@ class WeightedSumNLP:
             ocv = ocv + float(p.ocv_slope[k]) * (ca.fmin(ca.fmax(soc_prev, x0), x1) - x0)
         n_cells = ns * n_par
         mass = m0 + n_cells * mass_per_cell
-        n_brake = route.n_steps - n
-        c_brake = float(np.sum(np.sqrt(1 - np.arange(1, n_brake + 1) / n_brake)))
+        c_brake = float(np.sum(route.braking_speed_fractions()))
         g = ca.vertcat(
             (v**2 - v_prev**2 - 2 * a * dx) / 1e4,
             (p.efficiency * n_cells * (ocv - p.r_cell_ohm * i) * i
@@ -184,7 +183,7 @@ def run_baseline(experiment: Experiment, out=None, *, profile: str | None = None
     cfg = experiment.baseline
     profile = profile or cfg.profile
     folder = Path(out) if out is not None else experiment.baseline_dir
-    folder.mkdir(parents=True, exist_ok=True)
+    store.make_folder(folder)
     store.write_config(folder, experiment)
     t0 = time.perf_counter()
     nlp = WeightedSumNLP(experiment, profile, cfg.max_iter)

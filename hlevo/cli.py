@@ -1,4 +1,4 @@
-"""Command line: ``hlevo run``, ``hlevo report``, ``hlevo evaluate``.
+"""hlevo: capsule propulsion design; run, report, baseline, compare, evaluate.
 
 User errors (bad files, keys, values) print one line to stderr and exit with code 2.
 """
@@ -15,7 +15,7 @@ from .config import ConfigError, load_experiment
 from .model import DISPLAY, display_value, simulate
 from .profile import constant_per_zone
 
-VIOLATION_UNITS = {"speed": "m/s", "current": "A", "power": "W", "soc": "(SoC)",
+VIOLATION_UNITS = {"speed": "m/s", "current": "A", "power": "V^2 (cell power radicand)", "soc": "(SoC)",
                    "time": "m/s of mean speed"}
 
 

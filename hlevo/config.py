@@ -269,14 +269,18 @@ class Route(_FromDict):
         hi = np.repeat([z.a_max_g * g for z in self.propelled_zones], self.zone_steps)
         return lo, hi
 
+    def braking_speed_fractions(self) -> np.ndarray:
+        """``v_j / v_q`` over the braking steps: uniform deceleration to rest,
+        ``v_j^2 = v_q^2 (1 - i / n_b)`` for i = 1..n_b."""
+        n_brake = self.n_steps - self.n_propelled
+        return np.sqrt(1 - np.arange(1, n_brake + 1) / n_brake)
+
     def fastest_avg_time_s(self) -> float:
         """Lowest possible T_avg [s]: a_max everywhere, capped at v_max, no power limit."""
         lo, hi = self.accel_bounds_m_s2()
         v2 = np.minimum(np.cumsum(2 * hi * self.dx_m), self.v_max_m_s**2)
         v = np.sqrt(v2)
-        n_brake = self.n_steps - self.n_propelled
-        # uniform deceleration from v_q to rest: v_j^2 = v_q^2 (1 - j / n_brake)
-        v_brake = v[-1] * np.sqrt(1 - np.arange(1, n_brake + 1) / n_brake)
+        v_brake = v[-1] * self.braking_speed_fractions()
         return self.length_m / np.mean(np.concatenate([v, v_brake]))
 
 
@@ -310,7 +314,7 @@ class Search(_FromDict):
     checkpoint_every: int = _num(0, 1e6, default=10)
 
     def _check(self, err):
-        from .explore import OBJECTIVES  # the registry lives with the explorer
+        from .model import OBJECTIVES  # the registry lives with the metrics
 
         if not 2 <= len(self.objectives) <= 3:
             err("objectives", f"give two or three objectives, got {len(self.objectives)}")
@@ -364,6 +368,12 @@ class Experiment(_FromDict):
     source: Path | None = field(default=None, metadata={"internal": True})
 
     def _check(self, err):
+        for key, template in (("output", self.output), ("baseline.output", self.baseline.output)):
+            try:
+                template.format(name=self.name)
+            except (KeyError, IndexError, ValueError) as exc:
+                err(key, f"{template!r} is not a folder template ({exc}); '{{name}}' is the "
+                    "only placeholder")
         names = [z.name for z in self.route.propelled_zones]
         for key, value in self.search.knots.items():
             if key not in names:
@@ -391,6 +401,8 @@ def _load_yaml(path: Path) -> Any:
             return yaml.safe_load(fh)
     except FileNotFoundError:
         raise ConfigError(path, "", "file not found") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(path, "", f"cannot be read ({exc.__class__.__name__}: {exc})") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}" if mark else "YAML"
@@ -429,7 +441,8 @@ def _convert(value, tp, file, key):
             raise ConfigError(file, key, f"expected a finite number, got {value!r}")
         return float(value)
     if tp is int:
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or value != int(value):
+        if (isinstance(value, bool) or not isinstance(value, (int, float))
+                or not math.isfinite(value) or value != int(value)):
             raise ConfigError(file, key, f"expected a whole number, got {value!r}")
         return int(value)
     if tp is bool or tp is str:

@@ -53,6 +53,8 @@ def pick_designs(front: pd.DataFrame, weights=None) -> list[Pick]:
     Raises ValueError with a clear message when no feasible design is there to choose from.
     """
     feasible = front[front["feasible"].astype(bool)] if "feasible" in front else front
+    if "nondominated" in feasible:  # a baseline keeps one row per weight, dominated or not
+        feasible = feasible[feasible["nondominated"].astype(bool)]
     if len(feasible) == 0:
         raise ValueError("the front has no feasible design: nothing to choose from")
     objectives = [c for c in front.columns if c.startswith("f:")]

@@ -29,44 +29,11 @@ from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
 
 from . import kernel, plots, store
 from .config import ConfigError, Experiment
-from .model import Evaluation, default_n_series, evaluate, pack_masses_kg
-from .physics import max_cell_power_W
+from .model import OBJECTIVES, Evaluation, evaluate
 from .profile import DesignSpace
 
-__all__ = ["OBJECTIVES", "CapsuleProblem", "ProfileSampling", "Progress", "WholeNp", "constraints", "explore",
+__all__ = ["CapsuleProblem", "ProfileSampling", "Progress", "WholeNp", "constraints", "explore",
            "front_indices", "hypervolume", "make_algorithm", "objectives"]
-
-
-def _n_cells_range(e: Experiment):
-    ns = default_n_series(e)
-    return ns * e.pack.n_parallel_min, ns * e.pack.n_parallel_max
-
-
-def _p_max_cell(e: Experiment) -> float:
-    c = e.cell
-    return max_cell_power_W(float(c.ocv_at(c.soc_max)), c.r_cell_ohm, c.i_max_A)
-
-
-def _energy_range(e: Experiment):
-    """Energy per pax km cannot exceed the largest pack's usable energy."""
-    c, cap = e.cell, e.capsule
-    wh = (_n_cells_range(e)[1] * c.capacity_Ah * c.v_max_V * (c.soc_max - c.soc_min)
-          / cap.charging_efficiency)
-    return 0.0, wh / (cap.passengers * e.route.length_km)
-
-
-#: Metrics that may be objectives, with the range [best, worst] each takes over feasible
-#: designs of an experiment: the fixed normalisation of the hypervolume.
-OBJECTIVES: dict[str, Callable[[Experiment], tuple[float, float]]] = {
-    "n_cells": _n_cells_range,
-    "accel_norm": lambda e: tuple(float(np.linalg.norm(b)) for b in e.route.accel_bounds_m_s2()),
-    "travel_time_avg_s": lambda e: (e.route.fastest_avg_time_s(), e.route.t_max_s),
-    "energy_Wh_per_pax_km": _energy_range,
-    "peak_traction_power_W": lambda e: (0.0, e.propulsion.efficiency * _n_cells_range(e)[1]
-                                        * _p_max_cell(e)),
-    "mass_kg": lambda e: tuple(float(m) for m in pack_masses_kg(e, np.array(_n_cells_range(e)))[0]),
-    "peak_cell_current_A": lambda e: (0.0, e.cell.i_max_A),
-}
 
 
 def objectives(experiment: Experiment, metrics: dict) -> np.ndarray:
@@ -99,12 +66,11 @@ def constraints(experiment: Experiment, result: Evaluation) -> np.ndarray:
     """(designs, 5) pymoo inequality constraints: each violation over its natural scale.
 
     All are 0 for a feasible design and positive otherwise: speed / v_max, current / I_max,
-    power / pack maximum power, SoC shortfall, mean-speed shortfall / required mean speed.
+    power radicand / V_oc(SoC_max)^2, SoC shortfall, mean-speed shortfall / required speed.
     """
     route, cell, v = experiment.route, experiment.cell, result.violations
-    n_cells = result.metrics["n_cells"]
     scale = {"speed": route.v_max_m_s, "current": cell.i_max_A,
-             "power": n_cells * _p_max_cell(experiment), "soc": 1.0,
+             "power": float(cell.ocv_at(cell.soc_max)) ** 2, "soc": 1.0,
              "time": route.length_m / route.t_max_s}
     return np.column_stack([v[name] / scale[name] for name in kernel.VIOLATIONS])
 
@@ -284,7 +250,7 @@ def explore(state: State, on_generation: Callable[[State, Progress], None] | Non
             if on_generation is not None:
                 on_generation(state, Progress(gen, experiment.search.generations, state.n_eval,
                                               share, hv, state.elapsed_s))
-            if checkpoint is not None and every and gen % every == 0:
+            if checkpoint is not None and gen % every == 0:
                 checkpoint(state)
     return not algorithm.has_next()
 
@@ -356,7 +322,7 @@ def run_explorer(experiment: Experiment, out: str | Path | None = None, *, resum
         if (folder / store.CHECKPOINT).exists():
             raise ConfigError(folder, "--out", "holds an interrupted run: continue it with "
                               "--resume, or choose another folder")
-        folder.mkdir(parents=True, exist_ok=True)
+        store.make_folder(folder)
         state = State(make_algorithm(experiment), store.config_hash(experiment))
     store.write_config(folder, experiment)
 

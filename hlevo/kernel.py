@@ -24,7 +24,8 @@ RAW = ("accel_norm", "peak_speed", "peak_accel", "peak_power", "peak_current",
        "soc_end_cruise", "soc_final", "sum_speed", "time", "energy_out", "energy_in",
        "arrived", "steps_done")
 #: Constraint violations, each a non-negative amount: speed [m/s] above v_max, current [A]
-#: above I_max, power [W] demanded beyond the pack's maximum, SoC [-] below SoC_min, time
+#: above I_max, power [V^2]: the most negative radicand V_oc^2 - 4 R p_cell of the cell
+#: current equation (DESIGN.md section 2), SoC [-] below SoC_min, time
 #: [m/s] of mean speed missing to meet T_max (all of it when the capsule never arrives).
 VIOLATIONS = ("speed", "current", "power", "soc", "time")
 #: Per-step columns of profile mode; each step's values are at its end.
@@ -119,7 +120,7 @@ def _simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, hal
                 p_tr = traction_power_W(mass_kg[b], a, v, half_rho_s_cd)
                 i, radicand = cell_current_A(voc, r_cell, p_tr * inv_eta_cells[b])
                 if radicand < 0.0:
-                    viol[b, _POWER] = max(viol[b, _POWER], -radicand * n_cells[b] / (4.0 * r_cell))
+                    viol[b, _POWER] = max(viol[b, _POWER], -radicand)
                 raw[b, _E_OUT] += p_tr * inv_eta * dt
                 raw[b, _A2] += a * a
                 raw[b, _PEAK_A] = max(raw[b, _PEAK_A], a)

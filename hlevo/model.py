@@ -10,6 +10,7 @@ optionally Ns; by default Ns comes from the pack voltage target).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -19,7 +20,7 @@ from . import kernel
 from .config import Experiment
 from .physics import capsule_mass_kg, max_cell_power_W, series_cells
 
-__all__ = ["METRICS", "NEVER_ARRIVES_S", "Evaluation", "Simulation", "default_n_series",
+__all__ = ["METRICS", "NEVER_ARRIVES_S", "OBJECTIVES", "Evaluation", "Simulation", "default_n_series",
            "evaluate", "simulate"]
 
 #: Travel time [s] reported for a capsule that never reaches the end of the route.
@@ -95,14 +96,47 @@ def kernel_params(experiment: Experiment) -> kernel.Params:
     )
 
 
+def max_cell_power(experiment: Experiment) -> float:
+    """P_maxCell of the experiment's cell [W], paper (3) at I_max and SoC_max."""
+    cell = experiment.cell
+    return max_cell_power_W(float(cell.ocv_at(cell.soc_max)), cell.r_cell_ohm, cell.i_max_A)
+
+
 def pack_masses_kg(experiment: Experiment, n_cells):
     """``(capsule mass, BESS mass, propulsion-system mass)`` [kg] for ``n_cells``, paper (6)-(9)."""
     cell, prop = experiment.cell, experiment.propulsion
-    p_max = max_cell_power_W(float(cell.ocv_at(cell.soc_max)), cell.r_cell_ohm, cell.i_max_A)
+    p_max = max_cell_power(experiment)
     m0 = experiment.capsule.passive_mass_kg
     mass = capsule_mass_kg(n_cells, m0, cell.mass_kg, p_max, prop.k_kg_per_W, prop.efficiency)
     bess = n_cells * cell.mass_kg
     return mass, bess, mass - m0 - bess
+
+
+def _n_cells_range(e: Experiment):
+    ns = default_n_series(e)
+    return ns * e.pack.n_parallel_min, ns * e.pack.n_parallel_max
+
+
+def _energy_range(e: Experiment):
+    """Energy per pax km cannot exceed the largest pack's usable energy."""
+    c, cap = e.cell, e.capsule
+    wh = (_n_cells_range(e)[1] * c.capacity_Ah * c.v_max_V * (c.soc_max - c.soc_min)
+          / cap.charging_efficiency)
+    return 0.0, wh / (cap.passengers * e.route.length_km)
+
+
+#: Metrics that may be objectives, with the range [best, worst] each takes over feasible
+#: designs of an experiment: the fixed normalisation of the hypervolume.
+OBJECTIVES: dict[str, Callable[[Experiment], tuple[float, float]]] = {
+    "n_cells": _n_cells_range,
+    "accel_norm": lambda e: tuple(float(np.linalg.norm(b)) for b in e.route.accel_bounds_m_s2()),
+    "travel_time_avg_s": lambda e: (e.route.fastest_avg_time_s(), e.route.t_max_s),
+    "energy_Wh_per_pax_km": _energy_range,
+    "peak_traction_power_W": lambda e: (0.0, e.propulsion.efficiency * _n_cells_range(e)[1]
+                                        * max_cell_power(e)),
+    "mass_kg": lambda e: tuple(float(m) for m in pack_masses_kg(e, np.array(_n_cells_range(e)))[0]),
+    "peak_cell_current_A": lambda e: (0.0, e.cell.i_max_A),
+}
 
 
 @dataclass(frozen=True)
@@ -239,16 +273,18 @@ def simulate(experiment: Experiment, accel_m_s2, n_parallel: int, n_series: int 
     if np.ndim(accel_m_s2) != 1:
         raise ValueError(f"accel_m_s2 must be one design's 1-D array, got shape "
                          f"{np.shape(accel_m_s2)}")
-    accel, n_series, n_parallel, n_cells, mass = _prepare(experiment, accel_m_s2, n_parallel,
-                                                          n_series)
+    # metrics from the batch kernel, so that simulate and evaluate agree to the last bit
+    # (two compiled specialisations of the step loop may round differently)
+    result = evaluate(experiment, np.asarray(accel_m_s2, dtype=float)[None, :], [n_parallel],
+                      None if n_series is None else [n_series])
+    metrics = {k: v[0].item() for k, v in result.metrics.items()}
+    violations = {k: v[0].item() for k, v in result.violations.items()}
+    accel, _, _, n_cells, mass = _prepare(experiment, accel_m_s2, n_parallel, n_series)
     params = kernel_params(experiment)
     raw = np.empty((1, len(kernel.RAW)))
     viol = np.empty((1, len(kernel.VIOLATIONS)))
     trace = np.zeros((1, len(kernel.TRACE), params.n_steps))
     kernel._simulate_block(accel, n_cells, mass, *params, raw, viol, trace)
-    result = _finish(experiment, raw, viol, n_series, n_parallel)
-    metrics = {k: v[0].item() for k, v in result.metrics.items()}
-    violations = {k: v[0].item() for k, v in result.violations.items()}
     steps = int(raw[0, kernel.RAW.index("steps_done")])
     profile = pd.DataFrame(trace[0, :, :steps].T, columns=list(kernel.TRACE))
     return Simulation(metrics, violations, profile)

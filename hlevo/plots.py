@@ -211,7 +211,7 @@ def compare_figure(runs: dict, experiment: Experiment):
         fig, ax = plt.subplots()
         for (label, run), color in zip(runs.items(), PICK_COLORS):
             front = run.front
-            if "nondominated" in front:
+            if "nondominated" in front:  # baseline: one row per weight; show the feasible
                 front = front[front["feasible"].astype(bool)]
             x = display_value(experiment, xk, front[xk])
             y = display_value(experiment, yk, front[yk])

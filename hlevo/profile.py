@@ -91,9 +91,12 @@ class DesignSpace:
         for zone, basis in zip(route.propelled_zones, self._bases):
             coef = np.clip(X[:, start:start + basis.shape[1]], 0.0, 1.0)
             lo, hi = zone.a_min_g * g, zone.a_max_g * g
-            # einsum's own loop, not BLAS: each design's profile is bitwise the same whatever
-            # the batch it is decoded in
-            shape = np.einsum("pk,sk->ps", coef, basis, optimize=False)
+            # a fixed order of elementwise products and sums (not BLAS or einsum, whose order
+            # depends on batch size and memory layout): each design's profile is bitwise the
+            # same however it is decoded
+            shape = coef[:, :1] * basis[:, 0]
+            for k in range(1, basis.shape[1]):
+                shape = shape + coef[:, k:k + 1] * basis[:, k]
             parts.append(np.clip(lo + shape * (hi - lo), lo, hi))  # clip: rounding only
             start += basis.shape[1]
         return np.hstack(parts)

@@ -62,12 +62,13 @@ def write_report(path: str | Path, weights=None) -> Path:
     plots.save(plots.profiles_figure(exp, sims), run.path, "profiles")
     plots.save(plots.front_metrics_figure(exp, front, marks), run.path, "front_metrics")
     route = exp.route
+    n_front = int(front["nondominated"].sum()) if "nondominated" in front else len(front)
     text = f"""# Design review: {exp.name}
 
 {route.name}, {route.length_km:g} km; T_max {route.t_max_min:g} min, v_max {route.v_max_km_h:g} km/h.
 Cell {exp.cell.name}, Ns = {int(front['n_series'].iloc[0])} in series; capsule {exp.capsule.name}.
 
-Front: {len(front)} feasible Pareto-optimal designs from {info['n_eval']:,} evaluated
+Front: {n_front} feasible Pareto-optimal designs from {info['n_eval']:,} evaluated
 ({info.get('kind', 'nsga2')}, seed {info.get('seed')}, {info['wall_time_s']:.1f} s, status {info['status']}).
 Objectives: {', '.join(info['objectives'])} (a leading '-' is maximised).
 

@@ -101,6 +101,15 @@ def write_config(folder: Path, experiment: Experiment) -> None:
     write_atomic(folder / "config.yaml", yaml.safe_dump(resolved_config(experiment), sort_keys=False))
 
 
+def make_folder(folder: Path) -> Path:
+    """Create a run folder (and its parents); a file in the way is a user error."""
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise ConfigError(folder, "--out", "is a file, not a folder")
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder
+
+
 def save_checkpoint(folder: Path, state) -> None:
     write_atomic(Path(folder) / CHECKPOINT, state.dumps())
 
@@ -132,8 +141,12 @@ class Run:
 
     @property
     def evaluations(self) -> pd.DataFrame:
-        """Every evaluated design (generation, decision vector, F, G)."""
-        return pd.read_parquet(self.path / "evaluations.parquet")
+        """Every evaluated design (generation, decision vector, F, G); a baseline run has
+        its per-solve log instead (``solves.csv``)."""
+        path = self.path / "evaluations.parquet"
+        if not path.exists():
+            return pd.read_csv(self.path / "solves.csv")
+        return pd.read_parquet(path)
 
     def accel(self, i: int) -> np.ndarray:
         """Per-step accelerations [m/s^2] of front row ``i``."""

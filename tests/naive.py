@@ -53,7 +53,7 @@ def simulate_naive(exp, accel, n_parallel, n_series=None):
         V_oc = ocv(soc)
         rad = V_oc**2 - 4 * R * p_cell
         if rad < 0:
-            power_violation = max(power_violation, -rad * n_cells / (4 * R))
+            power_violation = max(power_violation, -rad)
             I = V_oc / (2 * R)
         else:
             I = (V_oc - math.sqrt(rad)) / (2 * R)

@@ -32,10 +32,8 @@ def test_solution_is_consistent_with_the_kernel(gz, nlp):
     norm = np.linalg.norm(solve.accel_m_s2)
     assert solve.objective == pytest.approx(358 * solve.n_parallel_continuous - 100 * norm,
                                             rel=1e-6)
-    # the relaxed optimum sits on the constraints: with its own (continuous) pack the SoC
-    # before braking is at SoC_min, with the rounded-up pack it is above
-    assert sim.metrics["soc_end_cruise"] >= gz.cell.soc_min
-    assert sim.metrics["travel_time_avg_s"] <= gz.route.t_max_s * (1 + 1e-9)
+    # at w = 100 the relaxed optimum is a small pack pinned by the time limit (T_avg = T_max)
+    assert sim.metrics["travel_time_avg_s"] == pytest.approx(gz.route.t_max_s, rel=1e-4)
 
 
 def test_failed_solves_are_logged_not_fatal(gz, tmp_path):

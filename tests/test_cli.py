@@ -51,3 +51,26 @@ def test_console_script_reports_config_errors_without_traceback(tmp_path):
                                    "mean 'n_parallel_max'?); allowed: v_pack_target_V, n_series, "
                                    "n_parallel_min, n_parallel_max")
     assert "Traceback" not in proc.stderr
+
+
+def test_more_input_mistakes_are_one_line_errors(tmp_path, capsys):
+    exp = EXPERIMENTS["geneva_zurich"]
+    problems = str(exp.parents[1] / "problems")
+    cases = {
+        "n_parallel_max: .inf": "pack.n_parallel_max: expected a whole number",
+        "output: runs/{nme}": "output: 'runs/{nme}' is not a folder template",
+    }
+    for i, (line, expected) in enumerate(cases.items()):
+        path = tmp_path / f"bad{i}.yaml"
+        key = line.split(":")[0]
+        text = "\n".join(f"  {line}" if l.strip().startswith(key + ":") and l.startswith("  ")
+                         else (line if l.startswith(key + ":") else l)
+                         for l in exp.read_text().replace("../problems", problems).splitlines())
+        path.write_text(text)
+        assert main(["evaluate", str(path), "--np", "2", "--accel-g", "0.1,0.1,0"]) == 2
+        assert expected in capsys.readouterr().err
+    assert main(["evaluate", str(tmp_path), "--np", "2", "--accel-g", "0.1,0.1,0"]) == 2
+    assert "cannot be read (IsADirectoryError" in capsys.readouterr().err
+    (tmp_path / "file").write_text("")
+    assert main(["run", str(exp), "--out", str(tmp_path / "file"), "--quiet"]) == 2
+    assert "is a file, not a folder" in capsys.readouterr().err

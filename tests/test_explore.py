@@ -50,6 +50,7 @@ def test_design_vector_maps_inside_the_zone_bounds(gz):
     # a design decodes bitwise the same alone or in a batch (objectives reproduce exactly)
     for i in (0, 7, 499):
         np.testing.assert_array_equal(space.accel(X[i])[0], accel[i])
+    np.testing.assert_array_equal(space.accel(np.asfortranarray(X[:9])), accel[:9])
     with pytest.raises(ValueError, match="whole number"):
         space.n_parallel(X[:1] + np.append(np.zeros(space.n_var - 1), 0.5))
 
@@ -186,5 +187,7 @@ def test_other_objectives_from_the_metric_names(gz, tmp_path, objectives):
     assert [c for c in run.front if c.startswith("f:")] == [f"f:{o}" for o in objectives]
     assert len(run.front) > 0 and run.front.feasible.all()
     F = run.front.filter(like="f:").to_numpy()
-    assert explore.front_indices(F, np.zeros((len(F), 1))).size == len(F)  # non-dominated
+    for i in range(len(F)):  # no row is weakly dominated by another (pairwise, by hand)
+        others = np.delete(F, i, axis=0)
+        assert not np.any(np.all(others <= F[i], axis=1) & np.any(others < F[i], axis=1))
     assert 0 < run.info["history"][-1]["hypervolume"] <= 1

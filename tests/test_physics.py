@@ -25,7 +25,6 @@ def straight_route(accel_max_g=1.0, a_min_g=0.0, t_max_min=1000.0, **kw):
 def test_paper_pack_has_358_cells_in_series(gz):
     assert default_n_series(gz) == 358
     assert series_cells(1500.0, 4.2) == 358
-    assert [358 * n for n in (46, 59, 89)] == [16468, 21122, 31862]  # the paper's packs
     assert series_cells(4200.0, 4.2) == 1000  # an exact ratio is not rounded up
 
 

@@ -67,3 +67,10 @@ def test_public_functions_reject_bad_designs(gz):
         hlevo.simulate(gz, accel, 10.5)
     with pytest.raises(ValueError, match="at least 1"):
         hlevo.evaluate(gz, accel[None, :], [0])
+
+
+def test_metrics_are_the_documented_ones(gz):
+    from hlevo.model import METRICS
+    lo, _ = gz.route.accel_bounds_m_s2()
+    sim = hlevo.simulate(gz, lo, 10)
+    assert tuple(sim.metrics) == METRICS
