@@ -1,4 +1,4 @@
-"""hlevo: capsule propulsion design; run, report, baseline, compare, evaluate.
+"""hlevo: capsule propulsion design; run, report, baseline, compare, sweep, evaluate.
 
 User errors (bad files, keys, values) print one line to stderr and exit with code 2.
 """
@@ -139,6 +139,22 @@ def _cmd_compare(args) -> int:
     return 0
 
 
+def _cmd_sweep(args) -> int:
+    from .sweep import run_sweep
+
+    def on_point(k, total, path):
+        if not args.quiet:
+            print(f"point {k}/{total} done: {path}", file=sys.stderr, flush=True)
+
+    table = run_sweep(args.sweep, args.out, args.jobs, on_point)
+    cols = [c for c in table.columns[:table.columns.get_loc("run")]]
+    view = table[cols + ["n_cells", "n_parallel", "travel_time_avg_s"]].copy()
+    view["travel_time_avg_s"] /= 60
+    print(view.rename(columns={"travel_time_avg_s": "T_avg_min"}).to_markdown(
+        index=False, floatfmt=".4g"))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="hlevo", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -175,6 +191,12 @@ def build_parser() -> argparse.ArgumentParser:
     cmp_.add_argument("runs", nargs="+", help="run folders")
     cmp_.add_argument("--out", default="runs/compare", help="folder for the table and figure")
     cmp_.set_defaults(func=_cmd_compare)
+    sw = sub.add_parser("sweep", help="one explorer run per grid point of a sweep file")
+    sw.add_argument("sweep", help="sweep YAML file (see experiments/sensitivity.yaml)")
+    sw.add_argument("--out", default=None, help="folder (default: the sweep's output)")
+    sw.add_argument("--jobs", type=int, default=None, help="parallel runs (default: cores)")
+    sw.add_argument("--quiet", action="store_true", help="no per-point lines")
+    sw.set_defaults(func=_cmd_sweep)
     return parser
 
 

@@ -225,3 +225,23 @@ def compare_figure(runs: dict, experiment: Experiment):
         ax.set_title(f"{experiment.route.name}: fronts compared")
         ax.legend(loc="lower right")
     return fig
+
+
+def sweep_figure(experiment: Experiment, table: pd.DataFrame, factors: list[str], metric: str,
+                 pick: str):
+    """The chosen design's ``metric`` across a sweep grid (paper Fig. 16-17): against the first
+    factor, one line per value of the second."""
+    with plt.rc_context(STYLE):
+        fig, ax = plt.subplots(figsize=(6.0, 3.8))
+        groups = table.groupby(factors[1]) if len(factors) > 1 else [(None, table)]
+        for (value, rows), color in zip(groups, PICK_COLORS):
+            rows = rows.sort_values(factors[0])
+            label = f"{factors[1]} x {value:g}" if value is not None else None
+            ax.plot(rows[factors[0]], display_value(experiment, metric, rows[metric]), "o-",
+                    color=color, ms=4, label=label)
+        ax.set_xlabel(f"{factors[0]} [x its value in the base experiment]")
+        ax.set_ylabel(axis_label(metric))
+        ax.set_title(f"{experiment.route.name}: the {pick} design across the sweep")
+        if len(factors) > 1:
+            ax.legend(fontsize=8)
+    return fig
