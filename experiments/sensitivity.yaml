@@ -11,5 +11,5 @@ factors:
     keys: [capsule.mass_per_passenger_kg, capsule.mechanics_mass_kg]
     values: [1.0, 1.0625, 1.125, 1.1875, 1.25]
 pick: O1          # the paper's dominance metric O1 chooses the design at each grid point
-search: {population_size: 200, generations: 200}
+# search: the base experiment's (population 300, 400 generations)
 output: runs/{name}

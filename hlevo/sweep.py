@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+import multiprocessing as mp
 import os
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
@@ -127,7 +128,8 @@ def run_sweep(path: str | Path, out: str | Path | None = None, jobs: int | None 
     points = grid(sweep, base)
     tasks = [(exp, folder / f"point_{i:03d}") for i, (_, exp) in enumerate(points)]
     jobs = jobs or os.cpu_count() or 1
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
+    # spawn, not fork: a forked child of a process whose Numba threads already run crashes
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context("spawn")) as pool:
         for k, done in enumerate(pool.map(_run_point, tasks), 1):
             if on_point is not None:
                 on_point(k, len(tasks), done)
