@@ -138,8 +138,8 @@ class WeightedSumNLP:
         if self.profile == "spline":
             frac = (accel - self.lo) / np.where(self.hi > self.lo, self.hi - self.lo, 1.0)
             controls = np.concatenate([np.full(k, np.mean(frac[s]))
-                                       for k, s in zip(self.space.knots.values(), _zone_slices(
-                                           self.experiment))])
+                                       for k, s in zip(self.space.knots.values(),
+                                           self.experiment.route.zone_slices())])
         else:
             controls = accel
         return np.concatenate([[n_par], controls, v, cur, soc, [np.sum(accel**2)]])
@@ -162,11 +162,6 @@ class WeightedSumNLP:
                      float(self._objective(x, w)), time.perf_counter() - t0, float(x[0]),
                      accel, coef)
 
-
-
-def _zone_slices(experiment: Experiment) -> list[slice]:
-    ends = np.cumsum(experiment.route.zone_steps)
-    return [slice(e - n, e) for e, n in zip(ends, experiment.route.zone_steps)]
 
 
 def run_baseline(experiment: Experiment, out=None, *, profile: str | None = None,

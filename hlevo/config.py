@@ -249,6 +249,11 @@ class Route(_FromDict):
         ends = np.round(np.array([z.end_km for z in self.propelled_zones]) * 1000 / self.dx_m)
         return np.diff(ends, prepend=0).astype(np.int64)
 
+    def zone_slices(self) -> list[slice]:
+        """The propelled steps of each propelled zone, as slices of the step index."""
+        ends = np.cumsum(self.zone_steps)
+        return [slice(int(e - n), int(e)) for e, n in zip(ends, self.zone_steps)]
+
     @property
     def n_propelled(self) -> int:
         """Number of propelled steps (all steps before the braking zone)."""

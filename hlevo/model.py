@@ -183,7 +183,8 @@ def _check_accel(experiment: Experiment, accel: np.ndarray) -> None:
     bad = (accel < lo - _ACCEL_TOL_M_S2) | (accel > hi + _ACCEL_TOL_M_S2)
     if bad.any():
         d, j = np.argwhere(bad)[0]
-        zone = route.propelled_zones[np.searchsorted(np.cumsum(route.zone_steps), j, "right")]
+        zone = next(z for z, s in zip(route.propelled_zones, route.zone_slices())
+                    if s.start <= j < s.stop)
         g = route.gravity_m_s2
         raise ValueError(f"acceleration {accel[d, j]:.6g} m/s^2 ({accel[d, j] / g:.6g} g) at "
                          f"step {j} is outside zone {zone.name}'s bounds [{lo[j] / g:.6g}, "

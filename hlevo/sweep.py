@@ -105,8 +105,9 @@ def _run_point(args):
     from .explore import run_explorer
 
     numba.set_num_threads(1)  # one process per core
-    run = load_run(folder) if _done(exp, folder) else run_explorer(exp, folder)
-    return str(run.path)
+    if not _done(exp, folder):
+        run_explorer(exp, folder)
+    return str(folder)
 
 
 def _done(exp: Experiment, folder: Path) -> bool:
