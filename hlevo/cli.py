@@ -106,19 +106,21 @@ def _cmd_report(args) -> int:
     return 0
 
 
-def _cmd_baseline(args) -> int:
-    from .baseline import run_baseline
-
-    exp = load_experiment(args.experiment)
-
+def _solve_printer(quiet: bool):
     def on_solve(k, total, solve):
-        if not args.quiet:
+        if not quiet:
             print(f"solve {k:>4}/{total}  w {solve.w:8.0e}  a_init {solve.a_init_m_s2:4.2f}  "
                   f"NsNp_init {solve.nsnp_init:6.0f}  {solve.status:<28} {solve.iterations:>5} it "
                   f"{solve.seconds:6.2f} s  Np {solve.n_parallel_continuous:7.3f}",
                   file=sys.stderr, flush=True)
+    return on_solve
 
-    run = run_baseline(exp, args.out, profile=args.profile, on_solve=on_solve)
+
+def _cmd_baseline(args) -> int:
+    from .baseline import run_baseline
+
+    exp = load_experiment(args.experiment)
+    run = run_baseline(exp, args.out, profile=args.profile, on_solve=_solve_printer(args.quiet))
     info, front = run.info, run.front
     print(f"{info['n_success']}/{info['n_solves']} solves succeeded, "
           f"{info['seconds_per_solve']:.2f} s per solve, {info['wall_time_s']:.1f} s in all")
@@ -152,6 +154,19 @@ def _cmd_sweep(args) -> int:
     view["travel_time_avg_s"] /= 60
     print(view.rename(columns={"travel_time_avg_s": "T_avg_min"}).to_markdown(
         index=False, floatfmt=".4g"))
+    return 0
+
+
+def _cmd_reproduce(args) -> int:
+    from .reproduce import reproduce
+
+    def say(text):
+        print(text, file=sys.stderr, flush=True)
+
+    table = reproduce(load_experiment(args.experiment), args.out, args.figures, say=say,
+                      on_solve=_solve_printer(args.quiet),
+                      on_progress=None if args.quiet else _ProgressPrinter())
+    print(table.to_markdown(index=False))
     return 0
 
 
@@ -197,6 +212,13 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--jobs", type=int, default=None, help="parallel runs (default: cores)")
     sw.add_argument("--quiet", action="store_true", help="no per-point lines")
     sw.set_defaults(func=_cmd_sweep)
+    rp = sub.add_parser("reproduce", help="the paper's section III numbers beside hlevo's")
+    rp.add_argument("experiment", help="experiment YAML file of one of the paper's routes")
+    rp.add_argument("--out", default=None, help="folder (default: runs/{name}_reproduction)")
+    rp.add_argument("--figures", default=None, metavar="DIR", help="also copy the figures to DIR "
+                    "as {name}_reproduction_{compare,by_w}.png")
+    rp.add_argument("--quiet", action="store_true", help="no per-solve lines")
+    rp.set_defaults(func=_cmd_reproduce)
     return parser
 
 

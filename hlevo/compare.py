@@ -31,12 +31,14 @@ def _front(run) -> np.ndarray:
     return F[front_indices(F, G)] if len(F) else F
 
 
-def compare_runs(paths: list[str | Path], out: str | Path) -> pd.DataFrame:
+def compare_runs(paths: list[str | Path], out: str | Path, marks: dict | None = None
+                 ) -> pd.DataFrame:
     """Indicator table of the runs' fronts against the union of all of them.
 
     Objectives are normalised in the fixed box of the first run's experiment (the
     explorer's hypervolume box, reference point at its worst corner), for every indicator.
-    Writes ``compare.csv``, ``compare.md`` and ``compare.png/.svg`` into ``out``.
+    Writes ``compare.csv``, ``compare.md`` and ``compare.png/.svg`` into ``out``; ``marks``
+    are vertical lines on the figure (see :func:`hlevo.plots.compare_figure`).
     """
     runs = {str(p): load_run(p) for p in paths}
     first = next(iter(runs.values()))
@@ -70,6 +72,6 @@ def compare_runs(paths: list[str | Path], out: str | Path) -> pd.DataFrame:
     out.mkdir(parents=True, exist_ok=True)
     write_frame_csv(out / "compare.csv", table)
     write_atomic(out / "compare.md", table.to_markdown(index=False, floatfmt=".4g") + "\n")
-    plots.save(plots.compare_figure({Path(k).name: r for k, r in runs.items()}, exp), out,
+    plots.save(plots.compare_figure({Path(k).name: r for k, r in runs.items()}, exp, marks), out,
                "compare")
     return table

@@ -5,7 +5,9 @@
   that minimises each;
 * the knee: pymoo's high trade-off point (``HighTradeoffPoints``) of the normalised front;
 * pseudo-weights: pymoo's ``PseudoWeights`` for a given preference over the objectives;
-* the two ends of the front: the smallest pack and the best second objective.
+* the two ends of the front: the smallest pack and the best second objective;
+* per weight ``w``, the front's minimiser of the paper's weighted sum ``Ns Np - w ||a||_2``:
+  the design the paper's method would choose among the front's.
 
 Feasible designs only. Ties go to the smaller pack (then the earlier row).
 """
@@ -20,7 +22,7 @@ import pandas as pd
 from pymoo.mcdm.high_tradeoff import HighTradeoffPoints
 from pymoo.mcdm.pseudo_weights import PseudoWeights
 
-__all__ = ["Pick", "pick_designs"]
+__all__ = ["Pick", "pick_designs", "weighted_sum_picks"]
 
 
 @dataclass(frozen=True)
@@ -42,6 +44,31 @@ def _normalised(F: np.ndarray) -> np.ndarray:
     return (F - F.min(axis=0)) / np.where(span > 0, span, 1.0)
 
 
+def _candidates(front: pd.DataFrame) -> pd.DataFrame:
+    """Feasible rows; of a baseline's per-weight rows, the non-dominated ones."""
+    feasible = front[front["feasible"].astype(bool)] if "feasible" in front else front
+    if "nondominated" in feasible:  # a baseline keeps one row per weight, dominated or not
+        feasible = feasible[feasible["nondominated"].astype(bool)]
+    if len(feasible) == 0:
+        raise ValueError("the front has no feasible design: nothing to choose from")
+    return feasible
+
+
+def weighted_sum_picks(front: pd.DataFrame, weights) -> pd.DataFrame:
+    """Per weight ``w``, the feasible front row minimising ``n_cells - w * accel_norm``.
+
+    Returns one row per weight: ``w``, ``front_row`` (the front's index) and the front's columns.
+    """
+    feasible = _candidates(front)
+    cells = feasible["n_cells"].to_numpy()
+    accel = feasible["accel_norm"].to_numpy(dtype=float)
+    rows = [feasible.index[_argmin(cells - w * accel, cells)] for w in weights]
+    picked = front.loc[rows].drop(columns="w", errors="ignore").reset_index(drop=True)
+    picked.insert(0, "front_row", rows)
+    picked.insert(0, "w", np.asarray(weights, dtype=float))
+    return picked
+
+
 def pick_designs(front: pd.DataFrame, weights=None) -> list[Pick]:
     """The designs a review looks at, from a front written by ``hlevo run``.
 
@@ -52,11 +79,7 @@ def pick_designs(front: pd.DataFrame, weights=None) -> list[Pick]:
 
     Raises ValueError with a clear message when no feasible design is there to choose from.
     """
-    feasible = front[front["feasible"].astype(bool)] if "feasible" in front else front
-    if "nondominated" in feasible:  # a baseline keeps one row per weight, dominated or not
-        feasible = feasible[feasible["nondominated"].astype(bool)]
-    if len(feasible) == 0:
-        raise ValueError("the front has no feasible design: nothing to choose from")
+    feasible = _candidates(front)
     objectives = [c for c in front.columns if c.startswith("f:")]
     rows = feasible.index.to_numpy()
     cells = feasible["n_cells"].to_numpy()

@@ -203,8 +203,9 @@ def weighted_sum_figure(experiment: Experiment, front: pd.DataFrame):
     return fig
 
 
-def compare_figure(runs: dict, experiment: Experiment):
-    """Overlay of the fronts of several runs (label -> Run); weighted-sum points show w."""
+def compare_figure(runs: dict, experiment: Experiment, marks: dict | None = None):
+    """Overlay of the fronts of several runs (label -> Run); weighted-sum points show w;
+    ``marks`` (label -> value of the first objective's metric) are drawn as vertical lines."""
     objectives = experiment.search.objectives
     xk, yk = (_metric_of_objective(o) for o in objectives[:2])
     with plt.rc_context(STYLE):
@@ -220,6 +221,8 @@ def compare_figure(runs: dict, experiment: Experiment):
                 _label_w(ax, x, y, front["w"])
             else:
                 ax.plot(x, y, "o-", color=color, ms=3, lw=1, label=f"{label} (NSGA-II)")
+        for (label, x), ls in zip((marks or {}).items(), (":", "-.", "--")):
+            ax.axvline(display_value(experiment, xk, x), color="0.35", ls=ls, lw=1.2, label=label)
         ax.set_xlabel(axis_label(xk))
         ax.set_ylabel(axis_label(yk))
         ax.set_title(f"{experiment.route.name}: fronts compared")
@@ -244,4 +247,56 @@ def sweep_figure(experiment: Experiment, table: pd.DataFrame, factors: list[str]
         ax.set_title(f"{experiment.route.name}: the {pick} design across the sweep")
         if len(factors) > 1:
             ax.legend(fontsize=8)
+    return fig
+
+
+#: Panels of the per-weight figure (paper Fig. 8-15): metric, the paper's key in
+#: :data:`hlevo.reproduce.PAPER` and the weights its statement covers (None: all).
+BY_WEIGHT_PANELS = (
+    ("n_cells", "largest_pack", (1e7, 1e8)),
+    ("bess_mass_kg", "bess_mass", None),
+    ("peak_speed_m_s", "peak_speed", None),
+    ("peak_accel_m_s2", "peak_accel_strong_w", (1e4, 1e8)),
+    ("peak_traction_power_W", "peak_power_largest", (1e7, 1e8)),
+    ("soc_final", None, None),
+    ("travel_time_avg_s", "t_avg", None),
+    ("energy_Wh_per_pax_km", "energy_w100", (1e2, 1e2)),
+)
+
+
+def by_weight_figure(experiment: Experiment, weighted_sum: pd.DataFrame, picks: pd.DataFrame,
+                     paper: dict):
+    """The designs' key figures against the weight w (the paper's Fig. 8-15): the weighted
+    sum's designs, the NSGA-II front's minimisers of the same weighted sum, and the paper's
+    reported value or range (grey) over the weights it covers."""
+    weights = weighted_sum["w"].to_numpy(dtype=float)
+    with plt.rc_context(STYLE):
+        fig, axes = plt.subplots(4, 2, figsize=(9.0, 10.0), sharex=True)
+        for ax, (key, paper_key, span) in zip(axes.flat, BY_WEIGHT_PANELS):
+            for frame, marker, color, label in (
+                    (weighted_sum, "s-", PICK_COLORS[1], "weighted sum (IPOPT)"),
+                    (picks, "o--", PICK_COLORS[0], "NSGA-II front, same weighted sum")):
+                ok = frame["feasible"].astype(bool).to_numpy()
+                ax.plot(frame["w"][ok], display_value(experiment, key, frame[key][ok]), marker,
+                        color=color, ms=4, lw=1, label=label)
+            reported = paper.get(paper_key) if paper_key else None
+            if reported is not None:
+                lo, hi = reported if isinstance(reported, tuple) else (reported, reported)
+                x0, x1 = span or (weights.min(), weights.max())
+                x0, x1 = (x0 / 1.6, x1 * 1.6) if x0 == x1 else (x0, x1)
+                if lo == hi:
+                    ax.plot([x0, x1], [lo, lo], color="0.4", lw=3, solid_capstyle="butt",
+                            label="paper")
+                else:
+                    ax.fill_between([x0, x1], lo, hi, color="0.6", alpha=0.35, lw=0,
+                                    label="paper")
+            ax.set_ylabel(axis_label(key))
+            ax.set_xscale("log")
+        for ax in axes[-1]:
+            ax.set_xlabel("weight w")
+        handles, labels = axes.flat[1].get_legend_handles_labels()  # the band of a range
+        fig.legend(handles, labels, loc="upper center", ncol=3, fontsize=8,
+                   bbox_to_anchor=(0.5, 1.0))
+        fig.suptitle(f"{experiment.route.name}: the designs against w (paper Fig. 8-15)", y=1.03)
+        fig.tight_layout()
     return fig

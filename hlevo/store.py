@@ -35,7 +35,7 @@ from .config import ConfigError, Experiment, load_experiment
 from .model import simulate
 from .profile import DesignSpace
 
-__all__ = ["Run", "config_hash", "load_run", "resolved_config", "write_atomic"]
+__all__ = ["Run", "config_hash", "is_complete", "load_run", "resolved_config", "write_atomic"]
 
 CHECKPOINT = "checkpoint.pkl"
 
@@ -161,6 +161,18 @@ class Run:
         row = self.front.loc[i]
         return simulate(self.experiment, self.accel(i), int(row["n_parallel"]),
                         int(row["n_series"]))
+
+
+def is_complete(path: str | Path, experiment: Experiment, **info) -> bool:
+    """Whether ``path`` holds a finished run of ``experiment`` (same config hash) whose
+    run.json also has the given ``info`` values (e.g. ``kind="baseline"``)."""
+    try:
+        found = load_run(path).info
+    except ConfigError:
+        return False
+    return (found.get("status") == "complete"
+            and found.get("config_hash") == config_hash(experiment)
+            and all(found.get(k) == v for k, v in info.items()))
 
 
 def load_run(path: str | Path) -> Run:

@@ -29,9 +29,9 @@ from pathlib import Path
 import pandas as pd
 
 from .config import ConfigError, Experiment, _FromDict, _load_yaml, load_experiment
-from .store import config_hash, load_run, make_folder, write_atomic, write_frame_csv
+from .store import is_complete, load_run, make_folder, write_atomic, write_frame_csv
 
-__all__ = ["Factor", "Sweep", "load_sweep", "run_sweep"]
+__all__ = ["Factor", "Sweep", "load_sweep", "run_sweep", "scaled"]
 
 
 @dataclass(frozen=True)
@@ -54,7 +54,8 @@ class Sweep(_FromDict):
     output: str = "runs/{name}"
 
 
-def _scaled(exp: Experiment, key: str, factor: float) -> Experiment:
+def scaled(exp: Experiment, key: str, factor: float) -> Experiment:
+    """``exp`` with the number at ``key`` (``part.attribute``) multiplied by ``factor``."""
     part, attr = key.split(".", 1)
     obj = getattr(exp, part)
     return dataclasses.replace(exp, **{part: dataclasses.replace(
@@ -93,7 +94,7 @@ def grid(sweep: Sweep, base: Experiment) -> list[tuple[dict, Experiment]]:
         exp = dataclasses.replace(base, search=search, name=f"{sweep.name}_{i:03d}")
         for name, value in zip(names, combo):
             for key in sweep.factors[name].keys:
-                exp = _scaled(exp, key, value)
+                exp = scaled(exp, key, value)
         points.append((dict(zip(names, combo)), exp))
     return points
 
@@ -105,17 +106,9 @@ def _run_point(args):
     from .explore import run_explorer
 
     numba.set_num_threads(1)  # one process per core
-    if not _done(exp, folder):
+    if not is_complete(folder, exp):
         run_explorer(exp, folder)
     return str(folder)
-
-
-def _done(exp: Experiment, folder: Path) -> bool:
-    try:
-        info = load_run(folder).info
-    except ConfigError:
-        return False
-    return info.get("status") == "complete" and info.get("config_hash") == config_hash(exp)
 
 
 def run_sweep(path: str | Path, out: str | Path | None = None, jobs: int | None = None,

@@ -1,0 +1,320 @@
+"""Reproducing the paper: every number of its section III beside hlevo's, for one route.
+
+``hlevo reproduce EXPERIMENT`` runs, or reuses when a finished run of the same configuration
+is there, the explorer (``hlevo run``) and the weighted-sum baseline (``hlevo baseline``), and
+both again at the corner of the paper's sensitivity study (``k1 + k2`` x 2, ``m0`` x 1.25,
+paper III-F). It then tabulates the paper's reported numbers (DESIGN.md section 4) beside
+
+* **weighted sum**: hlevo's rerun of the paper's method, one design per weight ``w``;
+* **NSGA-II, same w**: per ``w``, the front design that minimises the same weighted sum
+  ``Ns Np - w ||a||_2`` (:func:`hlevo.dominance.weighted_sum_picks`), so that every per-``w``
+  statement of the paper has an explorer counterpart;
+* **NSGA-II front**: the whole front; where the paper speaks of its dominant ``w = 100``
+  design, the front's O1 design (its minimiser of O1, and of O2 for the O2 row).
+
+and writes ``reproduction.csv``/``.md``, the fronts compared (``compare.*``) and the analogue
+of the paper's Fig. 8-15 (``by_w.*``: the designs' figures against ``w``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .config import Experiment
+from .dominance import weighted_sum_picks
+from .store import is_complete, load_run, make_folder, write_atomic, write_frame_csv
+from .sweep import scaled
+
+__all__ = ["PAPER", "ROWS", "SENSITIVITY_CORNER", "paper_values", "reproduce"]
+
+
+@dataclass(frozen=True)
+class Row:
+    """One reported quantity: table label, unit, number format, how to state a difference
+    from the paper (``rel``: per cent of the paper's value; ``abs``: in the row's unit;
+    ``None``: none) and what joins the two numbers of a pair (a range: low - high)."""
+
+    key: str
+    label: str
+    unit: str
+    fmt: str = "{:.3g}"
+    diff: str | None = "rel"
+    pair: str = " – "
+
+
+ROWS = (
+    Row("largest_pack", "largest pack (w = 1e7-1e8)", "cells", "{:,.0f}"),
+    Row("peak_power_largest", "peak traction power of the largest pack", "MW"),
+    Row("peak_accel_strong_w", "peak acceleration for w > 1e3", "g", "{:.2f}"),
+    Row("peak_speed", "peak speed over the designs", "km/h", "{:.0f}"),
+    Row("t_avg", "average travel time over the designs", "min", "{:.1f}"),
+    Row("bess_mass", "battery mass over the designs", "t", "{:.2f}"),
+    Row("bess_mass_weak_w", "largest battery mass for w <= 100", "t", "{:.2f}"),
+    Row("energy", "energy over the designs", "Wh/(pax km)", "{:.1f}"),
+    Row("energy_w100", "energy at w = 100", "Wh/(pax km)", "{:.1f}"),
+    Row("O1_w100", "O1 at w = 100", "MW/min", "{:.3f}"),
+    Row("O2_w100", "O2 at w = 100", "Wh/(km pax min)", "{:.3f}"),
+    Row("w_min_O1", "w of the smallest O1", "", "{:g}", None),
+    Row("w_min_O2", "w of the smallest O2", "", "{:g}", None),
+    Row("cells_w100", "pack at w = 100", "cells", "{:,.0f}"),
+    Row("peak_speed_w100", "peak speed at w = 100", "km/h", "{:.0f}"),
+    Row("current_ratio_w100", "peak cell current / I_max at w = 100", "", "{:.2f}"),
+    Row("sens_t_avg", "sensitivity at w = 100: change of T_avg", "min", "{:+.2f}", "abs"),
+    Row("sens_cells", "sensitivity at w = 100: change of the pack", "%", "{:+.1f}", "abs"),
+    Row("seconds_per_solve", "seconds per solve", "s", "{:.3g}"),
+    Row("wall_time", "wall time for all designs", "min", "{:.3g}"),
+    Row("feasible", "designs feasible with Np rounded up", "", "{:.0f}", None, " of "),
+)
+
+#: Paper section III (DESIGN.md section 4) by route length [km]: a number or a (low, high)
+#: range; quantities the paper does not report for a route are absent.
+PAPER: dict[int, dict] = {
+    226: {"largest_pack": 16468, "peak_power_largest": 6.25, "peak_accel_strong_w": (0.30, 0.32),
+          "peak_speed": (771, 1104), "t_avg": (13, 19), "bess_mass": (0.9, 2.0),
+          "bess_mass_weak_w": 1.0, "energy": (10, 50), "energy_w100": 22.0, "O1_w100": 0.101,
+          "O2_w100": 1.14, "w_min_O1": 100, "w_min_O2": 100, "cells_w100": None,
+          "peak_speed_w100": 771, "current_ratio_w100": 0.5, "sens_t_avg": -1.0,
+          "sens_cells": 10.0, "seconds_per_solve": (35, 37)},
+    500: {"largest_pack": 21122, "peak_power_largest": 5.5, "peak_accel_strong_w": (0.30, 0.32),
+          "peak_speed": (757, 1000), "t_avg": (31, 40), "bess_mass": (1.4, 2.7),
+          "bess_mass_weak_w": 1.5, "energy": (10, 50), "energy_w100": 15.2, "O1_w100": 0.047,
+          "O2_w100": 0.371, "w_min_O1": 100, "w_min_O2": 100, "seconds_per_solve": (35, 37)},
+    1000: {"largest_pack": 31862, "peak_power_largest": 5.5, "peak_accel_strong_w": (0.30, 0.32),
+           "peak_speed": (740, 946), "t_avg": (65, 83), "bess_mass": (2.3, 4.0),
+           "bess_mass_weak_w": 2.5, "energy": (10, 50), "energy_w100": 12.3, "O1_w100": 0.025,
+           "O2_w100": 0.149, "w_min_O1": 100, "w_min_O2": 100, "seconds_per_solve": (35, 37)},
+}
+#: Algorithm 1's grid in the paper: 9 weights x 11 a_init x 11 NsNp_init solves.
+PAPER_SOLVES = 9 * 11 * 11
+
+#: The far corner of the paper's sensitivity study (III-F): each key scaled by its factor.
+SENSITIVITY_CORNER = {
+    "propulsion.k_motor_kg_per_kW": 2.0, "propulsion.k_inverter_kg_per_kW": 2.0,  # k1 + k2
+    "capsule.mass_per_passenger_kg": 1.25, "capsule.mechanics_mass_kg": 1.25,     # m0
+}
+
+
+def paper_values(experiment: Experiment) -> dict:
+    """The paper's numbers for the experiment's route (matched by its length)."""
+    length = round(experiment.route.length_km)
+    if length not in PAPER:
+        raise ValueError(f"{experiment.source}: route.length_km: the paper reports routes of "
+                         f"{', '.join(map(str, PAPER))} km, not {experiment.route.length_km:g}")
+    paper = dict(PAPER[length])
+    lo, hi = paper["seconds_per_solve"]
+    paper["wall_time"] = (PAPER_SOLVES * lo / 60, PAPER_SOLVES * hi / 60)
+    return paper
+
+
+def corner(experiment: Experiment) -> Experiment:
+    """The experiment at the paper's sensitivity corner."""
+    for key, factor in SENSITIVITY_CORNER.items():
+        experiment = scaled(experiment, key, factor)
+    return dataclasses.replace(experiment, name=f"{experiment.name}_corner")
+
+
+# ----------------------------------------------------------------------------- hlevo's numbers
+
+
+def _span(values) -> tuple[float, float] | None:
+    values = np.asarray(values, dtype=float)
+    return (float(values.min()), float(values.max())) if len(values) else None
+
+
+def _spans(d: pd.DataFrame) -> dict:
+    """Ranges over a set of designs, in the rows' units (d: feasible designs, SI metrics)."""
+    return {"peak_speed": _span(d.peak_speed_m_s * 3.6), "t_avg": _span(d.travel_time_avg_s / 60),
+            "bess_mass": _span(d.bess_mass_kg / 1e3), "energy": _span(d.energy_Wh_per_pax_km)}
+
+
+def _dominant(exp: Experiment, o1: pd.DataFrame, o2: pd.DataFrame) -> dict:
+    """Figures of the dominant design ``o1`` (one row or none), O2 from ``o2``."""
+    if not len(o1):
+        return {}
+    d = o1.iloc[0]
+    return {"energy_w100": d.energy_Wh_per_pax_km, "O1_w100": d.O1_MW_per_min,
+            "O2_w100": float(o2.O2_Wh_per_km_pax_min.iloc[0]), "cells_w100": d.n_cells,
+            "peak_speed_w100": d.peak_speed_m_s * 3.6,
+            "current_ratio_w100": d.peak_cell_current_A / exp.cell.i_max_A}
+
+
+def _per_weight(exp: Experiment, designs: pd.DataFrame) -> dict:
+    """The paper's per-w figures of one design per weight (a ``w`` column, SI metrics)."""
+    d = designs[designs.feasible.astype(bool)]
+    largest, strong, weak, at100 = d[d.w >= 1e7], d[d.w > 1e3], d[d.w <= 100], d[d.w == 100]
+    out = _spans(d) | _dominant(exp, at100, at100)
+    out |= {"peak_accel_strong_w": _span(strong.peak_accel_m_s2 / exp.route.gravity_m_s2),
+            "feasible": (len(d), len(designs))}
+    if len(largest):
+        out |= {"largest_pack": float(largest.n_cells.max()),
+                "peak_power_largest": float(largest.peak_traction_power_W.max()) / 1e6}
+    if len(weak):
+        out["bess_mass_weak_w"] = float(weak.bess_mass_kg.max()) / 1e3
+    if len(d):
+        out |= {"w_min_O1": float(d.w[d.O1_MW_per_min.idxmin()]),
+                "w_min_O2": float(d.w[d.O2_Wh_per_km_pax_min.idxmin()])}
+    return out
+
+
+def _whole_front(exp: Experiment, front: pd.DataFrame) -> dict:
+    """The front's figures; the dominant-design rows from its O1 (and O2) minimiser."""
+    d = front[front.feasible.astype(bool)]
+    largest = d.loc[d.n_cells.idxmax()]
+    return _spans(d) | _dominant(exp, _o1_design(d), d.loc[[d.O2_Wh_per_km_pax_min.idxmin()]]) | {
+        "largest_pack": float(largest.n_cells),
+        "peak_power_largest": float(largest.peak_traction_power_W) / 1e6,
+        "peak_accel_strong_w": _span(d.peak_accel_m_s2 / exp.route.gravity_m_s2)}
+
+
+def _change(base: pd.DataFrame, moved: pd.DataFrame) -> dict:
+    """Sensitivity rows: the change of T_avg [min] and of the pack [%] from base to moved."""
+    if not len(base) or not len(moved):
+        return {}
+    b, m = base.iloc[0], moved.iloc[0]
+    return {"sens_t_avg": (m.travel_time_avg_s - b.travel_time_avg_s) / 60,
+            "sens_cells": 100 * (m.n_cells / b.n_cells - 1)}
+
+
+def _at_w100(designs: pd.DataFrame) -> pd.DataFrame:
+    return designs[(designs.w == 100) & designs.feasible.astype(bool)]
+
+
+def _o1_design(front: pd.DataFrame) -> pd.DataFrame:
+    d = front[front.feasible.astype(bool)]
+    return d.loc[[d.O1_MW_per_min.idxmin()]]
+
+
+# ----------------------------------------------------------------------------- the table
+
+
+def _fmt(row: Row, value) -> str:
+    if value is None or (isinstance(value, float) and np.isnan(value)):
+        return "—"
+    if isinstance(value, tuple):
+        return row.pair.join(row.fmt.format(v) for v in value)
+    return row.fmt.format(value)
+
+
+def _difference(row: Row, paper, ours) -> str:
+    """How far hlevo's value is from the paper's: per end of a range, in % or in the unit."""
+    if row.diff is None or paper is None or ours is None:
+        return ""
+    paper_t = paper if isinstance(paper, tuple) else (paper, paper)
+    ours_t = ours if isinstance(ours, tuple) else (ours, ours)
+    if row.diff == "rel":
+        parts = [f"{100 * (o / p - 1):+.0f} %" for p, o in zip(paper_t, ours_t)]
+    else:
+        parts = [f"{o - p:+.2f} {row.unit}" for p, o in zip(paper_t, ours_t)]
+    return parts[0] if parts[0] == parts[1] or not isinstance(paper, tuple) else " / ".join(parts)
+
+
+COLUMNS = ("weighted sum", "NSGA-II, same w", "NSGA-II front")
+
+
+def reproduction_table(exp: Experiment, values: dict[str, dict]) -> pd.DataFrame:
+    """The table: per row the paper's value, hlevo's per column and the differences."""
+    paper = paper_values(exp)
+    rows = []
+    for row in ROWS:
+        r = {"quantity": row.label, "unit": row.unit, "paper": _fmt(row, paper.get(row.key))}
+        for column in COLUMNS:
+            ours = values[column].get(row.key)
+            r[column] = _fmt(row, ours)
+            if column != COLUMNS[-1]:
+                r[f"Δ {column}"] = _difference(row, paper.get(row.key), ours)
+        rows.append(r)
+    return pd.DataFrame(rows)
+
+
+def _raw(values: dict[str, dict]) -> pd.DataFrame:
+    """The numbers behind the table, one row per (quantity, column), ranges as low/high."""
+    rows = []
+    for column, found in values.items():
+        for row in ROWS:
+            v = found.get(row.key)
+            lo, hi = v if isinstance(v, tuple) else (v, v)
+            rows.append({"quantity": row.key, "source": column, "low": lo, "high": hi})
+    return pd.DataFrame(rows)
+
+
+# ----------------------------------------------------------------------------- running
+
+
+def _explorer(exp: Experiment, folder: Path, say, on_progress=None):
+    from .explore import run_explorer
+
+    if is_complete(folder, exp, kind="nsga2"):
+        say(f"explorer: reusing the finished run in {folder}")
+        return load_run(folder)
+    say(f"explorer: running NSGA-II into {folder}")
+    return run_explorer(exp, folder, on_progress=on_progress)
+
+
+def _baseline(exp: Experiment, folder: Path, say, on_solve=None):
+    from .baseline import run_baseline
+
+    if is_complete(folder, exp, kind="baseline", profile=exp.baseline.profile):
+        say(f"weighted sum: reusing the finished run in {folder}")
+        return load_run(folder)
+    say(f"weighted sum: solving into {folder}")
+    return run_baseline(exp, folder, on_solve=on_solve)
+
+
+def reproduce(exp: Experiment, out: str | Path | None = None, figures: str | Path | None = None,
+              say=print, on_solve=None, on_progress=None) -> pd.DataFrame:
+    """Run what is missing, then write the reproduction table and figures into ``out``
+    (default ``runs/{name}_reproduction``); ``figures`` also gets the figures as
+    ``{name}_reproduction_{front,by_w}.png``. Returns the table."""
+    from . import plots
+    from .compare import compare_runs
+
+    paper = paper_values(exp)
+    folder = make_folder(Path(out) if out else exp.output_dir.parent / f"{exp.name}_reproduction")
+    explorer = _explorer(exp, exp.output_dir, say, on_progress)
+    baseline = _baseline(exp, exp.baseline_dir, say, on_solve)
+    moved = corner(exp)
+    weights = tuple(w for w in exp.baseline.weights if w == 100)
+    moved = dataclasses.replace(moved, baseline=dataclasses.replace(moved.baseline,
+                                                                    weights=weights or (100.0,)))
+    moved_explorer = _explorer(moved, folder / "corner", say, on_progress)
+    moved_baseline = _baseline(moved, folder / "corner_baseline", say, on_solve)
+
+    ws = baseline.front
+    picks = weighted_sum_picks(explorer.front, exp.baseline.weights)
+    moved_picks = weighted_sum_picks(moved_explorer.front, weights or (100.0,))
+    values = {"weighted sum": _per_weight(exp, ws), "NSGA-II, same w": _per_weight(exp, picks),
+              "NSGA-II front": _whole_front(exp, explorer.front)}
+    values["weighted sum"].update(_change(_at_w100(ws), _at_w100(moved_baseline.front)))
+    values["NSGA-II, same w"].update(_change(_at_w100(picks), _at_w100(moved_picks)))
+    values["NSGA-II front"].update(_change(_o1_design(explorer.front),
+                                           _o1_design(moved_explorer.front)))
+    values["weighted sum"].update({
+        "seconds_per_solve": baseline.info["seconds_per_solve"],
+        "wall_time": baseline.info["wall_time_s"] / 60})
+    values["NSGA-II front"]["wall_time"] = explorer.info["wall_time_s"] / 60
+    values["paper"] = paper
+
+    table = reproduction_table(exp, values)
+    write_frame_csv(folder / "reproduction.csv", _raw(values))
+    n_starts = len(exp.baseline.a_init_m_s2) * len(exp.baseline.nsnp_init)
+    header = (f"# {exp.route.name}: the paper's section III beside hlevo\n\n"
+              f"Weighted sum: {len(exp.baseline.weights)} weights x {n_starts} starts "
+              f"({baseline.path}); NSGA-II: population {exp.search.population_size} x "
+              f"{exp.search.generations} generations, seed {exp.search.seed} ({explorer.path}); "
+              "sensitivity: the paper's corner k1+k2 x 2, m0 x 1.25 "
+              f"({folder / 'corner'}, {folder / 'corner_baseline'}).\n\n")
+    write_atomic(folder / "reproduction.md", header + table.to_markdown(index=False) + "\n")
+    compare_runs([explorer.path, baseline.path], folder,
+                 marks={"paper: largest pack (w = 1e7-1e8)": paper["largest_pack"]})
+    plots.save(plots.by_weight_figure(exp, ws, picks, paper), folder, "by_w")
+    if figures is not None:
+        target = make_folder(Path(figures))
+        for name in ("compare", "by_w"):
+            shutil.copyfile(folder / f"{name}.png", target / f"{exp.name}_reproduction_{name}.png")
+    return table

@@ -1,0 +1,97 @@
+"""Regression tier: hlevo's own reproduced figures, pinned so that a change that moves them
+is noticed.
+
+The forward model and the gradient method are deterministic: their numbers are pinned to
+rounding. The explorer's depend on the seed: they are pinned by bands that hold the spread
+measured over seeds 1-4 with the default budget (quoted with each band), so that a change
+of seed passes and a change of the model or of the search that moves the front does not.
+If a deliberate model change moves these numbers, update them together with the README's
+reproduction tables.
+"""
+
+import numpy as np
+import pytest
+from conftest import EXPERIMENTS
+from test_baseline import with_baseline
+
+import hlevo
+from hlevo.baseline import WeightedSumNLP
+from hlevo.cli import main
+from hlevo.dominance import pick_designs, weighted_sum_picks
+from hlevo.explore import hypervolume, run_explorer
+from hlevo.profile import constant_per_zone
+
+pytestmark = pytest.mark.regression
+
+#: One fixed design per route (constant accelerations per zone in g, Np) and its metrics.
+FIXED = {
+    "geneva_zurich": ((0.2, 0.05, 0.001), 20, {
+        "mass_kg": 9580.822484210526, "accel_norm": 15.593889106955032,
+        "peak_speed_m_s": 209.17122172994723, "peak_traction_power_W": 2681975.6045425334,
+        "peak_cell_current_A": 113.35322274474716, "soc_end_cruise": 0.20969283302385575,
+        "soc_final": 0.261167534252752, "travel_time_avg_s": 1167.4571574705938,
+        "travel_time_s": 1264.5689578236288, "energy_Wh_per_pax_km": 19.51893669116948}),
+    "route_500km": ((0.2, 0.05, 0.001), 30, {
+        "mass_kg": 10371.23372631579, "accel_norm": 15.602341631756053,
+        "peak_speed_m_s": 221.64945296570826, "peak_traction_power_W": 2899196.5067704236,
+        "peak_cell_current_A": 76.82626635832438, "soc_end_cruise": 0.08158291987995722,
+        "soc_final": 0.1299584601923674, "travel_time_avg_s": 2428.243443680226,
+        "travel_time_s": 2525.794156176401, "energy_Wh_per_pax_km": 15.738956936593341}),
+    "route_1000km": ((0.2, 0.05, 0.0005), 50, {
+        "mass_kg": 11952.056210526316, "accel_norm": 15.595694136478258,
+        "peak_speed_m_s": 222.66508482471434, "peak_traction_power_W": 3333638.311226204,
+        "peak_cell_current_A": 50.82489379155457, "soc_end_cruise": 0.06943027795896384,
+        "soc_final": 0.11685208855678542, "travel_time_avg_s": 4782.2334247522485,
+        "travel_time_s": 4882.6649664831375, "energy_Wh_per_pax_km": 13.427863544396336}),
+}
+
+
+@pytest.mark.parametrize("name", FIXED)
+def test_fixed_design_metrics(experiments, name):
+    accel_g, n_parallel, expected = FIXED[name]
+    exp = experiments[name]
+    sim = hlevo.simulate(exp, constant_per_zone(exp.route, accel_g), n_parallel)
+    for key, value in expected.items():
+        assert sim.metrics[key] == pytest.approx(value, rel=1e-9), key
+
+
+def smallest_constant_profile_pack(exp):
+    """Smallest Np that flies some constant-per-zone profile of a 12 x 8 x 3 grid.
+
+    With the accelerations fixed the kinematics do not depend on Np, and a larger pack only
+    lowers the load per cell: feasibility is monotone in Np, so a bisection per profile finds
+    each profile's smallest pack."""
+    levels = [(a1, a2, a3) for a1 in np.linspace(0.05, 0.9, 12) for a2 in np.linspace(0.05, 0.6, 8)
+              for a3 in np.linspace(0, 0.001, 3)]
+    A = np.array([constant_per_zone(exp.route, lv) for lv in levels])
+    hi = np.full(len(A), exp.pack.n_parallel_max)
+    A = A[hlevo.evaluate(exp, A, hi).metrics["feasible"]]  # profiles that some pack flies
+    lo, hi = np.zeros(len(A), int), hi[:len(A)]  # lo infeasible (or 0), hi feasible
+    while np.any(hi - lo > 1):
+        mid = (lo + hi) // 2
+        ok = hlevo.evaluate(exp, A, np.maximum(mid, 1)).metrics["feasible"]
+        hi, lo = np.where(ok, mid, hi), np.where(ok, lo, mid)
+    return int(hi.min())
+
+
+@pytest.mark.parametrize("name,n_parallel", [
+    ("geneva_zurich", 17), ("route_500km", 27), ("route_1000km", 43)])
+def test_smallest_pack_with_constant_accelerations(experiments, name, n_parallel):
+    assert smallest_constant_profile_pack(experiments[name]) == n_parallel
+
+
+def test_weighted_sum_designs_of_geneva_zurich(gz):
+    """The gradient method's w = 100 design (a small pack at the time limit) and its w = 1e4
+    design (the relaxed Np at its bound), from one start each."""
+    nlp = WeightedSumNLP(gz)
+    small = nlp.solve(100.0, 0.6, 2000.0)
+    assert small.success
+    assert small.n_parallel_continuous == pytest.approx(16.6785, rel=1e-4)
+    assert small.objective == pytest.approx(4043.49, rel=1e-4)
+    sim = hlevo.simulate(gz, small.accel_m_s2, 17)
+    assert sim.metrics["feasible"]
+    assert sim.metrics["accel_norm"] == pytest.approx(19.274, rel=1e-3)
+    assert sim.metrics["energy_Wh_per_pax_km"] == pytest.approx(17.929, rel=1e-3)
+    large = nlp.solve(1e4, 0.2, 8000.0)
+    assert large.success
+    assert large.n_parallel_continuous == pytest.approx(gz.pack.n_parallel_max, rel=1e-6)

@@ -1,0 +1,107 @@
+"""The reproduction report: the paper's numbers beside hlevo's, from the runs it makes."""
+
+import dataclasses
+
+import pandas as pd
+import pytest
+from test_baseline import with_baseline
+from test_explore import small
+
+from hlevo import load_run
+from hlevo.dominance import weighted_sum_picks
+from hlevo.reproduce import PAPER, ROWS, corner, paper_values, reproduce
+
+
+def test_weighted_sum_picks_minimise_the_weighted_sum_over_the_front():
+    front = pd.DataFrame({"n_cells": [100, 200, 300, 400], "accel_norm": [1.0, 2.0, 2.5, 2.6],
+                          "feasible": [True, True, True, False]})
+    picks = weighted_sum_picks(front, [1.0, 100.0, 300.0, 1e6])
+    assert picks.w.tolist() == [1.0, 100.0, 300.0, 1e6]
+    # w = 100: 0, 0, 50: the tie goes to the smaller pack; w = 300: -200, -400, -450
+    assert picks.front_row.tolist() == [0, 0, 2, 2]  # the infeasible row 3 is never chosen
+    assert picks.n_cells.tolist() == [100, 100, 300, 300]
+
+
+def test_every_route_has_the_papers_numbers(experiments):
+    for exp in experiments.values():
+        paper = paper_values(exp)
+        assert {"largest_pack", "O1_w100", "O2_w100", "energy_w100", "wall_time"} <= set(paper)
+    assert set(PAPER) == {226, 500, 1000}
+    exp = experiments["geneva_zurich"]
+    other = dataclasses.replace(exp, route=dataclasses.replace(exp.route, length_km=300.0))
+    with pytest.raises(ValueError, match="reports routes of 226, 500, 1000 km, not 300"):
+        paper_values(other)
+
+
+def test_the_sensitivity_corner_scales_k_and_m0(gz):
+    moved = corner(gz)
+    assert moved.propulsion.k_kg_per_W == pytest.approx(2 * gz.propulsion.k_kg_per_W)
+    assert moved.capsule.passive_mass_kg == pytest.approx(1.25 * gz.capsule.passive_mass_kg)
+    assert moved.cell == gz.cell and moved.route == gz.route
+
+
+@pytest.fixture(scope="module")
+def reproduced(gz, tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("reproduce")
+    exp = dataclasses.replace(small(gz, population=40, generations=15),
+                              output=str(tmp / "{name}"))
+    exp = with_baseline(exp, weights=(1.0, 100.0, 1e8), a_init_m_s2=(0.6,), nsnp_init=(2000.0,),
+                        output=str(tmp / "{name}_baseline"))
+    lines = []
+    table = reproduce(exp, tmp / "rep", figures=tmp / "fig", say=lines.append)
+    return exp, tmp, table, lines
+
+
+def test_the_table_has_hlevos_value_beside_every_paper_number(reproduced):
+    exp, tmp, table, _ = reproduced
+    paper = paper_values(exp)
+    assert table.quantity.tolist() == [row.label for row in ROWS]
+    for row, (_, line) in zip(ROWS, table.iterrows()):
+        if paper.get(row.key) is not None:
+            assert line.paper != "—" and line["weighted sum"] != "—", row.key
+            if row.key not in ("seconds_per_solve", "wall_time"):
+                assert line["NSGA-II, same w"] != "—", row.key
+    for name in ("reproduction.md", "reproduction.csv", "compare.png", "by_w.png", "by_w.svg"):
+        assert (tmp / "rep" / name).exists()
+    assert (tmp / "fig" / f"{exp.name}_reproduction_by_w.png").exists()
+
+
+def test_table_values_come_from_the_runs(reproduced):
+    exp, tmp, _, _ = reproduced
+    raw = pd.read_csv(tmp / "rep" / "reproduction.csv").set_index(["quantity", "source"])
+    ws = load_run(tmp / f"{exp.name}_baseline").front.set_index("w")
+    front = load_run(tmp / exp.name).front
+    assert raw.loc[("largest_pack", "weighted sum"), "high"] == ws.loc[1e8, "n_cells"]
+    assert raw.loc[("O1_w100", "weighted sum"), "low"] == pytest.approx(ws.loc[100, "O1_MW_per_min"])
+    # the explorer's w = 100 design: the front's minimiser of Ns Np - 100 ||a||, by brute force
+    ok = front[front.feasible]
+    best = ok.loc[(ok.n_cells - 100 * ok.accel_norm).idxmin()]
+    assert raw.loc[("energy_w100", "NSGA-II, same w"), "low"] == pytest.approx(
+        best.energy_Wh_per_pax_km)
+    assert raw.loc[("O1_w100", "NSGA-II front"), "low"] == pytest.approx(ok.O1_MW_per_min.min())
+    lo, hi = raw.loc[("t_avg", "NSGA-II front"), ["low", "high"]]
+    assert (lo, hi) == pytest.approx((ok.travel_time_avg_s.min() / 60, ok.travel_time_avg_s.max() / 60))
+    # the heavier capsule of the corner needs a larger pack to meet the same time limit
+    assert raw.loc[("sens_cells", "weighted sum"), "low"] > 0
+
+
+def test_a_second_reproduction_reuses_every_finished_run(reproduced):
+    exp, tmp, table, lines = reproduced
+    folders = [tmp / exp.name, tmp / f"{exp.name}_baseline", tmp / "rep" / "corner",
+               tmp / "rep" / "corner_baseline"]
+    stamps = [(f / "run.json").stat().st_mtime_ns for f in folders]
+    again = []
+    assert reproduce(exp, tmp / "rep", say=again.append).equals(table)
+    assert [(f / "run.json").stat().st_mtime_ns for f in folders] == stamps
+    assert len(again) == 4 and all("reusing" in line for line in again)
+    assert not any("reusing" in line for line in lines)
+
+
+def test_differences_are_stated_per_end_of_a_range(reproduced):
+    exp, tmp, table, _ = reproduced
+    row = table.set_index("quantity").loc["average travel time over the designs"]
+    raw = pd.read_csv(tmp / "rep" / "reproduction.csv").set_index(["quantity", "source"])
+    lo, hi = raw.loc[("t_avg", "weighted sum"), ["low", "high"]]
+    paper = paper_values(exp)["t_avg"]
+    assert row["Δ weighted sum"] == f"{100 * (lo / paper[0] - 1):+.0f} % / {100 * (hi / paper[1] - 1):+.0f} %"
+    assert row["weighted sum"] == f"{lo:.1f} – {hi:.1f}"
