@@ -151,21 +151,6 @@ def test_front_beats_brute_force_over_constant_profiles(gz, tmp_path):
     assert hv > 1.02 * constant_profile_front_hv(exp)
 
 
-@pytest.mark.slow
-def test_main_job_spans_the_front_from_the_smallest_pack(tmp_path, capsys):
-    """``hlevo run experiments/geneva_zurich.yaml`` with its default budget."""
-    from conftest import EXPERIMENTS
-    assert main(["run", str(EXPERIMENTS["geneva_zurich"]), "--out", str(tmp_path), "--quiet"]) == 0
-    run = load_run(tmp_path)
-    front = run.front
-    assert len(front) >= 40
-    # the smallest feasible pack with constant accelerations per zone is Np = 17 (358 x 17)
-    assert front.n_parallel.min() <= 18
-    assert front.n_parallel.max() >= 100  # up to where ||a||_2 gains little per cell
-    for i in range(0, len(front), 7):
-        assert run.simulate(i).metrics["feasible"]
-
-
 def test_cli_run_and_its_errors(gz, tmp_path, capsys):
     path = tmp_path / "exp.yaml"
     text = (gz.source.read_text().replace("population_size: 300", "population_size: 16")

@@ -12,13 +12,12 @@ reproduction tables.
 import numpy as np
 import pytest
 from conftest import EXPERIMENTS
-from test_baseline import with_baseline
 
 import hlevo
 from hlevo.baseline import WeightedSumNLP
 from hlevo.cli import main
 from hlevo.dominance import pick_designs, weighted_sum_picks
-from hlevo.explore import hypervolume, run_explorer
+from hlevo.explore import hypervolume
 from hlevo.profile import constant_per_zone
 
 pytestmark = pytest.mark.regression
@@ -95,3 +94,39 @@ def test_weighted_sum_designs_of_geneva_zurich(gz):
     large = nlp.solve(1e4, 0.2, 8000.0)
     assert large.success
     assert large.n_parallel_continuous == pytest.approx(gz.pack.n_parallel_max, rel=1e-6)
+
+
+#: Hypervolume of the default run's front (population 300 x 400 generations): a band 1 %
+#: beyond the range measured over seeds 1-4 (quoted).
+HYPERVOLUME = {
+    "geneva_zurich": (0.2857, 0.2927),  # seeds 1-4: 0.2886 - 0.2898
+    "route_500km": (0.3232, 0.3335),    # seeds 1-4: 0.3265 - 0.3302
+    "route_1000km": (0.3143, 0.3256),   # seeds 1-4: 0.3175 - 0.3224
+}
+SMALLEST = {"geneva_zurich": 17, "route_500km": 27, "route_1000km": 43}  # constant profiles
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", HYPERVOLUME)
+def test_main_job_front(name, tmp_path):
+    """``hlevo run experiments/NAME.yaml`` with its default budget and seed: the front spans
+    the packs from near the smallest that constant profiles fly to near the bound.
+    Measured over seeds 1-4: smallest Np 17-18 / 25-32 / 41-42, largest 106-120 / 197-200 /
+    216-250 (bounds 120 / 200 / 250)."""
+    assert main(["run", str(EXPERIMENTS[name]), "--out", str(tmp_path), "--quiet",
+                 "--no-report"]) == 0
+    run = hlevo.load_run(tmp_path)
+    exp, front = run.experiment, run.front
+    lo, hi = HYPERVOLUME[name]
+    assert lo <= hypervolume(exp, front.filter(like="f:").to_numpy()) <= hi
+    assert front.n_parallel.min() <= 1.25 * SMALLEST[name]
+    assert front.n_parallel.max() >= 0.8 * exp.pack.n_parallel_max
+    for i in range(0, len(front), 9):
+        assert run.simulate(i).metrics["feasible"]
+    # the paper's dominant design: O1's pick and the w = 100 pick are small packs flying
+    # close to the time limit (seeds 1-4: T_avg >= 0.85 T_max)
+    o1 = front.loc[{p.name: p.row for p in pick_designs(front)}["O1"]]
+    w100 = weighted_sum_picks(front, [100.0]).iloc[0]
+    for design in (o1, w100):
+        assert design.n_parallel <= 1.5 * SMALLEST[name]
+        assert design.travel_time_avg_s >= 0.85 * exp.route.t_max_s
