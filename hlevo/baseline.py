@@ -58,10 +58,17 @@ class Solve:
     coefficients: np.ndarray | None  # spline profile only
 
 
+#: Relative margin on the speed and current limits and on the time limit. IPOPT meets
+#: constraints to about 1e-8, the kernel's feasibility test is exact: without the margin a
+#: design on its speed or time limit can come back from re-simulation 1e-8 infeasible.
+BACKOFF = 1e-6
+
+
 class WeightedSumNLP:
     """Problem (14) of an experiment, built once and solved for many weights and starts."""
 
-    def __init__(self, experiment: Experiment, profile: str = "steps", max_iter: int = 3000):
+    def __init__(self, experiment: Experiment, profile: str = "steps", max_iter: int = 3000,
+                 mu_strategy: str = "adaptive"):
         import casadi as ca  # imported here: only the baseline needs it
 
         self.experiment, self.profile = experiment, profile
@@ -101,20 +108,28 @@ class WeightedSumNLP:
              - (mass * a + p.half_rho_s_cd_kg_m * v**2) * v) / 1e6,
             ((soc_prev - soc) * p.capacity_As * (v_prev + v) - 2 * dx * i) / 1e4,
             (z - ca.sumsqr(a)) / 1e3,
-            (ca.sum1(v) + c_brake * v[-1] - route.length_m**2 / (dx * route.t_max_s)) / 1e4,
+            (ca.sum1(v) + c_brake * v[-1]
+             - (1 + BACKOFF) * route.length_m**2 / (dx * route.t_max_s)) / 1e4,
         )
         scale = ns * pack.n_parallel_max + w * float(np.linalg.norm(self.hi))
         f = (n_cells - w * ca.sqrt(z)) / scale
         x = ca.vertcat(n_par, controls, v, i, soc, z)
         self._solver = ca.nlpsol("weighted_sum", "ipopt", {"x": x, "f": f, "g": g, "p": w}, {
             "ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": 0,
-            "ipopt.max_iter": max_iter})
+            "ipopt.max_iter": max_iter,
+            # adaptive barrier update instead of IPOPT's default monotone one: on the long
+            # routes at large w several times faster (1000 km, w = 1e5: 68 s against more
+            # than 10 min); on Geneva-Zurich 1.6x slower per solve but a better optimum at
+            # 6 of the 9 weights (benchmarks/bench_baseline.py --mu monotone adaptive)
+            "ipopt.mu_strategy": mu_strategy,
+            "ipopt.honor_original_bounds": "yes"})  # no 1e-8 bound relaxation in the result
         self._objective = ca.Function("objective", [x, w], [n_cells - w * ca.sqrt(z)])
         self._accel = ca.Function("accel", [x], [a])
         self._lbx = np.concatenate([[pack.n_parallel_min], control_bounds[0], np.zeros(2 * n),
                                     np.full(n, p.soc_min), [0.0]])
         self._ubx = np.concatenate([[pack.n_parallel_max], control_bounds[1],
-                                    np.full(n, p.v_max_m_s), np.full(n, p.i_max_A),
+                                    np.full(n, (1 - BACKOFF) * p.v_max_m_s),
+                                    np.full(n, (1 - BACKOFF) * p.i_max_A),
                                     np.full(n, p.soc_start), [np.inf]])
         self._lbg = np.zeros(3 * n + 2)
         self._ubg = np.concatenate([np.zeros(3 * n + 1), [np.inf]])

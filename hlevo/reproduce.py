@@ -27,7 +27,7 @@ import numpy as np
 import pandas as pd
 
 from .config import Experiment
-from .dominance import weighted_sum_picks
+from .dominance import pick_designs, weighted_sum_picks
 from .store import is_complete, load_run, make_folder, write_atomic, write_frame_csv
 from .sweep import scaled
 
@@ -38,7 +38,7 @@ __all__ = ["PAPER", "ROWS", "SENSITIVITY_CORNER", "paper_values", "reproduce"]
 class Row:
     """One reported quantity: table label, unit, number format, how to state a difference
     from the paper (``rel``: per cent of the paper's value; ``abs``: in the row's unit;
-    ``None``: none) and what joins the two numbers of a pair (a range: low - high)."""
+    ``ratio``: how many times less or more; ``None``: none) and what joins the two numbers of a pair (a range: low - high)."""
 
     key: str
     label: str
@@ -52,6 +52,8 @@ ROWS = (
     Row("largest_pack", "largest pack (w = 1e7-1e8)", "cells", "{:,.0f}"),
     Row("peak_power_largest", "peak traction power of the largest pack", "MW"),
     Row("peak_accel_strong_w", "peak acceleration for w > 1e3", "g", "{:.2f}"),
+    Row("peak_accel_weak_w", "peak acceleration for w <= 100", "g", "{:.2f}"),
+    Row("peak_power", "peak traction power over the designs", "MW", "{:.2f}"),
     Row("peak_speed", "peak speed over the designs", "km/h", "{:.0f}"),
     Row("t_avg", "average travel time over the designs", "min", "{:.1f}"),
     Row("bess_mass", "battery mass over the designs", "t", "{:.2f}"),
@@ -67,25 +69,31 @@ ROWS = (
     Row("current_ratio_w100", "peak cell current / I_max at w = 100", "", "{:.2f}"),
     Row("sens_t_avg", "sensitivity at w = 100: change of T_avg", "min", "{:+.2f}", "abs"),
     Row("sens_cells", "sensitivity at w = 100: change of the pack", "%", "{:+.1f}", "abs"),
-    Row("seconds_per_solve", "seconds per solve", "s", "{:.3g}"),
-    Row("wall_time", "wall time for all designs", "min", "{:.3g}"),
+    Row("seconds_per_solve", "seconds per solve", "s", "{:.3g}", "ratio"),
+    Row("wall_time", "wall time for all designs", "min", "{:.3g}", "ratio"),
     Row("feasible", "designs feasible with Np rounded up", "", "{:.0f}", None, " of "),
 )
 
 #: Paper section III (DESIGN.md section 4) by route length [km]: a number or a (low, high)
-#: range; quantities the paper does not report for a route are absent.
+#: range; quantities the paper does not report for a route are absent. For w <= 100 the
+#: paper's peak acceleration is "half of the maximum imposed by a modern passenger
+#: aircraft", i.e. half of its 0.9 g bound; its peak power over the designs of the two
+#: long routes is "in the range of 2 to 5.5 MW" (III-D).
 PAPER: dict[int, dict] = {
     226: {"largest_pack": 16468, "peak_power_largest": 6.25, "peak_accel_strong_w": (0.30, 0.32),
+          "peak_accel_weak_w": 0.45,
           "peak_speed": (771, 1104), "t_avg": (13, 19), "bess_mass": (0.9, 2.0),
           "bess_mass_weak_w": 1.0, "energy": (10, 50), "energy_w100": 22.0, "O1_w100": 0.101,
           "O2_w100": 1.14, "w_min_O1": 100, "w_min_O2": 100, "cells_w100": None,
           "peak_speed_w100": 771, "current_ratio_w100": 0.5, "sens_t_avg": -1.0,
           "sens_cells": 10.0, "seconds_per_solve": (35, 37)},
     500: {"largest_pack": 21122, "peak_power_largest": 5.5, "peak_accel_strong_w": (0.30, 0.32),
+          "peak_accel_weak_w": 0.45, "peak_power": (2.0, 5.5),
           "peak_speed": (757, 1000), "t_avg": (31, 40), "bess_mass": (1.4, 2.7),
           "bess_mass_weak_w": 1.5, "energy": (10, 50), "energy_w100": 15.2, "O1_w100": 0.047,
           "O2_w100": 0.371, "w_min_O1": 100, "w_min_O2": 100, "seconds_per_solve": (35, 37)},
     1000: {"largest_pack": 31862, "peak_power_largest": 5.5, "peak_accel_strong_w": (0.30, 0.32),
+           "peak_accel_weak_w": 0.45, "peak_power": (2.0, 5.5),
            "peak_speed": (740, 946), "t_avg": (65, 83), "bess_mass": (2.3, 4.0),
            "bess_mass_weak_w": 2.5, "energy": (10, 50), "energy_w100": 12.3, "O1_w100": 0.025,
            "O2_w100": 0.149, "w_min_O1": 100, "w_min_O2": 100, "seconds_per_solve": (35, 37)},
@@ -130,6 +138,7 @@ def _span(values) -> tuple[float, float] | None:
 def _spans(d: pd.DataFrame) -> dict:
     """Ranges over a set of designs, in the rows' units (d: feasible designs, SI metrics)."""
     return {"peak_speed": _span(d.peak_speed_m_s * 3.6), "t_avg": _span(d.travel_time_avg_s / 60),
+            "peak_power": _span(d.peak_traction_power_W / 1e6),
             "bess_mass": _span(d.bess_mass_kg / 1e3), "energy": _span(d.energy_Wh_per_pax_km)}
 
 
@@ -155,18 +164,19 @@ def _per_weight(exp: Experiment, designs: pd.DataFrame) -> dict:
         out |= {"largest_pack": float(largest.n_cells.max()),
                 "peak_power_largest": float(largest.peak_traction_power_W.max()) / 1e6}
     if len(weak):
-        out["bess_mass_weak_w"] = float(weak.bess_mass_kg.max()) / 1e3
-    if len(d):
-        out |= {"w_min_O1": float(d.w[d.O1_MW_per_min.idxmin()]),
-                "w_min_O2": float(d.w[d.O2_Wh_per_km_pax_min.idxmin()])}
+        out |= {"bess_mass_weak_w": float(weak.bess_mass_kg.max()) / 1e3,
+                "peak_accel_weak_w": _span(weak.peak_accel_m_s2 / exp.route.gravity_m_s2)}
+    if len(d):  # every weight whose design attains the minimum (several w may share one)
+        out |= {f"w_min_{o}": ", ".join(f"{w:g}" for w in d.w[d[col] == d[col].min()])
+                for o, col in (("O1", "O1_MW_per_min"), ("O2", "O2_Wh_per_km_pax_min"))}
     return out
 
 
 def _whole_front(exp: Experiment, front: pd.DataFrame) -> dict:
-    """The front's figures; the dominant-design rows from its O1 (and O2) minimiser."""
+    """The front's figures; the dominant-design rows from its O1 (and O2) pick."""
     d = front[front.feasible.astype(bool)]
     largest = d.loc[d.n_cells.idxmax()]
-    return _spans(d) | _dominant(exp, _o1_design(d), d.loc[[d.O2_Wh_per_km_pax_min.idxmin()]]) | {
+    return _spans(d) | _dominant(exp, _pick(front, "O1"), _pick(front, "O2")) | {
         "largest_pack": float(largest.n_cells),
         "peak_power_largest": float(largest.peak_traction_power_W) / 1e6,
         "peak_accel_strong_w": _span(d.peak_accel_m_s2 / exp.route.gravity_m_s2)}
@@ -185,9 +195,9 @@ def _at_w100(designs: pd.DataFrame) -> pd.DataFrame:
     return designs[(designs.w == 100) & designs.feasible.astype(bool)]
 
 
-def _o1_design(front: pd.DataFrame) -> pd.DataFrame:
-    d = front[front.feasible.astype(bool)]
-    return d.loc[[d.O1_MW_per_min.idxmin()]]
+def _pick(front: pd.DataFrame, name: str) -> pd.DataFrame:
+    """The row of pick ``name`` (:func:`hlevo.dominance.pick_designs`) as a one-row frame."""
+    return front.loc[[next(p.row for p in pick_designs(front) if p.name == name)]]
 
 
 # ----------------------------------------------------------------------------- the table
@@ -196,6 +206,8 @@ def _o1_design(front: pd.DataFrame) -> pd.DataFrame:
 def _fmt(row: Row, value) -> str:
     if value is None or (isinstance(value, float) and np.isnan(value)):
         return "—"
+    if isinstance(value, str):
+        return value
     if isinstance(value, tuple):
         return row.pair.join(row.fmt.format(v) for v in value)
     return row.fmt.format(value)
@@ -209,9 +221,13 @@ def _difference(row: Row, paper, ours) -> str:
     ours_t = ours if isinstance(ours, tuple) else (ours, ours)
     if row.diff == "rel":
         parts = [f"{100 * (o / p - 1):+.0f} %" for p, o in zip(paper_t, ours_t)]
+    elif row.diff == "ratio":
+        parts = [f"{p / o:.0f}x less" if o < p else f"{o / p:.1f}x more"
+                 for p, o in zip(paper_t, ours_t)]
     else:
-        parts = [f"{o - p:+.2f} {row.unit}" for p, o in zip(paper_t, ours_t)]
-    return parts[0] if parts[0] == parts[1] or not isinstance(paper, tuple) else " / ".join(parts)
+        unit = "points" if row.unit == "%" else row.unit  # a change of per cents
+        parts = [f"{o - p:+.2f} {unit}" for p, o in zip(paper_t, ours_t)]
+    return parts[0] if parts[0] == parts[1] else " / ".join(parts)
 
 
 COLUMNS = ("weighted sum", "NSGA-II, same w", "NSGA-II front")
@@ -233,13 +249,16 @@ def reproduction_table(exp: Experiment, values: dict[str, dict]) -> pd.DataFrame
 
 
 def _raw(values: dict[str, dict]) -> pd.DataFrame:
-    """The numbers behind the table, one row per (quantity, column), ranges as low/high."""
+    """The numbers behind the table, one row per (quantity, column), ranges as low/high;
+    the weights of a minimum as text."""
     rows = []
     for column, found in values.items():
         for row in ROWS:
             v = found.get(row.key)
-            lo, hi = v if isinstance(v, tuple) else (v, v)
-            rows.append({"quantity": row.key, "source": column, "low": lo, "high": hi})
+            text = v if isinstance(v, str) else None  # the weights of a minimum
+            lo, hi = v if isinstance(v, tuple) else (None, None) if text else (v, v)
+            rows.append({"quantity": row.key, "source": column, "low": lo, "high": hi,
+                         "text": text})
     return pd.DataFrame(rows)
 
 
@@ -292,8 +311,8 @@ def reproduce(exp: Experiment, out: str | Path | None = None, figures: str | Pat
               "NSGA-II front": _whole_front(exp, explorer.front)}
     values["weighted sum"].update(_change(_at_w100(ws), _at_w100(moved_baseline.front)))
     values["NSGA-II, same w"].update(_change(_at_w100(picks), _at_w100(moved_picks)))
-    values["NSGA-II front"].update(_change(_o1_design(explorer.front),
-                                           _o1_design(moved_explorer.front)))
+    values["NSGA-II front"].update(_change(_pick(explorer.front, "O1"),
+                                           _pick(moved_explorer.front, "O1")))
     values["weighted sum"].update({
         "seconds_per_solve": baseline.info["seconds_per_solve"],
         "wall_time": baseline.info["wall_time_s"] / 60})

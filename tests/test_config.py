@@ -123,3 +123,13 @@ def test_baseline_settings(tmp_path):
     data["baseline"] = {"weights": [0, 1]}
     with pytest.raises(ConfigError, match="baseline.weights: values must be positive"):
         load(tmp_path, data)
+
+
+def test_every_shipped_experiment_loads():
+    from hlevo.sweep import load_sweep
+
+    for path in sorted((ROOT / "experiments").glob("*.yaml")):
+        if "factors" in yaml.safe_load(path.read_text()):
+            load_sweep(path)
+        else:
+            hlevo.load_experiment(path)

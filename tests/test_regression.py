@@ -85,12 +85,12 @@ def test_weighted_sum_designs_of_geneva_zurich(gz):
     nlp = WeightedSumNLP(gz)
     small = nlp.solve(100.0, 0.6, 2000.0)
     assert small.success
-    assert small.n_parallel_continuous == pytest.approx(16.6785, rel=1e-4)
-    assert small.objective == pytest.approx(4043.49, rel=1e-4)
+    assert small.n_parallel_continuous == pytest.approx(16.6334, rel=1e-4)
+    assert small.objective == pytest.approx(4055.09, rel=1e-4)
     sim = hlevo.simulate(gz, small.accel_m_s2, 17)
     assert sim.metrics["feasible"]
-    assert sim.metrics["accel_norm"] == pytest.approx(19.274, rel=1e-3)
-    assert sim.metrics["energy_Wh_per_pax_km"] == pytest.approx(17.929, rel=1e-3)
+    assert sim.metrics["accel_norm"] == pytest.approx(18.997, rel=1e-3)
+    assert sim.metrics["energy_Wh_per_pax_km"] == pytest.approx(17.880, rel=1e-3)
     large = nlp.solve(1e4, 0.2, 8000.0)
     assert large.success
     assert large.n_parallel_continuous == pytest.approx(gz.pack.n_parallel_max, rel=1e-6)
