@@ -217,7 +217,7 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--out", default=None, help="folder (default: runs/{name}_reproduction)")
     rp.add_argument("--figures", default=None, metavar="DIR", help="also copy the figures to DIR "
                     "as {name}_reproduction_{compare,by_w}.png")
-    rp.add_argument("--quiet", action="store_true", help="no per-solve lines")
+    rp.add_argument("--quiet", action="store_true", help="no progress or per-solve lines")
     rp.set_defaults(func=_cmd_reproduce)
     return parser
 

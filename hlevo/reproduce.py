@@ -38,7 +38,8 @@ __all__ = ["PAPER", "ROWS", "SENSITIVITY_CORNER", "paper_values", "reproduce"]
 class Row:
     """One reported quantity: table label, unit, number format, how to state a difference
     from the paper (``rel``: per cent of the paper's value; ``abs``: in the row's unit;
-    ``ratio``: how many times less or more; ``None``: none) and what joins the two numbers of a pair (a range: low - high)."""
+    ``ratio``: how many times less or more; ``None``: none) and what joins the two numbers
+    of a pair (a range: low - high)."""
 
     key: str
     label: str
@@ -51,14 +52,14 @@ class Row:
 ROWS = (
     Row("largest_pack", "largest pack (w = 1e7-1e8)", "cells", "{:,.0f}"),
     Row("peak_power_largest", "peak traction power of the largest pack", "MW"),
-    Row("peak_accel_strong_w", "peak acceleration for w > 1e3", "g", "{:.2f}"),
-    Row("peak_accel_weak_w", "peak acceleration for w <= 100", "g", "{:.2f}"),
+    Row("peak_accel_strong_w", "largest peak acceleration for w > 1e3", "g", "{:.2f}"),
     Row("peak_power", "peak traction power over the designs", "MW", "{:.2f}"),
     Row("peak_speed", "peak speed over the designs", "km/h", "{:.0f}"),
     Row("t_avg", "average travel time over the designs", "min", "{:.1f}"),
     Row("bess_mass", "battery mass over the designs", "t", "{:.2f}"),
     Row("bess_mass_weak_w", "largest battery mass for w <= 100", "t", "{:.2f}"),
-    Row("energy", "energy over the designs", "Wh/(pax km)", "{:.1f}"),
+    Row("energy", "energy over the designs (paper: over all routes)", "Wh/(pax km)", "{:.1f}",
+        None),
     Row("energy_w100", "energy at w = 100", "Wh/(pax km)", "{:.1f}"),
     Row("O1_w100", "O1 at w = 100", "MW/min", "{:.3f}"),
     Row("O2_w100", "O2 at w = 100", "Wh/(km pax min)", "{:.3f}"),
@@ -70,30 +71,30 @@ ROWS = (
     Row("sens_t_avg", "sensitivity at w = 100: change of T_avg", "min", "{:+.2f}", "abs"),
     Row("sens_cells", "sensitivity at w = 100: change of the pack", "%", "{:+.1f}", "abs"),
     Row("seconds_per_solve", "seconds per solve", "s", "{:.3g}", "ratio"),
-    Row("wall_time", "wall time for all designs", "min", "{:.3g}", "ratio"),
+    Row("solves", "solves (NSGA-II: designs evaluated)", "", "{:,.0f}", None),
+    Row("wall_time", "wall time for all designs", "min", "{:.3g}", None),
     Row("feasible", "designs feasible with Np rounded up", "", "{:.0f}", None, " of "),
 )
 
 #: Paper section III (DESIGN.md section 4) by route length [km]: a number or a (low, high)
-#: range; quantities the paper does not report for a route are absent. For w <= 100 the
-#: paper's peak acceleration is "half of the maximum imposed by a modern passenger
-#: aircraft", i.e. half of its 0.9 g bound; its peak power over the designs of the two
-#: long routes is "in the range of 2 to 5.5 MW" (III-D).
+#: range; quantities the paper does not report for a route are absent. Its peak power over
+#: the designs of the two long routes is "in the range of 2 to 5.5 MW" (III-D); its energy
+#: range, 10-50 Wh/(pax km), is the abstract's over all routes; its wall time is Algorithm
+#: 1's 1,089 solves at 35-37 s each.
 PAPER: dict[int, dict] = {
     226: {"largest_pack": 16468, "peak_power_largest": 6.25, "peak_accel_strong_w": (0.30, 0.32),
-          "peak_accel_weak_w": 0.45,
           "peak_speed": (771, 1104), "t_avg": (13, 19), "bess_mass": (0.9, 2.0),
           "bess_mass_weak_w": 1.0, "energy": (10, 50), "energy_w100": 22.0, "O1_w100": 0.101,
           "O2_w100": 1.14, "w_min_O1": 100, "w_min_O2": 100, "cells_w100": None,
           "peak_speed_w100": 771, "current_ratio_w100": 0.5, "sens_t_avg": -1.0,
           "sens_cells": 10.0, "seconds_per_solve": (35, 37)},
     500: {"largest_pack": 21122, "peak_power_largest": 5.5, "peak_accel_strong_w": (0.30, 0.32),
-          "peak_accel_weak_w": 0.45, "peak_power": (2.0, 5.5),
+          "peak_power": (2.0, 5.5),
           "peak_speed": (757, 1000), "t_avg": (31, 40), "bess_mass": (1.4, 2.7),
           "bess_mass_weak_w": 1.5, "energy": (10, 50), "energy_w100": 15.2, "O1_w100": 0.047,
           "O2_w100": 0.371, "w_min_O1": 100, "w_min_O2": 100, "seconds_per_solve": (35, 37)},
     1000: {"largest_pack": 31862, "peak_power_largest": 5.5, "peak_accel_strong_w": (0.30, 0.32),
-           "peak_accel_weak_w": 0.45, "peak_power": (2.0, 5.5),
+           "peak_power": (2.0, 5.5),
            "peak_speed": (740, 946), "t_avg": (65, 83), "bess_mass": (2.3, 4.0),
            "bess_mass_weak_w": 2.5, "energy": (10, 50), "energy_w100": 12.3, "O1_w100": 0.025,
            "O2_w100": 0.149, "w_min_O1": 100, "w_min_O2": 100, "seconds_per_solve": (35, 37)},
@@ -116,7 +117,7 @@ def paper_values(experiment: Experiment) -> dict:
                          f"{', '.join(map(str, PAPER))} km, not {experiment.route.length_km:g}")
     paper = dict(PAPER[length])
     lo, hi = paper["seconds_per_solve"]
-    paper["wall_time"] = (PAPER_SOLVES * lo / 60, PAPER_SOLVES * hi / 60)
+    paper |= {"solves": PAPER_SOLVES, "wall_time": (PAPER_SOLVES * lo / 60, PAPER_SOLVES * hi / 60)}
     return paper
 
 
@@ -156,30 +157,33 @@ def _dominant(exp: Experiment, o1: pd.DataFrame, o2: pd.DataFrame) -> dict:
 def _per_weight(exp: Experiment, designs: pd.DataFrame) -> dict:
     """The paper's per-w figures of one design per weight (a ``w`` column, SI metrics)."""
     d = designs[designs.feasible.astype(bool)]
-    largest, strong, weak, at100 = d[d.w >= 1e7], d[d.w > 1e3], d[d.w <= 100], d[d.w == 100]
+    largest, strong, weak, at100 = d[d.w >= 1e7], d[d.w > 1e3], d[d.w <= 100], _at_w100(d)
     out = _spans(d) | _dominant(exp, at100, at100)
-    out |= {"peak_accel_strong_w": _span(strong.peak_accel_m_s2 / exp.route.gravity_m_s2),
-            "feasible": (len(d), len(designs))}
+    out["feasible"] = (len(d), len(designs))
+    if len(strong):
+        out["peak_accel_strong_w"] = float(strong.peak_accel_m_s2.max()) / exp.route.gravity_m_s2
     if len(largest):
-        out |= {"largest_pack": float(largest.n_cells.max()),
-                "peak_power_largest": float(largest.peak_traction_power_W.max()) / 1e6}
+        out |= _largest(largest)
     if len(weak):
-        out |= {"bess_mass_weak_w": float(weak.bess_mass_kg.max()) / 1e3,
-                "peak_accel_weak_w": _span(weak.peak_accel_m_s2 / exp.route.gravity_m_s2)}
+        out["bess_mass_weak_w"] = float(weak.bess_mass_kg.max()) / 1e3
     if len(d):  # every weight whose design attains the minimum (several w may share one)
         out |= {f"w_min_{o}": ", ".join(f"{w:g}" for w in d.w[d[col] == d[col].min()])
                 for o, col in (("O1", "O1_MW_per_min"), ("O2", "O2_Wh_per_km_pax_min"))}
     return out
 
 
-def _whole_front(exp: Experiment, front: pd.DataFrame) -> dict:
+def _largest(d: pd.DataFrame) -> dict:
+    """The largest pack among designs ``d`` and the peak power of that design."""
+    design = d.loc[d.n_cells.idxmax()]
+    return {"largest_pack": float(design.n_cells),
+            "peak_power_largest": float(design.peak_traction_power_W) / 1e6}
+
+
+def _whole_front(exp: Experiment, front: pd.DataFrame, picks: dict) -> dict:
     """The front's figures; the dominant-design rows from its O1 (and O2) pick."""
     d = front[front.feasible.astype(bool)]
-    largest = d.loc[d.n_cells.idxmax()]
-    return _spans(d) | _dominant(exp, _pick(front, "O1"), _pick(front, "O2")) | {
-        "largest_pack": float(largest.n_cells),
-        "peak_power_largest": float(largest.peak_traction_power_W) / 1e6,
-        "peak_accel_strong_w": _span(d.peak_accel_m_s2 / exp.route.gravity_m_s2)}
+    return _spans(d) | _largest(d) | _dominant(exp, front.loc[[picks["O1"]]],
+                                               front.loc[[picks["O2"]]])
 
 
 def _change(base: pd.DataFrame, moved: pd.DataFrame) -> dict:
@@ -195,9 +199,9 @@ def _at_w100(designs: pd.DataFrame) -> pd.DataFrame:
     return designs[(designs.w == 100) & designs.feasible.astype(bool)]
 
 
-def _pick(front: pd.DataFrame, name: str) -> pd.DataFrame:
-    """The row of pick ``name`` (:func:`hlevo.dominance.pick_designs`) as a one-row frame."""
-    return front.loc[[next(p.row for p in pick_designs(front) if p.name == name)]]
+def _picks(front: pd.DataFrame) -> dict:
+    """Front row of each pick of :func:`hlevo.dominance.pick_designs`, by name."""
+    return {p.name: p.row for p in pick_designs(front)}
 
 
 # ----------------------------------------------------------------------------- the table
@@ -222,7 +226,7 @@ def _difference(row: Row, paper, ours) -> str:
     if row.diff == "rel":
         parts = [f"{100 * (o / p - 1):+.0f} %" for p, o in zip(paper_t, ours_t)]
     elif row.diff == "ratio":
-        parts = [f"{p / o:.0f}x less" if o < p else f"{o / p:.1f}x more"
+        parts = [f"{p / o:.1f}x less" if o < p else f"{o / p:.1f}x more"
                  for p, o in zip(paper_t, ours_t)]
     else:
         unit = "points" if row.unit == "%" else row.unit  # a change of per cents
@@ -233,9 +237,9 @@ def _difference(row: Row, paper, ours) -> str:
 COLUMNS = ("weighted sum", "NSGA-II, same w", "NSGA-II front")
 
 
-def reproduction_table(exp: Experiment, values: dict[str, dict]) -> pd.DataFrame:
+def reproduction_table(values: dict[str, dict]) -> pd.DataFrame:
     """The table: per row the paper's value, hlevo's per column and the differences."""
-    paper = paper_values(exp)
+    paper = values["paper"]
     rows = []
     for row in ROWS:
         r = {"quantity": row.label, "unit": row.unit, "paper": _fmt(row, paper.get(row.key))}
@@ -289,37 +293,41 @@ def reproduce(exp: Experiment, out: str | Path | None = None, figures: str | Pat
               say=print, on_solve=None, on_progress=None) -> pd.DataFrame:
     """Run what is missing, then write the reproduction table and figures into ``out``
     (default ``runs/{name}_reproduction``); ``figures`` also gets the figures as
-    ``{name}_reproduction_{front,by_w}.png``. Returns the table."""
+    ``{name}_reproduction_{compare,by_w}.png``. Returns the table."""
     from . import plots
     from .compare import compare_runs
 
     paper = paper_values(exp)
     folder = make_folder(Path(out) if out else exp.output_dir.parent / f"{exp.name}_reproduction")
+    target = make_folder(Path(figures), "--figures") if figures is not None else None
     explorer = _explorer(exp, exp.output_dir, say, on_progress)
     baseline = _baseline(exp, exp.baseline_dir, say, on_solve)
-    moved = corner(exp)
-    weights = tuple(w for w in exp.baseline.weights if w == 100)
+    moved = corner(exp)  # the paper's sensitivity study is at w = 100
     moved = dataclasses.replace(moved, baseline=dataclasses.replace(moved.baseline,
-                                                                    weights=weights or (100.0,)))
+                                                                    weights=(100.0,)))
     moved_explorer = _explorer(moved, folder / "corner", say, on_progress)
     moved_baseline = _baseline(moved, folder / "corner_baseline", say, on_solve)
+    for run in (explorer, moved_explorer):
+        if not run.front.feasible.any():
+            raise ValueError(f"{run.path}: no feasible design found: nothing to compare with "
+                             "the paper (raise search.generations or the Np bounds)")
 
     ws = baseline.front
     picks = weighted_sum_picks(explorer.front, exp.baseline.weights)
-    moved_picks = weighted_sum_picks(moved_explorer.front, weights or (100.0,))
-    values = {"weighted sum": _per_weight(exp, ws), "NSGA-II, same w": _per_weight(exp, picks),
-              "NSGA-II front": _whole_front(exp, explorer.front)}
-    values["weighted sum"].update(_change(_at_w100(ws), _at_w100(moved_baseline.front)))
-    values["NSGA-II, same w"].update(_change(_at_w100(picks), _at_w100(moved_picks)))
-    values["NSGA-II front"].update(_change(_pick(explorer.front, "O1"),
-                                           _pick(moved_explorer.front, "O1")))
-    values["weighted sum"].update({
-        "seconds_per_solve": baseline.info["seconds_per_solve"],
-        "wall_time": baseline.info["wall_time_s"] / 60})
-    values["NSGA-II front"]["wall_time"] = explorer.info["wall_time_s"] / 60
-    values["paper"] = paper
-
-    table = reproduction_table(exp, values)
+    moved_picks = weighted_sum_picks(moved_explorer.front, (100.0,))
+    o1, moved_o1 = _picks(explorer.front)["O1"], _picks(moved_explorer.front)["O1"]
+    values = {
+        "paper": paper,
+        "weighted sum": _per_weight(exp, ws) | _change(_at_w100(ws), _at_w100(moved_baseline.front))
+        | {"seconds_per_solve": baseline.info["seconds_per_solve"],
+           "solves": baseline.info["n_solves"], "wall_time": baseline.info["wall_time_s"] / 60},
+        "NSGA-II, same w": _per_weight(exp, picks) | _change(_at_w100(picks),
+                                                              _at_w100(moved_picks)),
+        "NSGA-II front": _whole_front(exp, explorer.front, _picks(explorer.front))
+        | _change(explorer.front.loc[[o1]], moved_explorer.front.loc[[moved_o1]])
+        | {"solves": explorer.info["n_eval"], "wall_time": explorer.info["wall_time_s"] / 60},
+    }
+    table = reproduction_table(values)
     write_frame_csv(folder / "reproduction.csv", _raw(values))
     n_starts = len(exp.baseline.a_init_m_s2) * len(exp.baseline.nsnp_init)
     header = (f"# {exp.route.name}: the paper's section III beside hlevo\n\n"
@@ -332,8 +340,7 @@ def reproduce(exp: Experiment, out: str | Path | None = None, figures: str | Pat
     compare_runs([explorer.path, baseline.path], folder,
                  marks={"paper: largest pack (w = 1e7-1e8)": paper["largest_pack"]})
     plots.save(plots.by_weight_figure(exp, ws, picks, paper), folder, "by_w")
-    if figures is not None:
-        target = make_folder(Path(figures))
+    if target is not None:
         for name in ("compare", "by_w"):
             shutil.copyfile(folder / f"{name}.png", target / f"{exp.name}_reproduction_{name}.png")
     return table

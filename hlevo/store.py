@@ -21,8 +21,8 @@ import hashlib
 import io
 import json
 import os
-import platform
 import pickle
+import platform
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -101,11 +101,11 @@ def write_config(folder: Path, experiment: Experiment) -> None:
     write_atomic(folder / "config.yaml", yaml.safe_dump(resolved_config(experiment), sort_keys=False))
 
 
-def make_folder(folder: Path) -> Path:
-    """Create a run folder (and its parents); a file in the way is a user error."""
+def make_folder(folder: Path, option: str = "--out") -> Path:
+    """Create a run folder (and its parents); a file in the way is a user error (of ``option``)."""
     folder = Path(folder)
     if folder.exists() and not folder.is_dir():
-        raise ConfigError(folder, "--out", "is a file, not a folder")
+        raise ConfigError(folder, option, "is a file, not a folder")
     folder.mkdir(parents=True, exist_ok=True)
     return folder
 

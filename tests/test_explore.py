@@ -1,13 +1,13 @@
 """The NSGA-II explorer: design vector, pymoo problem, determinism, resume, run folders."""
 
 import dataclasses
-import itertools
 import json
 import signal
 
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import constant_profiles
 
 import hlevo
 from hlevo import explore
@@ -133,9 +133,7 @@ def test_run_folder_and_front_rows_resimulate(gz, tmp_path):
 
 def constant_profile_front_hv(exp):
     """Brute force over constant-per-zone profiles and every Np: a front to beat."""
-    levels = itertools.product(np.linspace(0.05, 0.9, 12), np.linspace(0.05, 0.6, 8),
-                               np.linspace(0, 0.001, 3))
-    A = np.array([constant_per_zone(exp.route, lv) for lv in levels])
+    A = constant_profiles(exp)
     n_par = np.arange(1, exp.pack.n_parallel_max + 1)
     ev = hlevo.evaluate(exp, np.repeat(A, len(n_par), 0), np.tile(n_par, len(A)))
     F = explore.objectives(exp, ev.metrics)

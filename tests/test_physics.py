@@ -8,8 +8,8 @@ import pytest
 import hlevo
 from hlevo.config import Route
 from hlevo.model import default_n_series, pack_masses_kg
-from hlevo.profile import constant_per_zone
 from hlevo.physics import cell_current_A, max_cell_power_W, ocv_V, series_cells
+from hlevo.profile import constant_per_zone
 
 
 def straight_route(accel_max_g=1.0, a_min_g=0.0, t_max_min=1000.0, **kw):

@@ -2,7 +2,8 @@
 is noticed.
 
 The forward model and the gradient method are deterministic: their numbers are pinned to
-rounding. The explorer's depend on the seed: they are pinned by bands that hold the spread
+rounding (the gradient method's for the IPOPT and MUMPS that the casadi wheel ships). The
+explorer's depend on the seed: they are pinned by bands that hold the spread
 measured over seeds 1-4 with the default budget (quoted with each band), so that a change
 of seed passes and a change of the model or of the search that moves the front does not.
 If a deliberate model change moves these numbers, update them together with the README's
@@ -11,7 +12,7 @@ reproduction tables.
 
 import numpy as np
 import pytest
-from conftest import EXPERIMENTS
+from conftest import EXPERIMENTS, constant_profiles
 
 import hlevo
 from hlevo.baseline import WeightedSumNLP
@@ -55,14 +56,12 @@ def test_fixed_design_metrics(experiments, name):
 
 
 def smallest_constant_profile_pack(exp):
-    """Smallest Np that flies some constant-per-zone profile of a 12 x 8 x 3 grid.
+    """Smallest Np that flies some constant-per-zone profile of the 12 x 8 x 3 grid.
 
     With the accelerations fixed the kinematics do not depend on Np, and a larger pack only
     lowers the load per cell: feasibility is monotone in Np, so a bisection per profile finds
     each profile's smallest pack."""
-    levels = [(a1, a2, a3) for a1 in np.linspace(0.05, 0.9, 12) for a2 in np.linspace(0.05, 0.6, 8)
-              for a3 in np.linspace(0, 0.001, 3)]
-    A = np.array([constant_per_zone(exp.route, lv) for lv in levels])
+    A = constant_profiles(exp)
     hi = np.full(len(A), exp.pack.n_parallel_max)
     A = A[hlevo.evaluate(exp, A, hi).metrics["feasible"]]  # profiles that some pack flies
     lo, hi = np.zeros(len(A), int), hi[:len(A)]  # lo infeasible (or 0), hi feasible
@@ -73,10 +72,13 @@ def smallest_constant_profile_pack(exp):
     return int(hi.min())
 
 
-@pytest.mark.parametrize("name,n_parallel", [
-    ("geneva_zurich", 17), ("route_500km", 27), ("route_1000km", 43)])
-def test_smallest_pack_with_constant_accelerations(experiments, name, n_parallel):
-    assert smallest_constant_profile_pack(experiments[name]) == n_parallel
+#: Smallest pack (Np) that flies a constant-per-zone profile, per route.
+SMALLEST = {"geneva_zurich": 17, "route_500km": 27, "route_1000km": 43}
+
+
+@pytest.mark.parametrize("name", SMALLEST)
+def test_smallest_pack_with_constant_accelerations(experiments, name):
+    assert smallest_constant_profile_pack(experiments[name]) == SMALLEST[name]
 
 
 def test_weighted_sum_designs_of_geneva_zurich(gz):
@@ -103,7 +105,6 @@ HYPERVOLUME = {
     "route_500km": (0.3232, 0.3335),    # seeds 1-4: 0.3265 - 0.3302
     "route_1000km": (0.3143, 0.3256),   # seeds 1-4: 0.3175 - 0.3224
 }
-SMALLEST = {"geneva_zurich": 17, "route_500km": 27, "route_1000km": 43}  # constant profiles
 
 
 @pytest.mark.slow

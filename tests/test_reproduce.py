@@ -9,7 +9,16 @@ from test_explore import small
 
 from hlevo import load_run
 from hlevo.dominance import weighted_sum_picks
-from hlevo.reproduce import PAPER, ROWS, corner, paper_values, reproduce
+from hlevo.reproduce import (
+    PAPER,
+    ROWS,
+    Row,
+    _difference,
+    _fmt,
+    corner,
+    paper_values,
+    reproduce,
+)
 
 
 def test_weighted_sum_picks_minimise_the_weighted_sum_over_the_front():
@@ -59,8 +68,11 @@ def test_the_table_has_hlevos_value_beside_every_paper_number(reproduced):
     for row, (_, line) in zip(ROWS, table.iterrows()):
         if paper.get(row.key) is not None:
             assert line.paper != "—" and line["weighted sum"] != "—", row.key
-            if row.key not in ("seconds_per_solve", "wall_time"):
+            if row.key not in ("seconds_per_solve", "solves", "wall_time"):
                 assert line["NSGA-II, same w"] != "—", row.key
+    line = table.set_index("quantity").loc["largest pack (w = 1e7-1e8)"]
+    assert line.paper == "16,468" and line["weighted sum"] == "42,960"  # the Np bound, 120
+    assert line["Δ weighted sum"] == f"{100 * (42960 / 16468 - 1):+.0f} %"
     for name in ("reproduction.md", "reproduction.csv", "compare.png", "by_w.png", "by_w.svg"):
         assert (tmp / "rep" / name).exists()
     assert (tmp / "fig" / f"{exp.name}_reproduction_by_w.png").exists()
@@ -72,7 +84,8 @@ def test_table_values_come_from_the_runs(reproduced):
     ws = load_run(tmp / f"{exp.name}_baseline").front.set_index("w")
     front = load_run(tmp / exp.name).front
     assert raw.loc[("largest_pack", "weighted sum"), "high"] == ws.loc[1e8, "n_cells"]
-    assert raw.loc[("O1_w100", "weighted sum"), "low"] == pytest.approx(ws.loc[100, "O1_MW_per_min"])
+    assert raw.loc[("O1_w100", "weighted sum"), "low"] == pytest.approx(
+        ws.loc[100, "O1_MW_per_min"])
     # the explorer's w = 100 design: the front's minimiser of Ns Np - 100 ||a||, by brute force
     ok = front[front.feasible]
     best = ok.loc[(ok.n_cells - 100 * ok.accel_norm).idxmin()]
@@ -80,7 +93,8 @@ def test_table_values_come_from_the_runs(reproduced):
         best.energy_Wh_per_pax_km)
     assert raw.loc[("O1_w100", "NSGA-II front"), "low"] == pytest.approx(ok.O1_MW_per_min.min())
     lo, hi = raw.loc[("t_avg", "NSGA-II front"), ["low", "high"]]
-    assert (lo, hi) == pytest.approx((ok.travel_time_avg_s.min() / 60, ok.travel_time_avg_s.max() / 60))
+    assert (lo, hi) == pytest.approx((ok.travel_time_avg_s.min() / 60,
+                                      ok.travel_time_avg_s.max() / 60))
     # the heavier capsule of the corner needs a larger pack to meet the same time limit
     assert raw.loc[("sens_cells", "weighted sum"), "low"] > 0
 
@@ -97,11 +111,14 @@ def test_a_second_reproduction_reuses_every_finished_run(reproduced):
     assert not any("reusing" in line for line in lines)
 
 
-def test_differences_are_stated_per_end_of_a_range(reproduced):
-    exp, tmp, table, _ = reproduced
-    row = table.set_index("quantity").loc["average travel time over the designs"]
-    raw = pd.read_csv(tmp / "rep" / "reproduction.csv").set_index(["quantity", "source"])
-    lo, hi = raw.loc[("t_avg", "weighted sum"), ["low", "high"]]
-    paper = paper_values(exp)["t_avg"]
-    assert row["Δ weighted sum"] == f"{100 * (lo / paper[0] - 1):+.0f} % / {100 * (hi / paper[1] - 1):+.0f} %"
-    assert row["weighted sum"] == f"{lo:.1f} – {hi:.1f}"
+def test_differences_are_stated_per_end_of_a_range():
+    rel, delta = Row("x", "x", "min", "{:.1f}"), Row("x", "x", "%", "{:+.1f}", "abs")
+    assert _difference(rel, (10.0, 20.0), (11.0, 19.0)) == "+10 % / -5 %"
+    assert _difference(rel, (10.0, 20.0), (11.0, 22.0)) == "+10 %"  # both ends alike: once
+    assert _difference(rel, 10.0, (5.0, 15.0)) == "-50 % / +50 %"
+    assert _difference(delta, 10.0, 17.5) == "+7.50 points"
+    ratio = Row("x", "x", "s", diff="ratio")
+    assert _difference(ratio, (35.0, 37.0), 3.7) == "9.5x less / 10.0x less"
+    assert _difference(Row("x", "x", "", diff=None), 1.0, 2.0) == ""
+    assert _difference(rel, None, 2.0) == "" and _difference(rel, 2.0, None) == ""
+    assert _fmt(rel, (1.0, 2.0)) == "1.0 – 2.0" and _fmt(rel, None) == "—"
