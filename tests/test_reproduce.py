@@ -122,3 +122,17 @@ def test_differences_are_stated_per_end_of_a_range():
     assert _difference(Row("x", "x", "", diff=None), 1.0, 2.0) == ""
     assert _difference(rel, None, 2.0) == "" and _difference(rel, 2.0, None) == ""
     assert _fmt(rel, (1.0, 2.0)) == "1.0 – 2.0" and _fmt(rel, None) == "—"
+
+
+def test_cli_checks_the_figures_folder_before_any_run(tmp_path, capsys):
+    from conftest import EXPERIMENTS
+
+    from hlevo.cli import main
+
+    in_the_way = tmp_path / "figures"
+    in_the_way.write_text("")
+    assert main(["reproduce", str(EXPERIMENTS["geneva_zurich"]), "--out", str(tmp_path / "rep"),
+                 "--figures", str(in_the_way)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--figures: is a file, not a folder" in err
+    assert list((tmp_path / "rep").iterdir()) == []  # nothing was run
