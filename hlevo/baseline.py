@@ -119,8 +119,8 @@ class WeightedSumNLP:
             "ipopt.max_iter": max_iter,
             # adaptive barrier update instead of IPOPT's default monotone one: on the long
             # routes at large w several times faster (1000 km, w = 1e5: 68 s against more
-            # than 10 min); on Geneva-Zurich 1.6x slower per solve but a better optimum at
-            # 6 of the 9 weights (benchmarks/bench_baseline.py --mu monotone adaptive)
+            # than 10 min); on Geneva-Zurich 2x slower per solve but a better optimum at
+            # 7 of the 9 weights (benchmarks/bench_baseline.py --mu monotone adaptive)
             "ipopt.mu_strategy": mu_strategy,
             "ipopt.honor_original_bounds": "yes"})  # no 1e-8 bound relaxation in the result
         self._objective = ca.Function("objective", [x, w], [n_cells - w * ca.sqrt(z)])

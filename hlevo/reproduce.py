@@ -315,7 +315,8 @@ def reproduce(exp: Experiment, out: str | Path | None = None, figures: str | Pat
     ws = baseline.front
     picks = weighted_sum_picks(explorer.front, exp.baseline.weights)
     moved_picks = weighted_sum_picks(moved_explorer.front, (100.0,))
-    o1, moved_o1 = _picks(explorer.front)["O1"], _picks(moved_explorer.front)["O1"]
+    front_picks = _picks(explorer.front)
+    o1, moved_o1 = front_picks["O1"], _picks(moved_explorer.front)["O1"]
     values = {
         "paper": paper,
         "weighted sum": _per_weight(exp, ws) | _change(_at_w100(ws), _at_w100(moved_baseline.front))
@@ -323,7 +324,7 @@ def reproduce(exp: Experiment, out: str | Path | None = None, figures: str | Pat
            "solves": baseline.info["n_solves"], "wall_time": baseline.info["wall_time_s"] / 60},
         "NSGA-II, same w": _per_weight(exp, picks) | _change(_at_w100(picks),
                                                               _at_w100(moved_picks)),
-        "NSGA-II front": _whole_front(exp, explorer.front, _picks(explorer.front))
+        "NSGA-II front": _whole_front(exp, explorer.front, front_picks)
         | _change(explorer.front.loc[[o1]], moved_explorer.front.loc[[moved_o1]])
         | {"solves": explorer.info["n_eval"], "wall_time": explorer.info["wall_time_s"] / 60},
     }
