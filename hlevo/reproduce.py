@@ -28,6 +28,7 @@ import pandas as pd
 
 from .config import Experiment
 from .dominance import pick_designs, weighted_sum_picks
+from .model import display_value
 from .store import is_complete, load_run, make_folder, write_atomic, write_frame_csv
 from .sweep import scaled
 
@@ -136,11 +137,13 @@ def _span(values) -> tuple[float, float] | None:
     return (float(values.min()), float(values.max())) if len(values) else None
 
 
-def _spans(d: pd.DataFrame) -> dict:
-    """Ranges over a set of designs, in the rows' units (d: feasible designs, SI metrics)."""
-    return {"peak_speed": _span(d.peak_speed_m_s * 3.6), "t_avg": _span(d.travel_time_avg_s / 60),
-            "peak_power": _span(d.peak_traction_power_W / 1e6),
-            "bess_mass": _span(d.bess_mass_kg / 1e3), "energy": _span(d.energy_Wh_per_pax_km)}
+def _spans(exp: Experiment, d: pd.DataFrame) -> dict:
+    """Ranges over a set of designs ``d`` (SI metrics), in the designer units of
+    :data:`hlevo.model.DISPLAY`, which the rows' units are."""
+    return {row: _span(display_value(exp, key, d[key])) for row, key in (
+        ("peak_speed", "peak_speed_m_s"), ("t_avg", "travel_time_avg_s"),
+        ("peak_power", "peak_traction_power_W"), ("bess_mass", "bess_mass_kg"),
+        ("energy", "energy_Wh_per_pax_km"))}
 
 
 def _dominant(exp: Experiment, o1: pd.DataFrame, o2: pd.DataFrame) -> dict:
@@ -150,7 +153,7 @@ def _dominant(exp: Experiment, o1: pd.DataFrame, o2: pd.DataFrame) -> dict:
     d = o1.iloc[0]
     return {"energy_w100": d.energy_Wh_per_pax_km, "O1_w100": d.O1_MW_per_min,
             "O2_w100": float(o2.O2_Wh_per_km_pax_min.iloc[0]), "cells_w100": d.n_cells,
-            "peak_speed_w100": d.peak_speed_m_s * 3.6,
+            "peak_speed_w100": display_value(exp, "peak_speed_m_s", d.peak_speed_m_s),
             "current_ratio_w100": d.peak_cell_current_A / exp.cell.i_max_A}
 
 
@@ -158,40 +161,42 @@ def _per_weight(exp: Experiment, designs: pd.DataFrame) -> dict:
     """The paper's per-w figures of one design per weight (a ``w`` column, SI metrics)."""
     d = designs[designs.feasible.astype(bool)]
     largest, strong, weak, at100 = d[d.w >= 1e7], d[d.w > 1e3], d[d.w <= 100], _at_w100(d)
-    out = _spans(d) | _dominant(exp, at100, at100)
+    out = _spans(exp, d) | _dominant(exp, at100, at100)
     out["feasible"] = (len(d), len(designs))
     if len(strong):
-        out["peak_accel_strong_w"] = float(strong.peak_accel_m_s2.max()) / exp.route.gravity_m_s2
+        out["peak_accel_strong_w"] = display_value(exp, "peak_accel_m_s2",
+                                                   float(strong.peak_accel_m_s2.max()))
     if len(largest):
-        out |= _largest(largest)
+        out |= _largest(exp, largest)
     if len(weak):
-        out["bess_mass_weak_w"] = float(weak.bess_mass_kg.max()) / 1e3
+        out["bess_mass_weak_w"] = display_value(exp, "bess_mass_kg", float(weak.bess_mass_kg.max()))
     if len(d):  # every weight whose design attains the minimum (several w may share one)
         out |= {f"w_min_{o}": ", ".join(f"{w:g}" for w in d.w[d[col] == d[col].min()])
                 for o, col in (("O1", "O1_MW_per_min"), ("O2", "O2_Wh_per_km_pax_min"))}
     return out
 
 
-def _largest(d: pd.DataFrame) -> dict:
+def _largest(exp: Experiment, d: pd.DataFrame) -> dict:
     """The largest pack among designs ``d`` and the peak power of that design."""
     design = d.loc[d.n_cells.idxmax()]
-    return {"largest_pack": float(design.n_cells),
-            "peak_power_largest": float(design.peak_traction_power_W) / 1e6}
+    return {"largest_pack": float(design.n_cells), "peak_power_largest": display_value(
+        exp, "peak_traction_power_W", float(design.peak_traction_power_W))}
 
 
 def _whole_front(exp: Experiment, front: pd.DataFrame, picks: dict) -> dict:
     """The front's figures; the dominant-design rows from its O1 (and O2) pick."""
     d = front[front.feasible.astype(bool)]
-    return _spans(d) | _largest(d) | _dominant(exp, front.loc[[picks["O1"]]],
+    return _spans(exp, d) | _largest(exp, d) | _dominant(exp, front.loc[[picks["O1"]]],
                                                front.loc[[picks["O2"]]])
 
 
-def _change(base: pd.DataFrame, moved: pd.DataFrame) -> dict:
+def _change(exp: Experiment, base: pd.DataFrame, moved: pd.DataFrame) -> dict:
     """Sensitivity rows: the change of T_avg [min] and of the pack [%] from base to moved."""
     if not len(base) or not len(moved):
         return {}
     b, m = base.iloc[0], moved.iloc[0]
-    return {"sens_t_avg": (m.travel_time_avg_s - b.travel_time_avg_s) / 60,
+    return {"sens_t_avg": display_value(exp, "travel_time_avg_s",
+                                        m.travel_time_avg_s - b.travel_time_avg_s),
             "sens_cells": 100 * (m.n_cells / b.n_cells - 1)}
 
 
@@ -319,13 +324,13 @@ def reproduce(exp: Experiment, out: str | Path | None = None, figures: str | Pat
     o1, moved_o1 = front_picks["O1"], _picks(moved_explorer.front)["O1"]
     values = {
         "paper": paper,
-        "weighted sum": _per_weight(exp, ws) | _change(_at_w100(ws), _at_w100(moved_baseline.front))
+        "weighted sum": _per_weight(exp, ws) | _change(exp, _at_w100(ws), _at_w100(moved_baseline.front))
         | {"seconds_per_solve": baseline.info["seconds_per_solve"],
            "solves": baseline.info["n_solves"], "wall_time": baseline.info["wall_time_s"] / 60},
-        "NSGA-II, same w": _per_weight(exp, picks) | _change(_at_w100(picks),
+        "NSGA-II, same w": _per_weight(exp, picks) | _change(exp, _at_w100(picks),
                                                               _at_w100(moved_picks)),
         "NSGA-II front": _whole_front(exp, explorer.front, front_picks)
-        | _change(explorer.front.loc[[o1]], moved_explorer.front.loc[[moved_o1]])
+        | _change(exp, explorer.front.loc[[o1]], moved_explorer.front.loc[[moved_o1]])
         | {"solves": explorer.info["n_eval"], "wall_time": explorer.info["wall_time_s"] / 60},
     }
     table = reproduction_table(values)
