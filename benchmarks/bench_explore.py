@@ -19,7 +19,7 @@ import time
 from pathlib import Path
 
 import hlevo
-from hlevo.explore import hypervolume, run_explorer
+from hlevo.explore import run_explorer
 
 ROOT = Path(__file__).resolve().parents[1]
 EXPERIMENT = ROOT / "experiments" / "geneva_zurich.yaml"
@@ -34,7 +34,7 @@ def timed_cli_run(out: Path, cache_dir: Path) -> float:
 
 
 def front_hv(exp, run):
-    return hypervolume(exp, run.front.filter(like="f:").to_numpy())
+    return exp.objectives.hypervolume(run.F)
 
 
 def main():

@@ -17,7 +17,7 @@ import numpy as np
 
 import hlevo
 from hlevo import kernel
-from hlevo.model import kernel_params, pack_masses_kg
+from hlevo.model import kernel_params
 
 sys.path.insert(0, str(Path(__file__).parent))
 from numpy_model import simulate_population  # noqa: E402
@@ -30,7 +30,7 @@ def designs(exp, n, rng):
     level = np.repeat(rng.uniform(0, 0.5, (n, len(exp.route.zone_steps))), exp.route.zone_steps, 1)
     accel = lo + level * (hi - lo)
     n_cells = 358.0 * rng.integers(10, 120, n)
-    return np.ascontiguousarray(accel), n_cells, pack_masses_kg(exp, n_cells)[0]
+    return np.ascontiguousarray(accel), n_cells, exp.capsule_mass_kg(n_cells)
 
 
 def best_time(fn, min_seconds=1.0, max_repeats=50):

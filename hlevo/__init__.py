@@ -1,9 +1,31 @@
-"""hlevo: multi-objective evolutionary design of a battery-powered Hyperloop capsule's propulsion."""
+"""hlevo: multi-objective evolutionary design of a battery-powered Hyperloop capsule's propulsion.
 
-from .config import ConfigError, Experiment, load_experiment
+The layers, each importing only those above it::
+
+    schema      YAML -> validated dataclasses, ConfigError
+    quantities  metrics, objectives and constraints: names, sign, scale, unit, display
+    physics     the paper's equations as small functions with units
+    config      experiment and problem files
+    kernel      the Numba forward model (private)           model   evaluate, simulate
+    profile     the explorer's design space (B-splines)
+    store       run folders on disk: atomic writes, reuse keys, checked reads
+    runs        a run folder read back: load_run, Run
+    dominance   fronts and picks: O1, O2, knee, pseudo-weights
+    plots       figures                                      report  report.md
+    explore     NSGA-II                                      baseline  the paper's method
+    api         run: the main job in one call
+    compare, sweep, reproduce, cli
+
+``import hlevo`` loads NumPy, pandas and Numba only; pymoo, matplotlib and CasADi load
+with the search, the figures and the baseline.
+"""
+
+from .api import run
+from .config import Experiment, load_experiment
 from .model import Evaluation, Simulation, evaluate, simulate
-from .store import Run, load_run
+from .runs import Run, load_run
+from .schema import ConfigError
 
 __all__ = ["ConfigError", "Evaluation", "Experiment", "Run", "Simulation", "evaluate",
-           "load_experiment", "load_run", "simulate"]
+           "load_experiment", "load_run", "run", "simulate"]
 __version__ = "0.1.0"

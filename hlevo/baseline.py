@@ -22,7 +22,7 @@ Written in the linear forms that keep the problem sparse:
 
 from __future__ import annotations
 
-import io
+import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -32,9 +32,12 @@ import numpy as np
 import pandas as pd
 from scipy.linalg import block_diag
 
+from . import plots, store
 from .config import Experiment
-from .model import default_n_series, kernel_params, pack_masses_kg, simulate
+from .dominance import front_indices
+from .model import evaluate, kernel_params, simulate
 from .profile import DesignSpace
+from .runs import Run, load_run
 
 __all__ = ["Solve", "WeightedSumNLP", "run_baseline"]
 
@@ -75,15 +78,15 @@ class WeightedSumNLP:
         route, pack = experiment.route, experiment.pack
         p = kernel_params(experiment)
         n, dx = route.n_propelled, route.dx_m
-        self.n_series = ns = default_n_series(experiment)
+        self.n_series = ns = experiment.n_series
         self.lo, self.hi = route.accel_bounds_m_s2()
         m0 = experiment.capsule.passive_mass_kg
-        mass_per_cell = float(pack_masses_kg(experiment, 1)[0] - m0)
+        mass_per_cell = float(experiment.capsule_mass_kg(1) - m0)
 
         n_par = ca.MX.sym("Np")
         if profile == "spline":
             self.space = DesignSpace(experiment)
-            basis = block_diag(*self.space._bases)
+            basis = block_diag(*self.space.bases)
             coef = ca.MX.sym("c", basis.shape[1])
             a = self.lo + (self.hi - self.lo) * ca.mtimes(ca.DM(basis), coef)
             controls, self._n_controls = coef, basis.shape[1]
@@ -180,18 +183,19 @@ class WeightedSumNLP:
 
 
 def run_baseline(experiment: Experiment, out=None, *, profile: str | None = None,
-                 on_solve=None):
+                 on_solve=None) -> Run:
     """Algorithm 1 into a run folder: every weight x start solved, the best per weight kept,
     rounded up to whole Np and re-simulated. Ctrl-C writes what is done (status interrupted).
 
-    ``on_solve(k, total, solve)`` is called after each solve. Returns the run read back.
+    ``profile`` overrides ``baseline.profile`` (and is recorded as such in the run's
+    config). ``on_solve(k, total, solve)`` is called after each solve. Returns the run
+    read back.
     """
-    from . import plots, store
-    from .explore import front_indices, objectives
-    from .model import evaluate
-
+    if profile is not None and profile != experiment.baseline.profile:
+        experiment = dataclasses.replace(experiment, baseline=dataclasses.replace(
+            experiment.baseline, profile=profile))
     cfg = experiment.baseline
-    profile = profile or cfg.profile
+    profile = cfg.profile
     folder = Path(out) if out is not None else experiment.baseline_dir
     store.make_folder(folder)
     store.write_config(folder, experiment)
@@ -221,31 +225,27 @@ def run_baseline(experiment: Experiment, out=None, *, profile: str | None = None
     frame = _log(chosen).drop(columns=["success"])
     if chosen:
         result = evaluate(experiment, accel, n_parallel)
-        F = objectives(experiment, result.metrics)
-        for k, name in enumerate(experiment.search.objectives):
-            frame[f"f:{name}"] = F[:, k]
+        F = experiment.objectives.F(result.metrics)
+        for k, column in enumerate(experiment.objectives.columns):
+            frame[column] = F[:, k]
         metrics = result.frame().drop(columns=["n_parallel"])
         frame["n_parallel"] = n_parallel
         frame = pd.concat([frame, metrics], axis=1)
         G = np.where(result.metrics["feasible"][:, None], 0.0, 1.0)
         frame["nondominated"] = np.isin(np.arange(len(frame)), front_indices(F, G))
     wall = time.perf_counter() - t0
+    store.write_frame_csv(folder / "solves.csv", _log(solves))
     store.write_frame_csv(folder / "front.csv", frame)
-    buf = io.BytesIO()
-    np.save(buf, accel)
-    store.write_atomic(folder / "accelerations.npy", buf.getvalue())
+    store.write_npy(folder / "accelerations.npy", accel)
     ok = [s for s in solves if s.success]
-    store.write_json(folder / "run.json", {
-        "kind": "baseline", "status": "complete" if complete else "interrupted",
-        "experiment": str(experiment.source), "profile": profile,
-        "weights": list(cfg.weights), "a_init_m_s2": list(cfg.a_init_m_s2),
-        "nsnp_init": list(cfg.nsnp_init), "objectives": list(experiment.search.objectives),
-        "config_hash": store.config_hash(experiment), "versions": store.versions(),
-        "wall_time_s": round(wall, 3), "n_solves": len(solves), "n_success": len(ok),
-        "seconds_per_solve": round(float(np.mean([s.seconds for s in solves])), 3)
-        if solves else None, "n_eval": len(solves), "n_front": len(frame),
-    })
-    run = store.load_run(folder)
+    store.write_run_info(
+        folder, experiment, "baseline", "complete" if complete else "interrupted",
+        files=("front.csv", "solves.csv", "accelerations.npy"), profile=profile,
+        weights=list(cfg.weights), a_init_m_s2=list(cfg.a_init_m_s2),
+        nsnp_init=list(cfg.nsnp_init), wall_time_s=round(wall, 3), n_solves=len(solves),
+        n_success=len(ok), seconds_per_solve=round(float(np.mean([s.seconds for s in solves])), 3)
+        if solves else None, n_eval=len(solves), n_front=len(frame))
+    run = load_run(folder)
     if len(run.front):
         plots.save(plots.weighted_sum_figure(experiment, run.front), folder, "pareto")
     return run

@@ -11,12 +11,11 @@ import sys
 
 import pandas as pd
 
-from .config import ConfigError, load_experiment
-from .model import DISPLAY, display_value, simulate
+from .config import load_experiment
+from .model import simulate
 from .profile import constant_per_zone
-
-VIOLATION_UNITS = {"speed": "m/s", "current": "A", "power": "V^2 (cell power radicand)", "soc": "(SoC)",
-                   "time": "m/s of mean speed"}
+from .quantities import CONSTRAINTS, DISPLAY, format_value
+from .schema import ConfigError
 
 
 def _floats(text: str) -> list[float]:
@@ -37,12 +36,12 @@ def _cmd_evaluate(args) -> int:
     zones = ", ".join(f"{z.name} {a:g} g" for z, a in zip(exp.route.propelled_zones, args.accel_g))
     print(f"{exp.route.name} ({exp.route.length_km:g} km), Ns x Np = {m['n_series']} x "
           f"{m['n_parallel']}, {zones}")
-    for key, (label, _, unit, fmt) in DISPLAY.items():
-        print(f"  {label:<28}{fmt.format(display_value(exp, key, m[key])):>14} {unit}")
+    for key, d in DISPLAY.items():
+        print(f"  {d.label:<28}{format_value(exp, key, m[key]):>14} {d.unit}")
     if m["feasible"]:
         print("feasible: yes")
     else:
-        bad = ", ".join(f"{k} {v:.4g} {VIOLATION_UNITS[k]}"
+        bad = ", ".join(f"{k} {v:.4g} {CONSTRAINTS[k].unit}"
                         for k, v in sim.violations.items() if v > 0)
         print(f"feasible: no (violated by {bad})")
     return 0
@@ -63,11 +62,10 @@ class _ProgressPrinter:
 
 
 def _cmd_run(args) -> int:
-    from .explore import run_explorer  # pymoo and matplotlib load only when needed
+    from .api import run as run_main
 
-    exp = load_experiment(args.experiment)
-    run = run_explorer(exp, args.out, resume=args.resume,
-                       on_progress=None if args.quiet else _ProgressPrinter())
+    run = run_main(args.experiment, args.out, resume=args.resume, report=not args.no_report,
+                   on_progress=None if args.quiet else _ProgressPrinter())
     info, front = run.info, run.front
     if info["status"] != "complete":
         print(f"hlevo: interrupted after generation {info['generations_done']}: the front so far "
@@ -85,14 +83,11 @@ def _cmd_run(args) -> int:
     print(f"wrote {run.path}/: front.csv, evaluations.parquet, run.json, pareto.png, "
           "hypervolume.png")
     if not args.no_report and len(front):
-        _print_report(run.path, None)
+        _print_picks(run.path / "report.md")
     return 0
 
 
-def _print_report(path, weights) -> None:
-    from .report import write_report
-
-    report = write_report(path, weights)
+def _print_picks(report) -> None:
     picks = pd.read_csv(report.parent / "picks.csv")
     for _, row in picks.iterrows():
         print(f"  {row['pick']:<16} Np {row['n_parallel']:>4}  {row['n_cells']:>7,} cells  "
@@ -102,7 +97,9 @@ def _print_report(path, weights) -> None:
 
 
 def _cmd_report(args) -> int:
-    _print_report(args.run, args.weights)
+    from .report import write_report
+
+    _print_picks(write_report(args.run, args.weights))
     return 0
 
 

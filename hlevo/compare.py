@@ -10,9 +10,10 @@ from moocore import epsilon_additive
 from pymoo.indicators.igd_plus import IGDPlus
 
 from . import plots
-from .config import ConfigError
-from .explore import _normalised, front_indices, hypervolume
-from .store import load_run, write_atomic, write_frame_csv
+from .dominance import front_indices
+from .runs import load_run
+from .schema import ConfigError
+from .store import write_atomic, write_frame_csv
 
 __all__ = ["compare_runs", "coverage"]
 
@@ -25,7 +26,7 @@ def coverage(A: np.ndarray, B: np.ndarray) -> float:
 
 
 def _front(run) -> np.ndarray:
-    F = run.front.filter(like="f:").to_numpy(dtype=float)
+    F = run.front[run.experiment.objectives.columns].to_numpy(dtype=float)
     feasible = run.front["feasible"].to_numpy(bool) if "feasible" in run.front else np.ones(len(F), bool)
     G = np.where(feasible, 0.0, 1.0)[:, None]
     return F[front_indices(F, G)] if len(F) else F
@@ -48,15 +49,16 @@ def compare_runs(paths: list[str | Path], out: str | Path, marks: dict | None = 
             raise ConfigError(label, "objectives", f"{run.info['objectives']} differ from "
                               f"{objectives}: fronts of different objectives cannot be compared")
     exp = first.experiment
+    box = exp.objectives
     fronts = {label: _front(run) for label, run in runs.items()}
     union = np.vstack(list(fronts.values()))
     reference = union[front_indices(union, np.zeros((len(union), 1)))]
-    ref_n = _normalised(exp, reference)
+    ref_n = box.normalise(reference)
     rows = []
     for label, F in fronts.items():
-        run, Fn = runs[label], _normalised(exp, F)
+        run, Fn = runs[label], box.normalise(F)
         row = {"run": label, "kind": run.info.get("kind", "nsga2"),
-               "hypervolume": hypervolume(exp, F),
+               "hypervolume": box.hypervolume(F),
                "IGD+": float(IGDPlus(ref_n)(Fn)) if len(F) else np.nan,
                "eps+": float(epsilon_additive(Fn, ref=ref_n)) if len(F) else np.nan,
                "n_nondominated": len(F),

@@ -1,27 +1,23 @@
-"""Experiment files: YAML -> frozen, validated dataclasses.
+"""Experiment files: YAML -> frozen, validated dataclasses (built by :mod:`hlevo.schema`).
 
 Units in YAML keys are the ones a designer reads on a data sheet (km, km/h, min, g, %);
-every dataclass converts them to SI in properties whose names carry the unit.
-
-Every mistake in a file raises :class:`ConfigError`, whose message is one line naming the
-file, the key and what is allowed, e.g.::
-
-    experiments/x.yaml: pack.n_paralel: unknown key (did you mean 'n_parallel'?); allowed: ...
+every dataclass converts them to SI in properties whose names carry the unit. Every
+mistake in a file raises :class:`~hlevo.schema.ConfigError`: one line naming the file,
+the key and what is allowed.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import difflib
-import math
-import types
-import typing
-from dataclasses import MISSING, dataclass, field
+from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
-from typing import Any
 
 import numpy as np
-import yaml
+
+from .physics import capsule_mass_kg, max_cell_power_W, series_cells
+from .quantities import Objective, Objectives
+from .schema import ConfigError, FromDict, build, load_yaml, num
 
 __all__ = [
     "Capsule",
@@ -35,47 +31,27 @@ __all__ = [
     "Search",
     "Zone",
     "load_experiment",
+    "scaled",
 ]
-
-
-class ConfigError(ValueError):
-    """A user error in an experiment or problem file (message: ``file: key: reason``)."""
-
-    def __init__(self, file: str | Path, key: str, reason: str):
-        self.file, self.key, self.reason = str(file), key, reason
-        super().__init__(f"{file}: {key}: {reason}" if key else f"{file}: {reason}")
-
-
-class _FromDict:
-    """``Cls.from_dict(mapping)``: build and validate as if read from a file."""
-
-    @classmethod
-    def from_dict(cls, data: dict, file: str = "<dict>"):
-        return _build(cls, data, file)
-
-
-def _num(lo=None, hi=None, *, lo_open=True, hint="", default=MISSING):
-    """A numeric field with an allowed range ``(lo, hi]`` (or ``[lo, hi]`` if not lo_open)."""
-    return field(default=default, metadata={"range": (lo, hi, lo_open, hint)})
 
 
 # ----------------------------------------------------------------------------- problem data
 
 
 @dataclass(frozen=True)
-class Cell(_FromDict):
+class Cell(FromDict):
     """A battery cell: equivalent circuit (OCV source + series resistance) and limits."""
 
     name: str
-    capacity_Ah: float = _num(0, 1e4)
-    r_cell_ohm: float = _num(0, 1.0, hint="give ohm, not milliohm")
-    i_max_A: float = _num(0, 1e5)
-    i_charge_max_A: float = _num(0, 1e5, lo_open=False)
-    soc_min_percent: float = _num(0, 100, lo_open=False, hint="give percent, not a fraction")
-    soc_max_percent: float = _num(0, 100, hint="give percent, not a fraction")
-    v_max_V: float = _num(0, 10)
-    v_cutoff_V: float = _num(0, 10)
-    mass_kg: float = _num(0, 100, hint="give kg, not g")
+    capacity_Ah: float = num(0, 1e4)
+    r_cell_ohm: float = num(0, 1.0, hint="give ohm, not milliohm")
+    i_max_A: float = num(0, 1e5)
+    i_charge_max_A: float = num(0, 1e5, lo_open=False)
+    soc_min_percent: float = num(0, 100, lo_open=False, hint="give percent, not a fraction")
+    soc_max_percent: float = num(0, 100, hint="give percent, not a fraction")
+    v_max_V: float = num(0, 10)
+    v_cutoff_V: float = num(0, 10)
+    mass_kg: float = num(0, 100, hint="give kg, not g")
     ocv_soc_percent: tuple[float, ...] = ()
     ocv_V: tuple[float, ...] = ()
 
@@ -131,16 +107,16 @@ class Cell(_FromDict):
 
 
 @dataclass(frozen=True)
-class Capsule(_FromDict):
+class Capsule(FromDict):
     """Passive capsule: payload, mechanics, aerodynamics."""
 
     name: str
-    passengers: int = _num(0, 10_000)
-    mass_per_passenger_kg: float = _num(0, 1000)
-    mechanics_mass_kg: float = _num(0, 1e6, hint="give kg, not t")
-    frontal_area_m2: float = _num(0, 100)
-    drag_coefficient: float = _num(0, 10, lo_open=False)
-    charging_efficiency: float = _num(0, 1)
+    passengers: int = num(0, 10_000)
+    mass_per_passenger_kg: float = num(0, 1000)
+    mechanics_mass_kg: float = num(0, 1e6, hint="give kg, not t")
+    frontal_area_m2: float = num(0, 100)
+    drag_coefficient: float = num(0, 10, lo_open=False)
+    charging_efficiency: float = num(0, 1)
 
     @property
     def passive_mass_kg(self) -> float:
@@ -149,13 +125,13 @@ class Capsule(_FromDict):
 
 
 @dataclass(frozen=True)
-class Propulsion(_FromDict):
+class Propulsion(FromDict):
     """Motor + inverter technology: mass per unit power and joint efficiency."""
 
     name: str
-    k_motor_kg_per_kW: float = _num(0, 100, lo_open=False)
-    k_inverter_kg_per_kW: float = _num(0, 100, lo_open=False)
-    efficiency: float = _num(0, 1)
+    k_motor_kg_per_kW: float = num(0, 100, lo_open=False)
+    k_inverter_kg_per_kW: float = num(0, 100, lo_open=False)
+    efficiency: float = num(0, 1)
 
     @property
     def k_kg_per_W(self) -> float:
@@ -164,14 +140,14 @@ class Propulsion(_FromDict):
 
 
 @dataclass(frozen=True)
-class Zone(_FromDict):
+class Zone(FromDict):
     """A zone of the route, ``[previous end, end_km)``: propelled (with bounds) or braking."""
 
     name: str
-    end_km: float = _num(0, 1e5)
-    a_min_g: float | None = _num(0, 2, lo_open=False, default=None,
+    end_km: float = num(0, 1e5)
+    a_min_g: float | None = num(0, 2, lo_open=False, default=None,
                                  hint="accelerations are in g, not m/s^2")
-    a_max_g: float | None = _num(0, 2, lo_open=False, default=None,
+    a_max_g: float | None = num(0, 2, lo_open=False, default=None,
                                  hint="accelerations are in g, not m/s^2")
     braking: bool = False
 
@@ -190,16 +166,16 @@ class Zone(_FromDict):
 
 
 @dataclass(frozen=True)
-class Route(_FromDict):
+class Route(FromDict):
     """Trajectory: length, sampling, zones, limits and the tube's air."""
 
     name: str
-    length_km: float = _num(0, 1e5)
-    dx_m: float = _num(0, 1e5)
-    v_max_km_h: float = _num(0, 1e4, hint="give km/h")
-    t_max_min: float = _num(0, 1e4, hint="give minutes")
-    tube_air_density_kg_m3: float = _num(0, 2, lo_open=False)
-    gravity_m_s2: float = _num(9, 10.5)
+    length_km: float = num(0, 1e5)
+    dx_m: float = num(0, 1e5)
+    v_max_km_h: float = num(0, 1e4, hint="give km/h")
+    t_max_min: float = num(0, 1e4, hint="give minutes")
+    tube_air_density_kg_m3: float = num(0, 2, lo_open=False)
+    gravity_m_s2: float = num(9, 10.5)
     zones: tuple[Zone, ...] = ()
 
     def _check(self, err):
@@ -293,13 +269,13 @@ class Route(_FromDict):
 
 
 @dataclass(frozen=True)
-class Pack(_FromDict):
+class Pack(FromDict):
     """Battery pack design space: series count from a voltage target, parallel count searched."""
 
-    v_pack_target_V: float = _num(0, 1e5, hint="give V, not kV")
-    n_series: int | None = _num(0, 1e5, default=None)
-    n_parallel_min: int = _num(0, 1e5, default=1)
-    n_parallel_max: int = _num(0, 1e5, default=300)
+    v_pack_target_V: float = num(0, 1e5, hint="give V, not kV")
+    n_series: int | None = num(0, 1e5, default=None)
+    n_parallel_min: int = num(0, 1e5, default=1)
+    n_parallel_max: int = num(0, 1e5, default=300)
 
     def _check(self, err):
         if self.n_parallel_min > self.n_parallel_max:
@@ -308,38 +284,37 @@ class Pack(_FromDict):
 
 
 @dataclass(frozen=True)
-class Search(_FromDict):
+class Search(FromDict):
     """NSGA-II settings of the design explorer."""
 
-    population_size: int = _num(3, 1e6, default=300)
-    generations: int = _num(0, 1e6, default=400)
-    seed: int = _num(0, 2**32, lo_open=False, default=1)
+    population_size: int = num(3, 1e6, default=300)
+    generations: int = num(0, 1e6, default=400)
+    seed: int = num(0, 2**32, lo_open=False, default=1)
     knots: dict[str, int] = field(default_factory=dict)
     objectives: tuple[str, ...] = ("n_cells", "-accel_norm")
-    checkpoint_every: int = _num(0, 1e6, default=10)
+    checkpoint_every: int = num(0, 1e6, default=10)
 
     def _check(self, err):
-        from .model import OBJECTIVES  # the registry lives with the metrics
-
         if not 2 <= len(self.objectives) <= 3:
             err("objectives", f"give two or three objectives, got {len(self.objectives)}")
         for i, name in enumerate(self.objectives):
-            if name.lstrip("-") not in OBJECTIVES:
-                err(f"objectives[{i}]", f"unknown objective {name!r}; allowed: "
-                    f"{', '.join(OBJECTIVES)} (a leading '-' maximises)")
+            try:
+                Objective.parse(name)
+            except ValueError as exc:
+                err(f"objectives[{i}]", str(exc))
         if len({n.lstrip("-") for n in self.objectives}) < len(self.objectives):
             err("objectives", "each metric may appear once")
 
 
 @dataclass(frozen=True)
-class Baseline(_FromDict):
+class Baseline(FromDict):
     """The paper's weighted-sum gradient method: weights, multi-start grid, NLP options."""
 
     weights: tuple[float, ...] = tuple(10.0**k for k in range(9))  # paper: w = 10^0 .. 10^8
     a_init_m_s2: tuple[float, ...] = (0.2, 0.6)     # paper: 0 .. 1 step 0.1 (11 values)
     nsnp_init: tuple[float, ...] = (2000.0, 8000.0)  # paper: 0 .. 10000 step 1000 (11 values)
     profile: str = "steps"
-    max_iter: int = _num(0, 1e6, default=3000)
+    max_iter: int = num(0, 1e6, default=3000)
     output: str = "runs/{name}_baseline"
 
     def _check(self, err):
@@ -358,7 +333,7 @@ class Baseline(_FromDict):
 
 
 @dataclass(frozen=True)
-class Experiment(_FromDict):
+class Experiment(FromDict):
     """What to run: the problem data composed with the design space and the search settings."""
 
     name: str
@@ -387,6 +362,39 @@ class Experiment(_FromDict):
                 err(f"search.knots.{key}", f"needs at least 1 knot, got {value}")
 
     @property
+    def n_series(self) -> int:
+        """Ns: ``pack.n_series`` if given, else ``ceil(V_pack_target / V_oc(SoC_max))``."""
+        if self.pack.n_series is not None:
+            return self.pack.n_series
+        cell = self.cell
+        return series_cells(self.pack.v_pack_target_V, float(cell.ocv_at(cell.soc_max)))
+
+    @property
+    def max_cell_power_W(self) -> float:
+        """P_maxCell [W], paper (3) at I_max and SoC_max: what the propulsion is sized for."""
+        cell = self.cell
+        return max_cell_power_W(float(cell.ocv_at(cell.soc_max)), cell.r_cell_ohm, cell.i_max_A)
+
+    def masses_kg(self, n_cells):
+        """``(capsule, BESS, propulsion system)`` masses [kg] for ``n_cells`` (scalar or
+        array), paper (6)-(9)."""
+        cell, prop = self.cell, self.propulsion
+        m0 = self.capsule.passive_mass_kg
+        mass = capsule_mass_kg(n_cells, m0, cell.mass_kg, self.max_cell_power_W,
+                               prop.k_kg_per_W, prop.efficiency)
+        bess = n_cells * cell.mass_kg
+        return mass, bess, mass - m0 - bess
+
+    def capsule_mass_kg(self, n_cells):
+        """Capsule mass [kg] for ``n_cells``, paper (9)."""
+        return self.masses_kg(n_cells)[0]
+
+    @cached_property
+    def objectives(self) -> Objectives:
+        """``search.objectives`` parsed, with their normalisation box."""
+        return Objectives.of(self)
+
+    @property
     def output_dir(self) -> Path:
         """Run folder of the explorer, relative to the current directory."""
         return Path(self.output.format(name=self.name))
@@ -400,107 +408,6 @@ class Experiment(_FromDict):
 # ----------------------------------------------------------------------------- loading
 
 
-def _load_yaml(path: Path) -> Any:
-    try:
-        with open(path, encoding="utf-8") as fh:
-            return yaml.safe_load(fh)
-    except FileNotFoundError:
-        raise ConfigError(path, "", "file not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(path, "", f"cannot be read ({exc.__class__.__name__}: {exc})") from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}" if mark else "YAML"
-        raise ConfigError(path, where, f"not valid YAML ({getattr(exc, 'problem', exc)})") from None
-
-
-def _type_name(tp) -> str:
-    return getattr(tp, "__name__", str(tp))
-
-
-def _convert(value, tp, file, key):
-    """Convert a YAML value to the field type ``tp`` or raise ConfigError."""
-    origin, args = typing.get_origin(tp), typing.get_args(tp)
-    if origin in (typing.Union, types.UnionType):
-        if value is None and type(None) in args:
-            return None
-        (tp,) = [a for a in args if a is not type(None)]
-        return _convert(value, tp, file, key)
-    if dataclasses.is_dataclass(tp):
-        return value if isinstance(value, tp) else _build(tp, value, file, key)
-    if origin is tuple:
-        if not isinstance(value, list):
-            raise ConfigError(file, key, f"expected a list, got {value!r}")
-        return tuple(_convert(v, args[0], file, f"{key}[{i}]") for i, v in enumerate(value))
-    if origin is dict:
-        if not isinstance(value, dict):
-            raise ConfigError(file, key, f"expected a mapping, got {value!r}")
-        return {str(k): _convert(v, args[1], file, f"{key}.{k}") for k, v in value.items()}
-    if tp is float:
-        if isinstance(value, str):  # PyYAML reads 1e8 (no dot) as a string
-            try:
-                value = float(value)
-            except ValueError:
-                raise ConfigError(file, key, f"expected a finite number, got {value!r}") from None
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise ConfigError(file, key, f"expected a finite number, got {value!r}")
-        return float(value)
-    if tp is int:
-        if (isinstance(value, bool) or not isinstance(value, (int, float))
-                or not math.isfinite(value) or value != int(value)):
-            raise ConfigError(file, key, f"expected a whole number, got {value!r}")
-        return int(value)
-    if tp is bool or tp is str:
-        if not isinstance(value, tp):
-            raise ConfigError(file, key, f"expected {_type_name(tp)}, got {value!r}")
-        return value
-    raise TypeError(f"unsupported field type {tp}")  # pragma: no cover - programming error
-
-
-def _check_range(value, meta, file, key):
-    lo, hi, lo_open, hint = meta
-    if value is None:
-        return
-    bad_lo = lo is not None and (value <= lo if lo_open else value < lo)
-    bad_hi = hi is not None and value > hi
-    if bad_lo or bad_hi:
-        allowed = f"{'(' if lo_open else '['}{lo:g}, {hi:g}]"
-        raise ConfigError(file, key, f"{value:g} is outside the allowed range {allowed}"
-                          + (f" ({hint})" if hint else ""))
-
-
-def _build(cls, data, file, prefix=""):
-    """Build dataclass ``cls`` from a mapping: unknown keys, all missing keys, types, ranges."""
-    fields = {f.name: f for f in dataclasses.fields(cls) if not f.metadata.get("internal")}
-    dot = f"{prefix}." if prefix else ""
-    if not isinstance(data, dict):
-        raise ConfigError(file, prefix or "top level",
-                          f"expected a mapping with keys {', '.join(fields)}; got {data!r}")
-    for key in data:
-        if key not in fields:
-            close = difflib.get_close_matches(str(key), fields, n=1)
-            hint = f" (did you mean '{close[0]}'?)" if close else ""
-            raise ConfigError(file, f"{dot}{key}",
-                              f"unknown key{hint}; allowed: {', '.join(fields)}")
-    missing = [n for n, f in fields.items()
-               if f.default is MISSING and f.default_factory is MISSING and n not in data]
-    if missing:
-        raise ConfigError(file, prefix or "top level", f"missing keys: {', '.join(missing)}")
-    hints = typing.get_type_hints(cls)
-    values = {}
-    for name, value in data.items():
-        key = f"{dot}{name}"
-        values[name] = _convert(value, hints[name], file, key)
-        if "range" in fields[name].metadata:
-            _check_range(values[name], fields[name].metadata["range"], file, key)
-    obj = cls(**values)
-    if hasattr(obj, "_check"):
-        def err(key, reason):
-            raise ConfigError(file, f"{dot}{key}", reason)
-        obj._check(err)
-    return obj
-
-
 _PARTS = {"route": Route, "capsule": Capsule, "cell": Cell, "propulsion": Propulsion}
 
 
@@ -511,7 +418,7 @@ def load_experiment(path: str | Path) -> Experiment:
     to the experiment file) or inline mappings. Raises :class:`ConfigError` on any mistake.
     """
     path = Path(path)
-    data = _load_yaml(path)
+    data = load_yaml(path)
     if not isinstance(data, dict):
         raise ConfigError(path, "top level", "expected a mapping of experiment keys")
     data = dict(data)
@@ -519,10 +426,18 @@ def load_experiment(path: str | Path) -> Experiment:
         ref = data.get(key)
         if isinstance(ref, str):
             part_path = path.parent / ref
-            data[key] = _build(cls, _load_yaml(part_path), part_path)
+            data[key] = build(cls, load_yaml(part_path), part_path)
         elif isinstance(ref, dict):
-            data[key] = _build(cls, ref, path, key)
+            data[key] = build(cls, ref, path, key)
         elif key in data:
             raise ConfigError(path, key, f"expected a path to a {key} file or a mapping, got {ref!r}")
-    exp = _build(Experiment, data, path)
+    exp = build(Experiment, data, path)
     return dataclasses.replace(exp, source=path)
+
+
+def scaled(exp: Experiment, key: str, factor: float) -> Experiment:
+    """``exp`` with the number at ``key`` (``part.attribute``) multiplied by ``factor``."""
+    part, attr = key.split(".", 1)
+    obj = getattr(exp, part)
+    return dataclasses.replace(exp, **{part: dataclasses.replace(
+        obj, **{attr: getattr(obj, attr) * factor})})

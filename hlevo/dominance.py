@@ -21,8 +21,22 @@ import numpy as np
 import pandas as pd
 from pymoo.mcdm.high_tradeoff import HighTradeoffPoints
 from pymoo.mcdm.pseudo_weights import PseudoWeights
+from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
 
-__all__ = ["Pick", "pick_designs", "weighted_sum_picks"]
+from .quantities import Objectives
+
+__all__ = ["Pick", "front_indices", "pick_designs", "weighted_sum_picks"]
+
+
+def front_indices(F: np.ndarray, G: np.ndarray) -> np.ndarray:
+    """Indices of the feasible, non-dominated, distinct rows of ``F`` (first of equal rows)."""
+    feasible = np.flatnonzero(np.all(G <= 0, axis=1))
+    if feasible.size == 0:
+        return feasible
+    _, first = np.unique(F[feasible], axis=0, return_index=True)
+    candidates = feasible[np.sort(first)]
+    nd = NonDominatedSorting().do(F[candidates], only_non_dominated_front=True)
+    return np.sort(candidates[nd])
 
 
 @dataclass(frozen=True)
@@ -80,15 +94,15 @@ def pick_designs(front: pd.DataFrame, weights=None) -> list[Pick]:
     Raises ValueError with a clear message when no feasible design is there to choose from.
     """
     feasible = _candidates(front)
-    objectives = [c for c in front.columns if c.startswith("f:")]
+    objectives = Objectives.in_frame(front.columns)
     rows = feasible.index.to_numpy()
     cells = feasible["n_cells"].to_numpy()
-    F = feasible[objectives].to_numpy(dtype=float)
+    F = feasible[[o.column for o in objectives]].to_numpy(dtype=float)
     weights = np.full(len(objectives), 1 / len(objectives)) if weights is None else np.asarray(
         weights, dtype=float)
     if weights.shape != (len(objectives),) or np.any(weights < 0) or weights.sum() <= 0:
         raise ValueError(f"pseudo-weights need one non-negative weight per objective "
-                         f"({', '.join(o[2:] for o in objectives)}), got {weights.tolist()}")
+                         f"({', '.join(o.name for o in objectives)}), got {weights.tolist()}")
     weights = weights / weights.sum()
 
     picks = [
@@ -110,7 +124,6 @@ def pick_designs(front: pd.DataFrame, weights=None) -> list[Pick]:
         label = ", ".join(f"{w:.2g}" for w in weights)
         picks.append(Pick("weights", f"pseudo-weights ({label}) (pymoo)", rows[int(i)]))
     picks.append(Pick("smallest", "smallest pack", rows[_argmin(cells.astype(float), cells)]))
-    second = objectives[1][2:]
-    best = f"max {second[1:]}" if second.startswith("-") else f"min {second}"
+    best = objectives[1].goal
     picks.append(Pick(best, f"other end of the front: {best}", rows[_argmin(F[:, 1], cells)]))
     return picks

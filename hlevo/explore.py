@@ -8,7 +8,6 @@ by :class:`WholeNp` before any evaluation.
 
 from __future__ import annotations
 
-import pickle
 import signal
 import time
 from collections.abc import Callable
@@ -22,68 +21,20 @@ from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.core.problem import Problem
 from pymoo.core.repair import Repair
 from pymoo.core.sampling import Sampling
-from pymoo.indicators.hv import HV
 from pymoo.operators.crossover.sbx import SBX
 from pymoo.operators.mutation.pm import PM
-from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
 
-from . import kernel, plots, store
-from .config import ConfigError, Experiment
-from .model import OBJECTIVES, Evaluation, evaluate
+from . import plots, store
+from .config import Experiment
+from .dominance import front_indices
+from .model import Evaluation, evaluate
 from .profile import DesignSpace
+from .quantities import CONSTRAINTS, constraint_matrix
+from .runs import Run, load_run
+from .schema import ConfigError
 
-__all__ = ["CapsuleProblem", "ProfileSampling", "Progress", "WholeNp", "constraints", "explore",
-           "front_indices", "hypervolume", "make_algorithm", "objectives"]
-
-
-def objectives(experiment: Experiment, metrics: dict) -> np.ndarray:
-    """(designs, objectives) to minimise: the metric, negated for a '-' (maximised) one."""
-    cols = [(-1.0 if name.startswith("-") else 1.0) * np.asarray(metrics[name.lstrip("-")], float)
-            for name in experiment.search.objectives]
-    return np.column_stack(cols)
-
-
-def _normalised(experiment: Experiment, F: np.ndarray) -> np.ndarray:
-    """Objectives scaled so that the range of :data:`OBJECTIVES` maps to [0, 1] (0 = best)."""
-    best, worst = [], []
-    for name in experiment.search.objectives:
-        lo, hi = OBJECTIVES[name.lstrip("-")](experiment)
-        best.append(-hi if name.startswith("-") else lo)
-        worst.append(-lo if name.startswith("-") else hi)
-    best, worst = np.array(best), np.array(worst)
-    return (F - best) / (worst - best)
-
-
-def hypervolume(experiment: Experiment, F: np.ndarray) -> float:
-    """Hypervolume of objective vectors ``F`` in the normalised box, reference point at 1."""
-    if len(F) == 0:
-        return 0.0
-    Fn = _normalised(experiment, np.atleast_2d(F))
-    return float(HV(ref_point=np.ones(Fn.shape[1]))(Fn))
-
-
-def constraints(experiment: Experiment, result: Evaluation) -> np.ndarray:
-    """(designs, 5) pymoo inequality constraints: each violation over its natural scale.
-
-    All are 0 for a feasible design and positive otherwise: speed / v_max, current / I_max,
-    power radicand / V_oc(SoC_max)^2, SoC shortfall, mean-speed shortfall / required speed.
-    """
-    route, cell, v = experiment.route, experiment.cell, result.violations
-    scale = {"speed": route.v_max_m_s, "current": cell.i_max_A,
-             "power": float(cell.ocv_at(cell.soc_max)) ** 2, "soc": 1.0,
-             "time": route.length_m / route.t_max_s}
-    return np.column_stack([v[name] / scale[name] for name in kernel.VIOLATIONS])
-
-
-def front_indices(F: np.ndarray, G: np.ndarray) -> np.ndarray:
-    """Indices of the feasible, non-dominated, distinct rows of ``F`` (first of equal rows)."""
-    feasible = np.flatnonzero(np.all(G <= 0, axis=1))
-    if feasible.size == 0:
-        return feasible
-    _, first = np.unique(F[feasible], axis=0, return_index=True)
-    candidates = feasible[np.sort(first)]
-    nd = NonDominatedSorting().do(F[candidates], only_non_dominated_front=True)
-    return np.sort(candidates[nd])
+__all__ = ["CapsuleProblem", "ProfileSampling", "Progress", "State", "WholeNp", "explore",
+           "make_algorithm", "run_explorer"]
 
 
 class CapsuleProblem(Problem):
@@ -93,8 +44,8 @@ class CapsuleProblem(Problem):
         self.experiment = experiment
         self.space = DesignSpace(experiment)
         xl, xu = self.space.bounds
-        super().__init__(n_var=self.space.n_var, n_obj=len(experiment.search.objectives),
-                         n_ieq_constr=len(kernel.VIOLATIONS), xl=xl, xu=xu)
+        super().__init__(n_var=self.space.n_var, n_obj=len(experiment.objectives),
+                         n_ieq_constr=len(CONSTRAINTS), xl=xl, xu=xu)
 
     def evaluate_designs(self, X) -> Evaluation:
         """hlevo metrics of design vectors (one batch-kernel call)."""
@@ -102,8 +53,8 @@ class CapsuleProblem(Problem):
 
     def _evaluate(self, X, out, *args, **kwargs):
         result = self.evaluate_designs(X)
-        out["F"] = objectives(self.experiment, result.metrics)
-        out["G"] = constraints(self.experiment, result)
+        out["F"] = self.experiment.objectives.F(result.metrics)
+        out["G"] = constraint_matrix(self.experiment, result.violations)
 
 
 class ProfileSampling(Sampling):
@@ -146,7 +97,7 @@ class State:
     """Everything a run needs to go on where it stopped: pickled as the checkpoint."""
 
     algorithm: NSGA2
-    config_hash: str
+    key: dict  # the explorer's reuse key (hlevo.store.stage_key) when the run started
     generations: list[np.ndarray] = field(default_factory=list)  # per evaluation
     X: list[np.ndarray] = field(default_factory=list)
     F: list[np.ndarray] = field(default_factory=list)
@@ -166,9 +117,6 @@ class State:
             return np.empty(0, int), np.empty((0, n_var)), np.empty((0, n_obj)), np.empty((0, n_g))
         return (np.concatenate(self.generations), np.vstack(self.X), np.vstack(self.F),
                 np.vstack(self.G))
-
-    def dumps(self) -> bytes:
-        return pickle.dumps(self, protocol=pickle.HIGHEST_PROTOCOL)
 
 
 @dataclass(frozen=True)
@@ -242,7 +190,7 @@ def explore(state: State, on_generation: Callable[[State, Progress], None] | Non
             state.G.append(G)
             pop_F, pop_G = algorithm.pop.get("F", "G")
             feasible = np.all(pop_G <= 0, axis=1)
-            hv = hypervolume(experiment, pop_F[feasible])
+            hv = experiment.objectives.hypervolume(pop_F[feasible])
             share = float(np.mean(feasible))
             state.elapsed_s += time.perf_counter() - t0
             state.history.append({"generation": gen, "n_eval": state.n_eval,
@@ -255,16 +203,15 @@ def explore(state: State, on_generation: Callable[[State, Progress], None] | Non
     return not algorithm.has_next()
 
 
-
 def evaluations_frame(state: State) -> pd.DataFrame:
     """Every evaluated design: generation, decision vector, F (f:...) and G (g:...)."""
     problem = state.algorithm.problem
     gen, X, F, G = state.arrays()
     frame = pd.DataFrame(X, columns=problem.space.names)
     frame.insert(0, "generation", gen)
-    for k, name in enumerate(problem.experiment.search.objectives):
-        frame[f"f:{name}"] = F[:, k]
-    for k, name in enumerate(kernel.VIOLATIONS):
+    for k, column in enumerate(problem.experiment.objectives.columns):
+        frame[column] = F[:, k]
+    for k, name in enumerate(CONSTRAINTS):
         frame[f"g:{name}"] = G[:, k]
     return frame
 
@@ -273,16 +220,16 @@ def front_frame(state: State) -> pd.DataFrame:
     """The feasible, non-dominated designs among all evaluations, with all their metrics."""
     problem = state.algorithm.problem
     evals = evaluations_frame(state)
-    F = evals.filter(like="f:").to_numpy()
-    G = evals.filter(like="g:").to_numpy()
-    front = evals.iloc[front_indices(F, G)].drop(columns=evals.filter(like="g:").columns)
+    g_columns = [f"g:{name}" for name in CONSTRAINTS]
+    F = evals[problem.experiment.objectives.columns].to_numpy()
+    front = evals.iloc[front_indices(F, evals[g_columns].to_numpy())].drop(columns=g_columns)
     front = front.reset_index(drop=True)
     front["n_parallel"] = front["n_parallel"].astype(np.int64)
     if len(front):
         X = front[problem.space.names].to_numpy()
         metrics = problem.evaluate_designs(X).frame().drop(columns=["n_parallel"])
         front = pd.concat([front, metrics], axis=1)
-    return front.sort_values(f"f:{problem.experiment.search.objectives[0]}",
+    return front.sort_values(problem.experiment.objectives.columns[0],
                              kind="stable").reset_index(drop=True)
 
 
@@ -294,21 +241,18 @@ def write_results(folder: Path, state: State, complete: bool) -> None:
     store.write_frame_csv(folder / "front.csv", front)
     store.write_frame_parquet(folder / "evaluations.parquet", evals)
     s = experiment.search
-    store.write_json(folder / "run.json", {
-        "kind": "nsga2", "status": "complete" if complete else "interrupted",
-        "experiment": str(experiment.source), "seed": s.seed,
-        "population_size": s.population_size, "generations": s.generations,
-        "generations_done": len(state.history), "objectives": list(s.objectives),
-        "config_hash": state.config_hash, "versions": store.versions(),
-        "wall_time_s": round(state.elapsed_s, 3), "n_eval": state.n_eval, "n_front": len(front),
-        "history": state.history,
-    })
+    store.write_run_info(
+        folder, experiment, "explorer", "complete" if complete else "interrupted",
+        files=("front.csv", "evaluations.parquet"), seed=s.seed,
+        population_size=s.population_size, generations=s.generations,
+        generations_done=len(state.history), wall_time_s=round(state.elapsed_s, 3),
+        n_eval=state.n_eval, n_front=len(front), history=state.history)
     plots.save(plots.pareto_figure(experiment, evals, front), folder, "pareto")
     plots.save(plots.hypervolume_figure(history), folder, "hypervolume")
 
 
 def run_explorer(experiment: Experiment, out: str | Path | None = None, *, resume: bool = False,
-                 on_progress: Callable[[Progress], None] | None = None) -> store.Run:
+                 on_progress: Callable[[Progress], None] | None = None) -> Run:
     """Run NSGA-II on ``experiment`` into a run folder; Ctrl-C stops cleanly, resumable.
 
     ``out`` defaults to the experiment's ``output``. With ``resume`` the interrupted run in
@@ -317,13 +261,13 @@ def run_explorer(experiment: Experiment, out: str | Path | None = None, *, resum
     folder = Path(out) if out is not None else experiment.output_dir
     if resume:
         state = store.load_checkpoint(folder, experiment)
-        state.algorithm.problem.experiment = experiment  # same hash: same content, new source
+        state.algorithm.problem.experiment = experiment  # same key: same content, new source
     else:
         if (folder / store.CHECKPOINT).exists():
             raise ConfigError(folder, "--out", "holds an interrupted run: continue it with "
                               "--resume, or choose another folder")
         store.make_folder(folder)
-        state = State(make_algorithm(experiment), store.config_hash(experiment))
+        state = State(make_algorithm(experiment), store.stage_key(experiment, "explorer"))
     store.write_config(folder, experiment)
 
     def report(state, progress):
@@ -336,4 +280,4 @@ def run_explorer(experiment: Experiment, out: str | Path | None = None, *, resum
     write_results(folder, state, complete)
     if complete:
         (folder / store.CHECKPOINT).unlink(missing_ok=True)
-    return store.load_run(folder)
+    return load_run(folder)

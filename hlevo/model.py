@@ -10,7 +10,6 @@ optionally Ns; by default Ns comes from the pack voltage target).
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,10 +17,9 @@ import pandas as pd
 
 from . import kernel
 from .config import Experiment
-from .physics import capsule_mass_kg, max_cell_power_W, series_cells
 
-__all__ = ["METRICS", "NEVER_ARRIVES_S", "OBJECTIVES", "Evaluation", "Simulation", "default_n_series",
-           "evaluate", "simulate"]
+__all__ = ["METRICS", "NEVER_ARRIVES_S", "Evaluation", "Simulation", "evaluate", "kernel_params",
+           "simulate"]
 
 #: Travel time [s] reported for a capsule that never reaches the end of the route.
 NEVER_ARRIVES_S = 1e12
@@ -33,43 +31,7 @@ METRICS = ("n_series", "n_parallel", "n_cells", "mass_kg", "bess_mass_kg", "ps_m
            "travel_time_s", "energy_Wh_per_pax_km", "O1_MW_per_min", "O2_Wh_per_km_pax_min",
            "feasible")
 
-#: How a designer reads each metric: label, scale from SI (``"g"``: divide by the route's g),
-#: unit and number format. One place for the CLI, tables and figure axes.
-DISPLAY = {
-    "n_cells": ("cells Ns x Np", 1, "", "{:,.0f}"),
-    "mass_kg": ("capsule mass", 1e-3, "t", "{:.3f}"),
-    "bess_mass_kg": ("battery mass", 1e-3, "t", "{:.3f}"),
-    "ps_mass_kg": ("motor + inverter mass", 1e-3, "t", "{:.3f}"),
-    "accel_norm": ("||a||_2", 1, "m/s^2", "{:.3f}"),
-    "peak_speed_m_s": ("peak speed", 3.6, "km/h", "{:.1f}"),
-    "peak_accel_m_s2": ("peak acceleration", "g", "g", "{:.3f}"),
-    "peak_traction_power_W": ("peak traction power", 1e-6, "MW", "{:.3f}"),
-    "peak_cell_current_A": ("peak cell current", 1, "A", "{:.1f}"),
-    "soc_end_cruise": ("SoC before braking", 100, "%", "{:.1f}"),
-    "soc_final": ("SoC at arrival", 100, "%", "{:.1f}"),
-    "travel_time_avg_s": ("average travel time T_avg", 1 / 60, "min", "{:.2f}"),
-    "travel_time_s": ("travel time", 1 / 60, "min", "{:.2f}"),
-    "energy_Wh_per_pax_km": ("energy", 1, "Wh/(pax km)", "{:.2f}"),
-    "O1_MW_per_min": ("O1 = max P / T_avg", 1, "MW/min", "{:.4f}"),
-    "O2_Wh_per_km_pax_min": ("O2 = E / T_avg", 1, "Wh/(km pax min)", "{:.4f}"),
-}
-
-
-def display_value(experiment: Experiment, key: str, value):
-    """``value`` of metric ``key`` in the unit of :data:`DISPLAY`."""
-    scale = DISPLAY[key][1]
-    return value / experiment.route.gravity_m_s2 if scale == "g" else value * scale
-
-
 _ACCEL_TOL_M_S2 = 1e-9  # accelerations this far outside a zone's bounds are rounding
-
-
-def default_n_series(experiment: Experiment) -> int:
-    """Ns of the experiment's pack: given, or ``ceil(V_pack_target / V_oc(SoC_max))``."""
-    pack, cell = experiment.pack, experiment.cell
-    if pack.n_series is not None:
-        return pack.n_series
-    return series_cells(pack.v_pack_target_V, float(cell.ocv_at(cell.soc_max)))
 
 
 def kernel_params(experiment: Experiment) -> kernel.Params:
@@ -94,49 +56,6 @@ def kernel_params(experiment: Experiment) -> kernel.Params:
         ocv_V=ocv,
         ocv_slope=np.diff(ocv) / np.diff(soc),
     )
-
-
-def max_cell_power(experiment: Experiment) -> float:
-    """P_maxCell of the experiment's cell [W], paper (3) at I_max and SoC_max."""
-    cell = experiment.cell
-    return max_cell_power_W(float(cell.ocv_at(cell.soc_max)), cell.r_cell_ohm, cell.i_max_A)
-
-
-def pack_masses_kg(experiment: Experiment, n_cells):
-    """``(capsule mass, BESS mass, propulsion-system mass)`` [kg] for ``n_cells``, paper (6)-(9)."""
-    cell, prop = experiment.cell, experiment.propulsion
-    p_max = max_cell_power(experiment)
-    m0 = experiment.capsule.passive_mass_kg
-    mass = capsule_mass_kg(n_cells, m0, cell.mass_kg, p_max, prop.k_kg_per_W, prop.efficiency)
-    bess = n_cells * cell.mass_kg
-    return mass, bess, mass - m0 - bess
-
-
-def _n_cells_range(e: Experiment):
-    ns = default_n_series(e)
-    return ns * e.pack.n_parallel_min, ns * e.pack.n_parallel_max
-
-
-def _energy_range(e: Experiment):
-    """Energy per pax km cannot exceed the largest pack's usable energy."""
-    c, cap = e.cell, e.capsule
-    wh = (_n_cells_range(e)[1] * c.capacity_Ah * c.v_max_V * (c.soc_max - c.soc_min)
-          / cap.charging_efficiency)
-    return 0.0, wh / (cap.passengers * e.route.length_km)
-
-
-#: Metrics that may be objectives, with the range [best, worst] each takes over feasible
-#: designs of an experiment: the fixed normalisation of the hypervolume.
-OBJECTIVES: dict[str, Callable[[Experiment], tuple[float, float]]] = {
-    "n_cells": _n_cells_range,
-    "accel_norm": lambda e: tuple(float(np.linalg.norm(b)) for b in e.route.accel_bounds_m_s2()),
-    "travel_time_avg_s": lambda e: (e.route.fastest_avg_time_s(), e.route.t_max_s),
-    "energy_Wh_per_pax_km": _energy_range,
-    "peak_traction_power_W": lambda e: (0.0, e.propulsion.efficiency * _n_cells_range(e)[1]
-                                        * max_cell_power(e)),
-    "mass_kg": lambda e: tuple(float(m) for m in pack_masses_kg(e, np.array(_n_cells_range(e)))[0]),
-    "peak_cell_current_A": lambda e: (0.0, e.cell.i_max_A),
-}
 
 
 @dataclass(frozen=True)
@@ -196,7 +115,7 @@ def _metrics(experiment: Experiment, raw: np.ndarray, n_series, n_parallel) -> d
     r = {name: raw[:, i] for i, name in enumerate(kernel.RAW)}
     route, capsule = experiment.route, experiment.capsule
     n_cells = n_series * n_parallel
-    mass, bess, ps = pack_masses_kg(experiment, n_cells)
+    mass, bess, ps = experiment.masses_kg(n_cells)
     arrived = r["arrived"] > 0
     safe_sum = np.where(arrived, r["sum_speed"], 1.0)
     t_avg = np.where(arrived, route.length_m**2 / (route.dx_m * safe_sum), NEVER_ARRIVES_S)
@@ -223,10 +142,10 @@ def _prepare(experiment: Experiment, accel_m_s2, n_parallel, n_series):
     _check_accel(experiment, accel)
     n = accel.shape[0]
     n_parallel = _as_int_array(n_parallel, "n_parallel", n)
-    ns = default_n_series(experiment) if n_series is None else n_series
+    ns = experiment.n_series if n_series is None else n_series
     n_series = _as_int_array(ns, "n_series", n)
     n_cells = n_series * n_parallel
-    mass = pack_masses_kg(experiment, n_cells)[0]
+    mass = experiment.capsule_mass_kg(n_cells)
     return accel, n_series, n_parallel, n_cells.astype(float), mass
 
 
@@ -245,7 +164,7 @@ def evaluate(experiment: Experiment, accel_m_s2, n_parallel, n_series=None) -> E
     experiment : the loaded experiment (route, capsule, cell, propulsion, pack).
     accel_m_s2 : (designs, propelled steps) accelerations [m/s^2], inside each zone's bounds.
     n_parallel : (designs,) cells in parallel, whole numbers >= 1.
-    n_series : (designs,) cells in series; default :func:`default_n_series`.
+    n_series : (designs,) cells in series; default ``experiment.n_series``.
     """
     accel, n_series, n_parallel, n_cells, mass = _prepare(experiment, accel_m_s2, n_parallel,
                                                           n_series)
@@ -263,7 +182,7 @@ def simulate(experiment: Experiment, accel_m_s2, n_parallel: int, n_series: int 
     ----------
     experiment : the loaded experiment.
     accel_m_s2 : one acceleration [m/s^2] per propelled step (all steps before braking).
-    n_parallel, n_series : pack size; ``n_series`` defaults to :func:`default_n_series`.
+    n_parallel, n_series : pack size; ``n_series`` defaults to ``experiment.n_series``.
 
     Returns
     -------

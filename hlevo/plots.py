@@ -13,7 +13,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from .config import Experiment  # noqa: E402
-from .model import DISPLAY, default_n_series, display_value  # noqa: E402
+from .quantities import DISPLAY, display_value  # noqa: E402
 from .store import write_atomic  # noqa: E402
 
 __all__ = ["axis_label", "hypervolume_figure", "pareto_figure", "save"]
@@ -29,8 +29,8 @@ CMAP = "viridis"
 
 
 def axis_label(key: str) -> str:
-    """'label [unit]' of a metric, from :data:`hlevo.model.DISPLAY`."""
-    label, _, unit, _ = DISPLAY[key]
+    """'label [unit]' of a metric, from :data:`hlevo.quantities.DISPLAY`."""
+    label, unit = DISPLAY[key].label, DISPLAY[key].unit
     label = label.replace("||a||_2", r"$\|a\|_2$")
     return f"{label} [{unit.replace('^2', '²')}]" if unit else label
 
@@ -48,10 +48,6 @@ def save(fig, folder: Path, name: str) -> list[Path]:
     return paths
 
 
-def _metric_of_objective(name: str) -> str:
-    return name.lstrip("-")
-
-
 def pareto_figure(experiment: Experiment, evaluations: pd.DataFrame, front: pd.DataFrame,
                   title: str | None = None):
     """Front of the first two objectives, coloured by average travel time.
@@ -59,14 +55,13 @@ def pareto_figure(experiment: Experiment, evaluations: pd.DataFrame, front: pd.D
     Every evaluated feasible design is a grey dot; the front's designs are connected and
     coloured by T_avg. Axes show the objectives' metrics in designer units.
     """
-    objectives = experiment.search.objectives
-    xk, yk = (_metric_of_objective(o) for o in objectives[:2])
-    sign = [(-1.0 if o.startswith("-") else 1.0) for o in objectives[:2]]
+    ox, oy = experiment.objectives.items[:2]
+    xk, yk = ox.metric, oy.metric
     with plt.rc_context(STYLE):
         fig, ax = plt.subplots()
         feasible = evaluations[(evaluations.filter(like="g:") <= 0).all(axis=1)]
-        ax.scatter(display_value(experiment, xk, sign[0] * feasible[f"f:{objectives[0]}"]),
-                   display_value(experiment, yk, sign[1] * feasible[f"f:{objectives[1]}"]),
+        ax.scatter(display_value(experiment, xk, ox.sign * feasible[ox.column]),
+                   display_value(experiment, yk, oy.sign * feasible[oy.column]),
                    s=4, color="0.75", lw=0, label=f"feasible designs evaluated ({len(feasible):,})",
                    rasterized=True)
         if len(front):
@@ -80,7 +75,7 @@ def pareto_figure(experiment: Experiment, evaluations: pd.DataFrame, front: pd.D
         ax.set_xlabel(axis_label(xk))
         ax.set_ylabel(axis_label(yk))
         if xk == "n_cells":  # Ns is fixed: a second axis in Np
-            ns = default_n_series(experiment)
+            ns = experiment.n_series
             top = ax.secondary_xaxis("top", functions=(lambda n: n / ns, lambda p: p * ns))
             top.set_xlabel(f"cells in parallel Np (Ns = {ns})")
         ax.set_title(title or f"{experiment.route.name} ({experiment.route.length_km:g} km): "
@@ -160,7 +155,7 @@ def front_metrics_figure(experiment: Experiment, front: pd.DataFrame, picks: dic
             for k, key in enumerate(keys):
                 ax.plot(x, display_value(experiment, key, front[key]), lw=1.2,
                         color="0.2" if k == 0 else "0.55", ls="-" if k == 0 else "--",
-                        label=DISPLAY[key][0])
+                        label=DISPLAY[key].label)
                 for (label, row), color in zip(picks.items(), PICK_COLORS):
                     ax.plot(x[row], display_value(experiment, key, front.loc[row, key]), "o",
                             color=color, ms=6, label=label if k == 0 else None, zorder=3)
@@ -206,8 +201,7 @@ def weighted_sum_figure(experiment: Experiment, front: pd.DataFrame):
 def compare_figure(runs: dict, experiment: Experiment, marks: dict | None = None):
     """Overlay of the fronts of several runs (label -> Run); weighted-sum points show w;
     ``marks`` (label -> value of the first objective's metric) are drawn as vertical lines."""
-    objectives = experiment.search.objectives
-    xk, yk = (_metric_of_objective(o) for o in objectives[:2])
+    xk, yk = (o.metric for o in experiment.objectives.items[:2])
     with plt.rc_context(STYLE):
         fig, ax = plt.subplots()
         for (label, run), color in zip(runs.items(), PICK_COLORS):

@@ -76,7 +76,8 @@ class DesignSpace:
                 np.append(np.ones(n), pack.n_parallel_max).astype(float))
 
     @cached_property
-    def _bases(self) -> list[np.ndarray]:
+    def bases(self) -> list[np.ndarray]:
+        """Per propelled zone, its (steps, coefficients) B-spline basis."""
         steps = self.experiment.route.zone_steps
         return [bspline_basis(k, n) for k, n in zip(self.knots.values(), steps)]
 
@@ -88,7 +89,7 @@ class DesignSpace:
                              f"({', '.join(self.names)}), got {X.shape[1]}")
         route = self.experiment.route
         g, parts, start = route.gravity_m_s2, [], 0
-        for zone, basis in zip(route.propelled_zones, self._bases):
+        for zone, basis in zip(route.propelled_zones, self.bases):
             coef = np.clip(X[:, start:start + basis.shape[1]], 0.0, 1.0)
             lo, hi = zone.a_min_g * g, zone.a_max_g * g
             # a fixed order of elementwise products and sums (not BLAS or einsum, whose order

@@ -8,8 +8,9 @@ import pandas as pd
 
 from . import plots
 from .dominance import pick_designs
-from .model import DISPLAY, display_value
-from .store import Run, load_run, write_atomic, write_frame_csv
+from .quantities import DISPLAY, format_value
+from .runs import Run, load_run
+from .store import write_atomic, write_frame_csv
 
 __all__ = ["TABLE", "pick_table", "write_report"]
 
@@ -46,9 +47,9 @@ def _markdown(run: Run, table: pd.DataFrame) -> str:
         if key == "n_parallel":
             out["Np"] = table[key].astype(int).astype(str)
             continue
-        label, _, unit, fmt = DISPLAY[key]
-        out[f"{label} [{unit}]" if unit else label] = [
-            fmt.format(display_value(exp, key, v)) for v in table[key]]
+        d = DISPLAY[key]
+        out[f"{d.label} [{d.unit}]" if d.unit else d.label] = [
+            format_value(exp, key, v) for v in table[key]]
     return out.to_markdown(index=False, disable_numparse=True)
 
 

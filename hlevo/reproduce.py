@@ -26,11 +26,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .config import Experiment
+from .config import Experiment, scaled
 from .dominance import pick_designs, weighted_sum_picks
-from .model import display_value
-from .store import is_complete, load_run, make_folder, write_atomic, write_frame_csv
-from .sweep import scaled
+from .quantities import display_value
+from .runs import load_run
+from .store import make_folder, reuse, write_atomic, write_frame_csv
 
 __all__ = ["PAPER", "ROWS", "SENSITIVITY_CORNER", "paper_values", "reproduce"]
 
@@ -139,7 +139,7 @@ def _span(values) -> tuple[float, float] | None:
 
 def _spans(exp: Experiment, d: pd.DataFrame) -> dict:
     """Ranges over a set of designs ``d`` (SI metrics), in the designer units of
-    :data:`hlevo.model.DISPLAY`, which the rows' units are."""
+    :data:`hlevo.quantities.DISPLAY`, which the rows' units are."""
     return {row: _span(display_value(exp, key, d[key])) for row, key in (
         ("peak_speed", "peak_speed_m_s"), ("t_avg", "travel_time_avg_s"),
         ("peak_power", "peak_traction_power_W"), ("bess_mass", "bess_mass_kg"),
@@ -277,20 +277,20 @@ def _raw(values: dict[str, dict]) -> pd.DataFrame:
 def _explorer(exp: Experiment, folder: Path, say, on_progress=None):
     from .explore import run_explorer
 
-    if is_complete(folder, exp, kind="nsga2"):
-        say(f"explorer: reusing the finished run in {folder}")
+    done, why = reuse(folder, exp, "explorer")
+    say(f"explorer: {why}")
+    if done:
         return load_run(folder)
-    say(f"explorer: running NSGA-II into {folder}")
     return run_explorer(exp, folder, on_progress=on_progress)
 
 
 def _baseline(exp: Experiment, folder: Path, say, on_solve=None):
     from .baseline import run_baseline
 
-    if is_complete(folder, exp, kind="baseline", profile=exp.baseline.profile):
-        say(f"weighted sum: reusing the finished run in {folder}")
+    done, why = reuse(folder, exp, "baseline")
+    say(f"weighted sum: {why}")
+    if done:
         return load_run(folder)
-    say(f"weighted sum: solving into {folder}")
     return run_baseline(exp, folder, on_solve=on_solve)
 
 

@@ -1,29 +1,38 @@
-"""Run folders: what a finished (or interrupted) run leaves on disk, and reading it back.
+"""Run folders on disk: atomic writes, the one writer of run.json, reuse keys, checked reads.
 
 A run folder holds::
 
-    front.csv            one row per non-dominated feasible design: decision variables,
-                         objectives (f:<name>) and every metric of hlevo.simulate
-    evaluations.parquet  every evaluated design: generation, decision vector, F, G
+    front.csv            one row per design of the front: decision variables, objectives
+                         (f:<name>) and every metric of hlevo.simulate
+    evaluations.parquet  the explorer's every evaluated design: generation, X, F, G
+    solves.csv           the baseline's every NLP solve; accelerations.npy its designs
     config.yaml          the resolved experiment (problem files inlined)
-    run.json             status, seed, versions, config hash, wall time, evaluations, and
-                         the hypervolume per generation
+    run.json             kind, status, the stage's reuse key, versions, wall time, ...
     checkpoint.pkl       while a run is unfinished: the state to --resume from
     *.png, *.svg         figures
 
-Every file is written to a temporary name and renamed: a file is whole or absent.
+Every file is written to a temporary name and renamed, so a file is whole or absent; every
+file is checked when read, and a damaged one is a :class:`ConfigError` naming it.
+
+**Reuse.** A finished run is reused (by ``hlevo reproduce`` and ``hlevo sweep``) only when
+its key matches: the experiment sections its stage reads (:data:`STAGE_INPUTS`; never
+``output``) and the code version of the modules that compute its results
+(:func:`code_version`), so that a changed budget of the explorer does not rerun the
+baseline, and a changed model reruns both.
 """
 
 from __future__ import annotations
 
+import ast
 import dataclasses
 import hashlib
+import importlib.util
 import io
 import json
 import os
 import pickle
 import platform
-from dataclasses import dataclass
+from functools import cache
 from importlib import metadata
 from pathlib import Path
 
@@ -31,13 +40,34 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from .config import ConfigError, Experiment, load_experiment
-from .model import simulate
-from .profile import DesignSpace
+from .config import Experiment
+from .schema import ConfigError
 
-__all__ = ["Run", "config_hash", "is_complete", "load_run", "resolved_config", "write_atomic"]
+__all__ = ["CHECKPOINT", "STAGE_INPUTS", "code_version", "make_folder", "read_csv", "read_json",
+           "check_file", "read_npy", "read_parquet", "resolved_config", "reuse", "stage_key", "write_atomic",
+           "write_config", "write_frame_csv", "write_frame_parquet", "write_run_info"]
 
 CHECKPOINT = "checkpoint.pkl"
+
+#: The experiment's sections that decide each stage's results (``a.b``: key b of a).
+STAGE_INPUTS = {
+    "explorer": ("route", "capsule", "cell", "propulsion", "pack", "search.population_size",
+                 "search.generations", "search.seed", "search.knots", "search.objectives"),
+    "baseline": ("route", "capsule", "cell", "propulsion", "pack", "baseline.weights",
+                 "baseline.a_init_m_s2", "baseline.nsnp_init", "baseline.profile",
+                 "baseline.max_iter", "search.objectives", "search.knots"),
+}
+#: The modules whose code computes each stage's results, and the packages it relies on.
+_STAGE_CODE = {
+    "explorer": (("schema", "config", "physics", "kernel", "model", "quantities", "profile",
+                  "dominance", "explore"), ("pymoo",)),
+    "baseline": (("schema", "config", "physics", "kernel", "model", "quantities", "profile",
+                  "dominance", "baseline"), ("casadi",)),
+}
+KINDS = {"explorer": "nsga2", "baseline": "baseline"}
+
+
+# ----------------------------------------------------------------------------- writing
 
 
 def write_atomic(path: Path, data: bytes | str) -> None:
@@ -49,6 +79,32 @@ def write_atomic(path: Path, data: bytes | str) -> None:
         fh.flush()
         os.fsync(fh.fileno())
     os.replace(tmp, path)
+
+
+def write_frame_csv(path: Path, frame: pd.DataFrame) -> None:
+    """CSV with every float to 17 significant digits: designs and metrics round-trip exactly."""
+    write_atomic(path, frame.to_csv(index=False, float_format="%.17g"))
+
+
+def write_frame_parquet(path: Path, frame: pd.DataFrame) -> None:
+    buf = io.BytesIO()
+    frame.to_parquet(buf, index=False)
+    write_atomic(path, buf.getvalue())
+
+
+def write_npy(path: Path, array: np.ndarray) -> None:
+    buf = io.BytesIO()
+    np.save(buf, array)
+    write_atomic(path, buf.getvalue())
+
+
+def make_folder(folder: Path, option: str = "--out") -> Path:
+    """Create a run folder (and its parents); a file in the way is a user error (of ``option``)."""
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise ConfigError(folder, option, "is a file, not a folder")
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder
 
 
 def _plain(value):
@@ -66,15 +122,14 @@ def resolved_config(experiment: Experiment) -> dict:
     return _plain(data)
 
 
-def config_hash(experiment: Experiment) -> str:
-    """SHA-256 of the resolved experiment (sorted JSON)."""
-    text = json.dumps(resolved_config(experiment), sort_keys=True)
-    return hashlib.sha256(text.encode()).hexdigest()
+def write_config(folder: Path, experiment: Experiment) -> None:
+    write_atomic(Path(folder) / "config.yaml",
+                 yaml.safe_dump(resolved_config(experiment), sort_keys=False))
 
 
 def versions() -> dict:
     out = {"python": platform.python_version()}
-    for name in ("hlevo", "numpy", "numba", "pymoo", "scipy", "pandas"):
+    for name in ("hlevo", "numpy", "numba", "pymoo", "scipy", "pandas", "casadi"):
         try:
             out[name] = metadata.version(name)
         except metadata.PackageNotFoundError:  # pragma: no cover - running from a source tree
@@ -82,104 +137,200 @@ def versions() -> dict:
     return out
 
 
-def write_frame_csv(path: Path, frame: pd.DataFrame) -> None:
-    """CSV with every float to 17 significant digits: designs and metrics round-trip exactly."""
-    write_atomic(path, frame.to_csv(index=False, float_format="%.17g"))
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
-def write_frame_parquet(path: Path, frame: pd.DataFrame) -> None:
-    buf = io.BytesIO()
-    frame.to_parquet(buf, index=False)
-    write_atomic(path, buf.getvalue())
-
-
-def write_json(path: Path, data: dict) -> None:
-    write_atomic(path, json.dumps(data, indent=2) + "\n")
-
-
-def write_config(folder: Path, experiment: Experiment) -> None:
-    write_atomic(folder / "config.yaml", yaml.safe_dump(resolved_config(experiment), sort_keys=False))
-
-
-def make_folder(folder: Path, option: str = "--out") -> Path:
-    """Create a run folder (and its parents); a file in the way is a user error (of ``option``)."""
+def write_run_info(folder: Path, experiment: Experiment, stage: str, status: str,
+                   files: tuple[str, ...], **fields) -> dict:
+    """Write ``run.json``, the one place that does: the run's kind and status, the
+    experiment file, the stage's reuse key, package versions, the SHA-256 of each of the
+    result ``files`` already written (checked on read), then ``fields``."""
     folder = Path(folder)
-    if folder.exists() and not folder.is_dir():
-        raise ConfigError(folder, option, "is a file, not a folder")
-    folder.mkdir(parents=True, exist_ok=True)
-    return folder
+    info = {"kind": KINDS[stage], "status": status, "experiment": str(experiment.source),
+            "objectives": list(experiment.search.objectives),
+            "key": stage_key(experiment, stage), "versions": versions(),
+            "files": {name: _sha256(folder / name) for name in files}, **fields}
+    write_atomic(folder / "run.json", json.dumps(info, indent=2) + "\n")
+    return info
+
+
+def check_file(path: Path, info: dict) -> Path:
+    """``path`` if it is the very file its run wrote (its SHA-256 in run.json)."""
+    path = Path(path)
+    if not path.exists():
+        raise ConfigError(path, "", "missing from its run folder")
+    expected = info.get("files", {}).get(path.name)
+    if expected is not None and _sha256(path) != expected:
+        raise _damaged(path, "differs from the file its run wrote (SHA-256 in run.json)")
+    return path
+
+
+# ----------------------------------------------------------------------------- reuse keys
+
+
+def _strip_docstrings(tree: ast.AST) -> ast.AST:
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if (isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef))
+                and body and isinstance(body[0], ast.Expr)
+                and isinstance(body[0].value, ast.Constant) and isinstance(body[0].value.value, str)):
+            node.body = body[1:] or [ast.Pass()]
+    return tree
+
+
+@cache
+def _module_digest(module: str) -> str:
+    """SHA-256 of a module's code: its syntax tree without docstrings, so that comments,
+    docstrings and layout do not count, and every change of what it computes does."""
+    origin = importlib.util.find_spec(f"hlevo.{module}").origin
+    tree = _strip_docstrings(ast.parse(Path(origin).read_text(encoding="utf-8")))
+    return hashlib.sha256(ast.dump(tree).encode()).hexdigest()
+
+
+@cache
+def code_version(stage: str) -> str:
+    """A short hash of the code that computes ``stage``'s results (hlevo's modules and
+    the version of the package it relies on): it changes whenever those results could."""
+    modules, packages = _STAGE_CODE[stage]
+    parts = [_module_digest(m) for m in modules]
+    for name in packages:
+        try:
+            parts.append(f"{name} {metadata.version(name)}")
+        except metadata.PackageNotFoundError:  # pragma: no cover
+            parts.append(f"{name} missing")
+    return hashlib.sha256("\n".join(parts).encode()).hexdigest()[:12]
+
+
+def _section(config: dict, dotted: str):
+    value = config
+    for part in dotted.split("."):
+        value = value[part]
+    return value
+
+
+def stage_key(experiment: Experiment, stage: str) -> dict:
+    """``{"stage", "inputs", "code"}``: the SHA-256 of the experiment's sections that
+    ``stage`` reads and the code version that computes it."""
+    config = resolved_config(experiment)
+    inputs = {k: _section(config, k) for k in STAGE_INPUTS[stage]}
+    digest = hashlib.sha256(json.dumps(inputs, sort_keys=True).encode()).hexdigest()
+    return {"stage": stage, "inputs": digest, "code": code_version(stage)}
+
+
+def reuse(folder: Path, experiment: Experiment, stage: str) -> tuple[bool, str]:
+    """Whether ``folder`` holds a finished ``stage`` run of ``experiment`` by this code,
+    and a sentence that says so, or why it is recomputed."""
+    path = Path(folder) / "run.json"
+    if not path.exists():
+        return False, f"no finished run in {folder}: computing"
+    try:
+        info = read_json(path)
+    except ConfigError as exc:
+        return False, f"{exc}: recomputing"
+    want, found = stage_key(experiment, stage), info.get("key") or {}
+    if info.get("status") != "complete":
+        return False, f"the run in {folder} did not finish: recomputing"
+    if found.get("stage") != stage or found.get("inputs") != want["inputs"]:
+        return False, (f"the run in {folder} solved other inputs (the experiment's "
+                       f"{stage} settings changed): recomputing")
+    if found.get("code") != want["code"]:
+        return False, (f"the run in {folder} was computed by another model version "
+                       f"({found.get('code', 'unknown')}, now {want['code']}): recomputing")
+    return True, f"reusing the finished run in {folder}"
+
+
+# ----------------------------------------------------------------------------- checkpoints
 
 
 def save_checkpoint(folder: Path, state) -> None:
-    write_atomic(Path(folder) / CHECKPOINT, state.dumps())
+    """Pickle the search state (the algorithm included) to ``checkpoint.pkl``."""
+    write_atomic(Path(folder) / CHECKPOINT, pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL))
 
 
 def load_checkpoint(folder: Path, experiment: Experiment):
-    """The state of an interrupted run in ``folder``, checked against ``experiment``."""
+    """The state of an interrupted run in ``folder``, checked against ``experiment``.
+
+    A checkpoint is a pickle: loading it runs code, so only resume your own runs."""
     path = Path(folder) / CHECKPOINT
     if not path.exists():
         done = (Path(folder) / "run.json").exists()
         raise ConfigError(path.parent, "--resume", "the run there is complete: nothing to resume"
                           if done else "no interrupted run to resume (no checkpoint.pkl)")
-    with open(path, "rb") as fh:
-        state = pickle.load(fh)
-    if state.config_hash != config_hash(experiment):
-        raise ConfigError(experiment.source, "--resume", f"the experiment differs from the one "
-                          f"the run in {folder} started with; resume it unchanged, or start "
-                          "a new run without --resume")
+    try:
+        with open(path, "rb") as fh:
+            state = pickle.load(fh)
+        key = state.key
+    except Exception as exc:  # any damage: truncated, another version's classes, ...
+        raise ConfigError(path, "", f"cannot be read ({exc.__class__.__name__}): the checkpoint "
+                          "is damaged or from another hlevo version; start a new run") from None
+    if key != stage_key(experiment, "explorer"):
+        raise ConfigError(experiment.source, "--resume", f"the experiment or hlevo's model "
+                          f"differs from the one the run in {folder} started with; resume it "
+                          "unchanged, or start a new run without --resume")
     return state
 
 
-@dataclass
-class Run:
-    """A run folder read back: the front, its metadata and the experiment it solved."""
-
-    path: Path
-    front: pd.DataFrame
-    info: dict
-    experiment: Experiment
-
-    @property
-    def evaluations(self) -> pd.DataFrame:
-        """Every evaluated design (generation, decision vector, F, G); a baseline run has
-        its per-solve log instead (``solves.csv``)."""
-        path = self.path / "evaluations.parquet"
-        if not path.exists():
-            return pd.read_csv(self.path / "solves.csv")
-        return pd.read_parquet(path)
-
-    def accel(self, i: int) -> np.ndarray:
-        """Per-step accelerations [m/s^2] of front row ``i``."""
-        stored = self.path / "accelerations.npy"  # the baseline's per-step designs
-        if stored.exists():
-            return np.load(stored)[i]
-        space = DesignSpace(self.experiment)
-        return space.accel(self.front.loc[i, space.names].to_numpy(dtype=float))[0]
-
-    def simulate(self, i: int):
-        """:func:`hlevo.simulate` of front row ``i``."""
-        row = self.front.loc[i]
-        return simulate(self.experiment, self.accel(i), int(row["n_parallel"]),
-                        int(row["n_series"]))
+# ----------------------------------------------------------------------------- checked reads
 
 
-def is_complete(path: str | Path, experiment: Experiment, **info) -> bool:
-    """Whether ``path`` holds a finished run of ``experiment`` (same config hash) whose
-    run.json also has the given ``info`` values (e.g. ``kind="baseline"``)."""
+def _damaged(path: Path, reason: str) -> ConfigError:
+    return ConfigError(path, "", f"{reason}: the file is damaged or was edited; rerun the run "
+                       "that wrote it")
+
+
+def read_json(path: Path, required=("kind", "status", "objectives")) -> dict:
+    """A run's ``run.json``, with its ``required`` keys."""
     try:
-        found = load_run(path).info
-    except ConfigError:
-        return False
-    return (found.get("status") == "complete"
-            and found.get("config_hash") == config_hash(experiment)
-            and all(found.get(k) == v for k, v in info.items()))
+        info = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise _damaged(path, f"not valid JSON ({exc})") from None
+    missing = [k for k in required if not isinstance(info, dict) or k not in info]
+    if missing:
+        raise _damaged(path, f"missing {', '.join(missing)}")
+    return info
 
 
-def load_run(path: str | Path) -> Run:
-    """Read a run folder written by ``hlevo run``."""
-    path = Path(path)
-    for name in ("front.csv", "run.json", "config.yaml"):
-        if not (path / name).exists():
-            raise ConfigError(path, "", f"not a run folder (no {name})")
-    info = json.loads((path / "run.json").read_text())
-    return Run(path, pd.read_csv(path / "front.csv"), info, load_experiment(path / "config.yaml"))
+def read_csv(path: Path, required=(), whole=()) -> pd.DataFrame:
+    """A CSV table whose ``required`` columns are all there and complete, and whose
+    ``whole`` columns hold whole numbers."""
+    try:
+        frame = pd.read_csv(path)
+    except pd.errors.EmptyDataError:
+        raise _damaged(path, "empty") from None
+    except (OSError, UnicodeDecodeError, pd.errors.ParserError) as exc:
+        raise _damaged(path, f"not a readable table ({str(exc).splitlines()[0]})") from None
+    if frame.empty:  # a run that found no design writes the header only
+        return frame
+    missing = [c for c in required if c not in frame]
+    if missing:
+        raise _damaged(path, f"no column {', '.join(missing)}")
+    for column in required:
+        empty = frame[column].isna().to_numpy()
+        if empty.any():
+            raise _damaged(path, f"row {int(np.argmax(empty)) + 1} has no value in column "
+                           f"{column!r}")
+    for column in whole:
+        values = pd.to_numeric(frame[column], errors="coerce")
+        if values.isna().any() or (values != values.round()).any():
+            raise _damaged(path, f"column {column!r} must hold whole numbers")
+        frame[column] = values.astype(np.int64)
+    return frame
+
+
+def read_parquet(path: Path) -> pd.DataFrame:
+    try:
+        return pd.read_parquet(path)
+    except Exception as exc:  # pyarrow raises several types for a damaged file
+        raise _damaged(path, f"not a readable Parquet file ({exc.__class__.__name__})") from None
+
+
+def read_npy(path: Path, shape: tuple[int, ...]) -> np.ndarray:
+    """A NumPy array of the given shape and finite values (no pickles)."""
+    try:
+        array = np.load(path, allow_pickle=False)
+    except (OSError, ValueError, EOFError) as exc:
+        raise _damaged(path, f"not a readable array ({exc})") from None
+    if array.shape != shape or not np.all(np.isfinite(array)):
+        raise _damaged(path, f"expected {shape} finite values, found shape {array.shape}")
+    return array

@@ -26,16 +26,22 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numba
 import pandas as pd
 
-from .config import ConfigError, Experiment, _FromDict, _load_yaml, load_experiment
-from .store import is_complete, load_run, make_folder, write_atomic, write_frame_csv
+from . import plots
+from .config import Experiment, load_experiment, scaled
+from .dominance import pick_designs
+from .explore import run_explorer
+from .runs import load_run
+from .schema import ConfigError, FromDict, load_yaml
+from .store import make_folder, reuse, write_atomic, write_frame_csv
 
-__all__ = ["Factor", "Sweep", "load_sweep", "run_sweep", "scaled"]
+__all__ = ["Factor", "Sweep", "load_sweep", "run_sweep"]
 
 
 @dataclass(frozen=True)
-class Factor(_FromDict):
+class Factor(FromDict):
     """Scale the numbers at ``keys`` (dotted paths into the experiment) by each of ``values``."""
 
     keys: tuple[str, ...]
@@ -43,7 +49,7 @@ class Factor(_FromDict):
 
 
 @dataclass(frozen=True)
-class Sweep(_FromDict):
+class Sweep(FromDict):
     """A grid of factors over a base experiment."""
 
     name: str
@@ -54,18 +60,10 @@ class Sweep(_FromDict):
     output: str = "runs/{name}"
 
 
-def scaled(exp: Experiment, key: str, factor: float) -> Experiment:
-    """``exp`` with the number at ``key`` (``part.attribute``) multiplied by ``factor``."""
-    part, attr = key.split(".", 1)
-    obj = getattr(exp, part)
-    return dataclasses.replace(exp, **{part: dataclasses.replace(
-        obj, **{attr: getattr(obj, attr) * factor})})
-
-
 def load_sweep(path: str | Path) -> tuple[Sweep, Experiment]:
     """Read and check a sweep file and its base experiment."""
     path = Path(path)
-    sweep = Sweep.from_dict(_load_yaml(path), str(path))
+    sweep = Sweep.from_dict(load_yaml(path), str(path))
     base = load_experiment(path.parent / sweep.base)
     for name, factor in sweep.factors.items():
         if not factor.values or min(factor.values) <= 0:
@@ -101,12 +99,8 @@ def grid(sweep: Sweep, base: Experiment) -> list[tuple[dict, Experiment]]:
 
 def _run_point(args):
     exp, folder = args
-    import numba
-
-    from .explore import run_explorer
-
     numba.set_num_threads(1)  # one process per core
-    if not is_complete(folder, exp):
+    if not reuse(folder, exp, "explorer")[0]:
         run_explorer(exp, folder)
     return str(folder)
 
@@ -114,9 +108,6 @@ def _run_point(args):
 def run_sweep(path: str | Path, out: str | Path | None = None, jobs: int | None = None,
               on_point=None) -> pd.DataFrame:
     """Run every grid point (finished ones are kept), then tabulate the chosen design."""
-    from . import plots
-    from .dominance import pick_designs
-
     sweep, base = load_sweep(path)
     folder = make_folder(Path(out) if out else Path(sweep.output.format(name=sweep.name)))
     points = grid(sweep, base)

@@ -10,7 +10,7 @@ import hlevo
 from hlevo.baseline import WeightedSumNLP, run_baseline
 from hlevo.cli import main
 from hlevo.compare import compare_runs, coverage
-from hlevo.explore import hypervolume, run_explorer
+from hlevo.explore import run_explorer
 from hlevo.profile import DesignSpace
 
 
@@ -87,9 +87,9 @@ def test_compare_table_and_overlay(gz, tmp_path, capsys):
     table = compare_runs([tmp_path / "nsga", tmp_path / "base"], tmp_path / "cmp")
     assert list(table.kind) == ["nsga2", "baseline"]
     assert table.hypervolume[0] == pytest.approx(
-        hypervolume(gz, nsga.front.filter(like="f:").to_numpy()))
+        gz.objectives.hypervolume(nsga.F))
     feasible = base.front[base.front.feasible]
-    assert table.hypervolume[1] <= hypervolume(gz, feasible.filter(like="f:").to_numpy()) + 1e-12
+    assert table.hypervolume[1] <= gz.objectives.hypervolume(feasible[gz.objectives.columns].to_numpy()) + 1e-12
     assert np.all((table["C(this, others)"] >= 0) & (table["C(this, others)"] <= 1))
     assert np.all(table["IGD+"] >= 0) and np.all(table["eps+"] >= 0)
     for name in ("compare.csv", "compare.md", "compare.png", "compare.svg"):

@@ -13,7 +13,9 @@ import hlevo
 from hlevo import explore
 from hlevo.cli import main
 from hlevo.profile import DesignSpace, bspline_basis, constant_per_zone
-from hlevo.store import load_run
+from hlevo.dominance import front_indices
+from hlevo.quantities import constraint_matrix
+from hlevo.runs import load_run
 
 
 def small(exp, population=24, generations=8, seed=3, **search):
@@ -60,7 +62,7 @@ def test_population_is_evaluated_in_one_kernel_call(gz, monkeypatch):
     original = explore.evaluate
     monkeypatch.setattr(explore, "evaluate", lambda *a, **k: calls.append(len(a[1])) or original(*a, **k))
     algorithm = explore.make_algorithm(small(gz))
-    state = explore.State(algorithm, "test")
+    state = explore.State(algorithm, {})
     assert explore.explore(state)
     assert len(calls) == 8 and sum(calls) == state.n_eval
     gen, X, F, G = state.arrays()
@@ -71,7 +73,7 @@ def test_population_is_evaluated_in_one_kernel_call(gz, monkeypatch):
 def test_front_indices_keeps_feasible_nondominated_distinct():
     F = np.array([[1, 5], [2, 3], [2, 3], [3, 4], [0, 9], [4, 1]], float)
     G = np.array([[0], [0], [0], [0], [0.1], [0]], float)
-    np.testing.assert_array_equal(explore.front_indices(F, G), [0, 1, 5])
+    np.testing.assert_array_equal(front_indices(F, G), [0, 1, 5])
 
 
 def test_same_seed_same_front(gz, tmp_path):
@@ -136,16 +138,16 @@ def constant_profile_front_hv(exp):
     A = constant_profiles(exp)
     n_par = np.arange(1, exp.pack.n_parallel_max + 1)
     ev = hlevo.evaluate(exp, np.repeat(A, len(n_par), 0), np.tile(n_par, len(A)))
-    F = explore.objectives(exp, ev.metrics)
-    G = explore.constraints(exp, ev)
-    return explore.hypervolume(exp, F[explore.front_indices(F, G)])
+    F = exp.objectives.F(ev.metrics)
+    G = constraint_matrix(exp, ev.violations)
+    return exp.objectives.hypervolume(F[front_indices(F, G)])
 
 
 @pytest.mark.slow
 def test_front_beats_brute_force_over_constant_profiles(gz, tmp_path):
     exp = small(gz, population=100, generations=60, seed=1)
     run = explore.run_explorer(exp, tmp_path / "run")
-    hv = explore.hypervolume(exp, run.front.filter(like="f:").to_numpy())
+    hv = exp.objectives.hypervolume(run.F)
     assert hv > 1.02 * constant_profile_front_hv(exp)
 
 

@@ -7,7 +7,6 @@ import pytest
 
 import hlevo
 from hlevo.config import Route
-from hlevo.model import default_n_series, pack_masses_kg
 from hlevo.physics import cell_current_A, max_cell_power_W, ocv_V, series_cells
 from hlevo.profile import constant_per_zone
 
@@ -23,7 +22,7 @@ def straight_route(accel_max_g=1.0, a_min_g=0.0, t_max_min=1000.0, **kw):
 
 
 def test_paper_pack_has_358_cells_in_series(gz):
-    assert default_n_series(gz) == 358
+    assert gz.n_series == 358
     assert series_cells(1500.0, 4.2) == 358
     assert series_cells(4200.0, 4.2) == 1000  # an exact ratio is not rounded up
 
@@ -31,7 +30,7 @@ def test_paper_pack_has_358_cells_in_series(gz):
 def test_mass_model_paper_eq9(gz):
     p_max = max_cell_power_W(4.2, 0.0044, 150.0)
     assert p_max == pytest.approx((4.2 - 0.66) * 150)  # 531 W
-    mass, bess, ps = pack_masses_kg(gz, 16468)
+    mass, bess, ps = gz.masses_kg(16468)
     assert bess == pytest.approx(16468 * 0.128)
     assert ps == pytest.approx(16468 * 531.0 * 0.166e-3 / 0.95)
     assert mass == pytest.approx(8000 + bess + ps)

@@ -18,7 +18,6 @@ import hlevo
 from hlevo.baseline import WeightedSumNLP
 from hlevo.cli import main
 from hlevo.dominance import pick_designs, weighted_sum_picks
-from hlevo.explore import hypervolume
 from hlevo.profile import constant_per_zone
 
 pytestmark = pytest.mark.regression
@@ -119,7 +118,7 @@ def test_main_job_front(name, tmp_path):
     run = hlevo.load_run(tmp_path)
     exp, front = run.experiment, run.front
     lo, hi = HYPERVOLUME[name]
-    assert lo <= hypervolume(exp, front.filter(like="f:").to_numpy()) <= hi
+    assert lo <= exp.objectives.hypervolume(front[exp.objectives.columns].to_numpy()) <= hi
     assert front.n_parallel.min() <= 1.25 * SMALLEST[name]
     assert front.n_parallel.max() >= 0.8 * exp.pack.n_parallel_max
     for i in range(0, len(front), 9):

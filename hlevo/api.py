@@ -1,0 +1,40 @@
+"""The main job in one call: ``hlevo.run(experiment)``, what ``hlevo run`` does."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+from .config import Experiment, load_experiment
+from .runs import Run
+
+__all__ = ["run"]
+
+
+def run(experiment: Experiment | str | Path, out: str | Path | None = None, *,
+        resume: bool = False, report: bool = True, weights=None,
+        on_progress: Callable | None = None) -> Run:
+    """Search an experiment's Pareto front with NSGA-II and write its design-review report.
+
+    Parameters
+    ----------
+    experiment : an :class:`~hlevo.config.Experiment`, or the path of an experiment file.
+    out : run folder (default: the experiment's ``output``).
+    resume : continue the interrupted run in ``out`` from its checkpoint.
+    report : write ``report.md``, ``picks.csv`` and their figures when the run is complete
+      and found a feasible design.
+    weights : preference per objective for the report's pseudo-weights pick (default: equal).
+    on_progress : called with a :class:`hlevo.explore.Progress` after every generation.
+
+    Returns the run folder read back; after Ctrl-C its ``info["status"]`` is
+    ``"interrupted"`` and ``run(..., resume=True)`` continues it.
+    """
+    from .explore import run_explorer  # pymoo and matplotlib load with the search only
+    from .report import write_report
+
+    if not isinstance(experiment, Experiment):
+        experiment = load_experiment(experiment)
+    result = run_explorer(experiment, out, resume=resume, on_progress=on_progress)
+    if report and result.info["status"] == "complete" and len(result.front):
+        write_report(result.path, weights)
+    return result

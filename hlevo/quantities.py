@@ -1,0 +1,225 @@
+"""What hlevo computes, as a designer reads it: metrics, objectives and constraints.
+
+The one place for each quantity's name, sign, scale, unit and display:
+
+* :data:`DISPLAY`: label, unit, scale from SI and number format of each metric of
+  :func:`hlevo.simulate` that a designer reads (``display_value`` converts);
+* objectives: a metric to minimise, or to maximise when written with a leading ``-``
+  (``"-accel_norm"``). :class:`Objectives` is an experiment's list of them, parsed once
+  (``Experiment.objectives``), with the fixed box that normalises them for hypervolume;
+  a run folder stores objective ``k`` as the column ``f:<name>``, to be minimised;
+* :data:`CONSTRAINTS`: each violation's unit and natural scale. pymoo's inequality
+  constraints are ``G = violation / scale`` (``<= 0`` is feasible), so NSGA-II's
+  feasibility-first rule compares them on one footing.
+
+This module imports nothing else of hlevo: every layer above may use it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .config import Experiment
+
+__all__ = ["CONSTRAINTS", "DISPLAY", "OBJECTIVE_METRICS", "Constraint", "Objective",
+           "Objectives", "constraint_matrix", "display_value", "format_value"]
+
+
+@dataclass(frozen=True)
+class Display:
+    """How a designer reads a metric: ``label [unit]``, SI value times ``scale`` (``"g"``:
+    divided by the route's gravity), printed with ``fmt``."""
+
+    label: str
+    scale: float | str
+    unit: str
+    fmt: str
+
+
+DISPLAY: dict[str, Display] = {
+    "n_cells": Display("cells Ns x Np", 1, "", "{:,.0f}"),
+    "mass_kg": Display("capsule mass", 1e-3, "t", "{:.3f}"),
+    "bess_mass_kg": Display("battery mass", 1e-3, "t", "{:.3f}"),
+    "ps_mass_kg": Display("motor + inverter mass", 1e-3, "t", "{:.3f}"),
+    "accel_norm": Display("||a||_2", 1, "m/s^2", "{:.3f}"),
+    "peak_speed_m_s": Display("peak speed", 3.6, "km/h", "{:.1f}"),
+    "peak_accel_m_s2": Display("peak acceleration", "g", "g", "{:.3f}"),
+    "peak_traction_power_W": Display("peak traction power", 1e-6, "MW", "{:.3f}"),
+    "peak_cell_current_A": Display("peak cell current", 1, "A", "{:.1f}"),
+    "soc_end_cruise": Display("SoC before braking", 100, "%", "{:.1f}"),
+    "soc_final": Display("SoC at arrival", 100, "%", "{:.1f}"),
+    "travel_time_avg_s": Display("average travel time T_avg", 1 / 60, "min", "{:.2f}"),
+    "travel_time_s": Display("travel time", 1 / 60, "min", "{:.2f}"),
+    "energy_Wh_per_pax_km": Display("energy", 1, "Wh/(pax km)", "{:.2f}"),
+    "O1_MW_per_min": Display("O1 = max P / T_avg", 1, "MW/min", "{:.4f}"),
+    "O2_Wh_per_km_pax_min": Display("O2 = E / T_avg", 1, "Wh/(km pax min)", "{:.4f}"),
+}
+
+
+def display_value(experiment: Experiment, key: str, value):
+    """``value`` [SI] of metric ``key`` in its designer unit (:data:`DISPLAY`)."""
+    scale = DISPLAY[key].scale
+    return value / experiment.route.gravity_m_s2 if scale == "g" else value * scale
+
+
+def format_value(experiment: Experiment, key: str, value) -> str:
+    """``value`` [SI] of metric ``key`` as a designer reads it, without the unit."""
+    return DISPLAY[key].fmt.format(display_value(experiment, key, value))
+
+
+# ----------------------------------------------------------------------------- objectives
+
+
+def _n_cells_range(e: Experiment):
+    return e.n_series * e.pack.n_parallel_min, e.n_series * e.pack.n_parallel_max
+
+
+def _energy_range(e: Experiment):
+    """Energy per pax km cannot exceed the largest pack's usable energy."""
+    c, cap = e.cell, e.capsule
+    wh = (_n_cells_range(e)[1] * c.capacity_Ah * c.v_max_V * (c.soc_max - c.soc_min)
+          / cap.charging_efficiency)
+    return 0.0, wh / (cap.passengers * e.route.length_km)
+
+
+#: Metrics that may be objectives, with the range ``(low, high)`` each takes over the
+#: feasible designs of an experiment: the fixed box that normalises the hypervolume.
+OBJECTIVE_METRICS: dict[str, Callable[[Experiment], tuple[float, float]]] = {
+    "n_cells": _n_cells_range,
+    "accel_norm": lambda e: tuple(float(np.linalg.norm(b)) for b in e.route.accel_bounds_m_s2()),
+    "travel_time_avg_s": lambda e: (e.route.fastest_avg_time_s(), e.route.t_max_s),
+    "energy_Wh_per_pax_km": _energy_range,
+    "peak_traction_power_W": lambda e: (0.0, e.propulsion.efficiency * _n_cells_range(e)[1]
+                                        * e.max_cell_power_W),
+    "mass_kg": lambda e: tuple(float(e.capsule_mass_kg(n)) for n in _n_cells_range(e)),
+    "peak_cell_current_A": lambda e: (0.0, e.cell.i_max_A),
+}
+
+
+@dataclass(frozen=True)
+class Objective:
+    """A metric to minimise, or to maximise (written ``-metric``)."""
+
+    metric: str
+    maximise: bool = False
+
+    @classmethod
+    def parse(cls, name: str) -> Objective:
+        """``"n_cells"`` or ``"-accel_norm"``; ValueError naming the allowed metrics."""
+        metric = name[1:] if name.startswith("-") else name
+        if metric not in OBJECTIVE_METRICS:
+            raise ValueError(f"unknown objective {name!r}; allowed: {', '.join(OBJECTIVE_METRICS)}"
+                             " (a leading '-' maximises)")
+        return cls(metric, name.startswith("-"))
+
+    @property
+    def name(self) -> str:
+        """As written in an experiment: ``-`` before a maximised metric."""
+        return f"-{self.metric}" if self.maximise else self.metric
+
+    @property
+    def column(self) -> str:
+        """Its column in a run folder's tables: ``f:<name>``, the value minimised."""
+        return f"f:{self.name}"
+
+    @property
+    def sign(self) -> float:
+        """+1 to minimise, -1 to maximise: minimised value = sign * metric."""
+        return -1.0 if self.maximise else 1.0
+
+    @property
+    def goal(self) -> str:
+        """``"min n_cells"`` or ``"max accel_norm"``."""
+        return f"{'max' if self.maximise else 'min'} {self.metric}"
+
+
+@dataclass(frozen=True)
+class Objectives:
+    """An experiment's objectives and their normalisation box (``best``, ``worst``: the
+    minimised values that map to 0 and 1)."""
+
+    items: tuple[Objective, ...]
+    best: np.ndarray
+    worst: np.ndarray
+
+    @classmethod
+    def of(cls, experiment: Experiment) -> Objectives:
+        items = tuple(Objective.parse(n) for n in experiment.search.objectives)
+        box = np.array([sorted(o.sign * np.array(OBJECTIVE_METRICS[o.metric](experiment)))
+                        for o in items], dtype=float)
+        return cls(items, box[:, 0], box[:, 1])
+
+    @staticmethod
+    def in_frame(columns) -> tuple[Objective, ...]:
+        """The objectives stored in a run folder's table, from its ``f:`` columns."""
+        return tuple(Objective.parse(c[2:]) for c in columns if str(c).startswith("f:"))
+
+    def __iter__(self):
+        return iter(self.items)
+
+    def __len__(self) -> int:
+        return len(self.items)
+
+    @property
+    def names(self) -> list[str]:
+        return [o.name for o in self.items]
+
+    @property
+    def columns(self) -> list[str]:
+        return [o.column for o in self.items]
+
+    def F(self, metrics: Mapping[str, np.ndarray]) -> np.ndarray:
+        """(designs, objectives) to minimise, from metrics (arrays or DataFrame columns)."""
+        return np.column_stack([o.sign * np.asarray(metrics[o.metric], dtype=float)
+                                for o in self.items])
+
+    def normalise(self, F: np.ndarray) -> np.ndarray:
+        """Minimised objectives scaled so that the box maps to [0, 1] (0 = best)."""
+        return (np.asarray(F, dtype=float) - self.best) / (self.worst - self.best)
+
+    def hypervolume(self, F: np.ndarray) -> float:
+        """Hypervolume of minimised objectives ``F`` in the normalised box, reference
+        point at its worst corner (pymoo's exact computation)."""
+        from pymoo.indicators.hv import HV  # pymoo loads only with the search
+
+        if len(F) == 0:
+            return 0.0
+        Fn = self.normalise(np.atleast_2d(F))
+        return float(HV(ref_point=np.ones(Fn.shape[1]))(Fn))
+
+
+# ----------------------------------------------------------------------------- constraints
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """A limit of the model: what a violation measures, in which unit, and the natural
+    scale [same unit] that divides it into pymoo's ``G``."""
+
+    label: str
+    unit: str
+    scale: Callable[[Experiment], float]
+
+
+#: The constraints, in the order of the kernel's violation columns.
+CONSTRAINTS: dict[str, Constraint] = {
+    "speed": Constraint("speed above v_max", "m/s", lambda e: e.route.v_max_m_s),
+    "current": Constraint("cell current above I_max", "A", lambda e: e.cell.i_max_A),
+    "power": Constraint("cell power beyond its maximum", "V^2 (cell power radicand)",
+                        lambda e: float(e.cell.ocv_at(e.cell.soc_max)) ** 2),
+    "soc": Constraint("SoC below SoC_min", "(SoC)", lambda e: 1.0),
+    "time": Constraint("T_avg above T_max", "m/s of mean speed",
+                       lambda e: e.route.length_m / e.route.t_max_s),
+}
+
+
+def constraint_matrix(experiment: Experiment, violations: Mapping[str, np.ndarray]) -> np.ndarray:
+    """(designs, constraints) pymoo inequality constraints ``G = violation / scale``: 0 for
+    a feasible design, positive otherwise. ``violations`` as from :func:`hlevo.evaluate`."""
+    return np.column_stack([np.asarray(violations[name], dtype=float) / c.scale(experiment)
+                            for name, c in CONSTRAINTS.items()])
