@@ -54,7 +54,7 @@ def main():
     def run_kernel(accel, n_cells, mass):
         raw = np.empty((len(accel), len(kernel.RAW)))
         viol = np.empty((len(accel), len(kernel.VIOLATIONS)))
-        kernel._batch(accel, n_cells, mass, *params, raw, viol)
+        kernel.batch(accel, n_cells, mass, *params, raw, viol)
         return raw, viol
 
     accel, n_cells, mass = designs(exp, 64, rng)

@@ -10,7 +10,7 @@ from hlevo import kernel
 
 
 def simulate_population(accel, n_cells, mass, p: kernel.Params):
-    """Return (raw, violations) arrays shaped like hlevo.kernel._batch's outputs."""
+    """Return (raw, violations) arrays shaped like hlevo.kernel.batch's outputs."""
     n, n_prop = accel.shape
     v_prev = np.zeros(n)
     soc = np.full(n, p.soc_start)

@@ -1,10 +1,10 @@
-"""Numba forward model of one capsule trip (DESIGN.md section 2). Private: use hlevo.model.
+"""Numba forward model of one capsule trip (docs/model.md). Private to hlevo: use hlevo.model.
 
-Two entry points on the same step loop :func:`_simulate_block`:
+Two entry points on the same step loop :func:`simulate_block`:
 
-* batch mode, :func:`_batch`: a population (one row of per-step accelerations each) ->
+* batch mode, :func:`batch`: a population (one row of per-step accelerations each) ->
   raw results and constraint violations, parallel over blocks of designs;
-* profile mode, :func:`_simulate_block` on one design with a trace array -> per-step arrays.
+* profile mode, :func:`simulate_block` on one design with a trace array -> per-step arrays.
 
 Nothing here returns NaN or inf: a capsule that stops, or a power demand beyond what the
 cell can deliver, gives finite values and a positive violation amount.
@@ -64,7 +64,7 @@ BLOCK = 4
 
 
 @njit(cache=True)
-def _simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half_rho_s_cd, eta,
+def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half_rho_s_cd, eta,
                     r_cell, i_max, i_charge_max, capacity_As, soc_start, soc_min, ocv_soc, ocv_v,
                     ocv_slope, raw, viol, trace):
     """Simulate the designs ``accel[b]`` (a few rows) in lockstep, step by step.
@@ -155,7 +155,7 @@ def _simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, hal
 
 
 @njit(cache=True, parallel=True)
-def _batch(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half_rho_s_cd, eta, r_cell,
+def batch(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half_rho_s_cd, eta, r_cell,
            i_max, i_charge_max, capacity_As, soc_start, soc_min, ocv_soc, ocv_v, ocv_slope,
            raw, viol):
     """Simulate every row of ``accel`` (designs x propelled steps), BLOCK rows per task."""
@@ -163,7 +163,7 @@ def _batch(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half_rho_s_c
     n = accel.shape[0]
     for blk in prange((n + BLOCK - 1) // BLOCK):
         lo, hi = blk * BLOCK, min(n, (blk + 1) * BLOCK)
-        _simulate_block(accel[lo:hi], n_cells[lo:hi], mass_kg[lo:hi], n_steps, dx, v_max,
+        simulate_block(accel[lo:hi], n_cells[lo:hi], mass_kg[lo:hi], n_steps, dx, v_max,
                         v_mean_min, half_rho_s_cd, eta, r_cell, i_max, i_charge_max, capacity_As,
                         soc_start, soc_min, ocv_soc, ocv_v, ocv_slope, raw[lo:hi], viol[lo:hi],
                         no_trace)

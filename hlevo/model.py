@@ -170,7 +170,7 @@ def evaluate(experiment: Experiment, accel_m_s2, n_parallel, n_series=None) -> E
                                                           n_series)
     raw = np.empty((accel.shape[0], len(kernel.RAW)))
     viol = np.empty((accel.shape[0], len(kernel.VIOLATIONS)))
-    kernel._batch(accel, n_cells, mass, *kernel_params(experiment), raw, viol)
+    kernel.batch(accel, n_cells, mass, *kernel_params(experiment), raw, viol)
     return _finish(experiment, raw, viol, n_series, n_parallel)
 
 
@@ -204,7 +204,7 @@ def simulate(experiment: Experiment, accel_m_s2, n_parallel: int, n_series: int 
     raw = np.empty((1, len(kernel.RAW)))
     viol = np.empty((1, len(kernel.VIOLATIONS)))
     trace = np.zeros((1, len(kernel.TRACE), params.n_steps))
-    kernel._simulate_block(accel, n_cells, mass, *params, raw, viol, trace)
+    kernel.simulate_block(accel, n_cells, mass, *params, raw, viol, trace)
     steps = int(raw[0, kernel.RAW.index("steps_done")])
     profile = pd.DataFrame(trace[0, :, :steps].T, columns=list(kernel.TRACE))
     return Simulation(metrics, violations, profile)

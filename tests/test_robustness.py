@@ -25,7 +25,7 @@ def test_kernel_is_finite_under_extreme_inputs(gz, accel, n_cells, mass, r_cell,
                                         half_rho_s_cd_kg_m=0.3 * rho)
     raw = np.empty((1, len(kernel.RAW)))
     viol = np.empty((1, len(kernel.VIOLATIONS)))
-    kernel._batch(np.array([accel]), np.array([n_cells]), np.array([mass]), *params, raw, viol)
+    kernel.batch(np.array([accel]), np.array([n_cells]), np.array([mass]), *params, raw, viol)
     assert np.all(np.isfinite(raw)) and np.all(np.isfinite(viol))
     assert np.all(viol >= 0)
     if raw[0, kernel.RAW.index("arrived")] == 0:  # a capsule that stops misses T_max entirely

@@ -1,0 +1,115 @@
+"""Run folders: every file checked when read, and reuse keyed per stage and per model version."""
+
+import dataclasses
+import json
+import shutil
+
+import pytest
+from test_explore import small
+
+import hlevo
+from hlevo import store
+from hlevo.cli import main
+from hlevo.explore import run_explorer
+
+
+@pytest.fixture(scope="module")
+def finished(gz, tmp_path_factory):
+    """A small finished explorer run, copied afresh by each test that damages it."""
+    return run_explorer(small(gz), tmp_path_factory.mktemp("runs") / "run").path
+
+
+@pytest.fixture
+def folder(finished, tmp_path):
+    return shutil.copytree(finished, tmp_path / "run")
+
+
+def _one_line_error(capsys, argv, *expected):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    for text in expected:
+        assert text in err, err
+
+
+def test_a_truncated_front_is_named_not_misread(folder, capsys):
+    text = (folder / "front.csv").read_text()
+    (folder / "front.csv").write_text(text[: len(text) * 2 // 3])
+    with pytest.raises(hlevo.ConfigError, match="front.csv: .*damaged or was edited"):
+        hlevo.load_run(folder)
+    _one_line_error(capsys, ["report", str(folder)], "front.csv", "rerun")
+
+
+def test_a_hand_edited_front_is_refused(folder):
+    lines = (folder / "front.csv").read_text().splitlines()
+    lines[1] = lines[1].replace("1", "2", 1)
+    (folder / "front.csv").write_text("\n".join(lines) + "\n")
+    with pytest.raises(hlevo.ConfigError, match=r"front.csv: differs from the file its run wrote"):
+        hlevo.load_run(folder)
+
+
+def test_a_front_without_checksums_is_still_checked_for_completeness(folder):
+    """A run.json without file checksums (edited) leaves the structural checks."""
+    info = json.loads((folder / "run.json").read_text())
+    del info["files"]
+    (folder / "run.json").write_text(json.dumps(info))
+    text = (folder / "front.csv").read_text().rstrip("\n")
+    (folder / "front.csv").write_text(text[: text.rindex(",", 0, len(text) - 200)] + "\n")
+    with pytest.raises(hlevo.ConfigError, match="front.csv: row .* has no value in column"):
+        hlevo.load_run(folder)
+
+
+@pytest.mark.parametrize("damage, expected", [
+    ("{", "run.json: not valid JSON"),
+    ('{"status": "complete"}', "run.json: missing kind, objectives"),
+])
+def test_a_damaged_run_json_is_named(folder, damage, expected):
+    (folder / "run.json").write_text(damage)
+    with pytest.raises(hlevo.ConfigError, match=expected):
+        hlevo.load_run(folder)
+
+
+def test_damaged_evaluations_and_checkpoint_are_named(folder, gz):
+    (folder / "evaluations.parquet").write_bytes(b"PAR1 not really")
+    run = hlevo.load_run(folder)
+    with pytest.raises(hlevo.ConfigError, match="evaluations.parquet: differs"):
+        run.evaluations
+    (folder / store.CHECKPOINT).write_bytes(b"\x80\x05 truncated")
+    with pytest.raises(hlevo.ConfigError, match="checkpoint.pkl: cannot be read"):
+        store.load_checkpoint(folder, small(gz))
+
+
+def test_reuse_is_keyed_per_stage_and_ignores_the_output_folder(finished, gz):
+    exp = small(gz)
+    assert store.reuse(finished, exp, "explorer") == (
+        True, f"reusing the finished run in {finished}")
+    elsewhere = dataclasses.replace(exp, output="somewhere/else/{name}",
+                                    search=dataclasses.replace(exp.search, checkpoint_every=3))
+    assert store.reuse(finished, elsewhere, "explorer")[0]
+    longer = small(gz, generations=9)
+    done, why = store.reuse(finished, longer, "explorer")
+    assert not done and "solved other inputs" in why
+    # the explorer's budget is not the baseline's input; its weights are
+    assert store.stage_key(longer, "baseline") == store.stage_key(exp, "baseline")
+    fewer = dataclasses.replace(exp, baseline=dataclasses.replace(exp.baseline, weights=(1.0,)))
+    assert store.stage_key(fewer, "baseline") != store.stage_key(exp, "baseline")
+    assert store.stage_key(fewer, "explorer") == store.stage_key(exp, "explorer")
+
+
+def test_a_run_of_another_model_version_is_recomputed_and_says_so(finished, gz, monkeypatch):
+    monkeypatch.setattr(store, "code_version", lambda stage: "0123456789ab")
+    done, why = store.reuse(finished, small(gz), "explorer")
+    assert not done
+    assert "computed by another model version" in why and "now 0123456789ab" in why
+
+
+def test_the_code_version_ignores_docstrings_and_comments_only():
+    def digest(source):
+        import ast
+        return ast.dump(store._strip_docstrings(ast.parse(source)))
+
+    base = 'def f(x):\n    """Square."""\n    return x * x\n'
+    assert digest(base) == digest('def f(x):  # note\n    """Other words."""\n\n    return x * x\n')
+    assert digest(base) != digest('def f(x):\n    """Square."""\n    return x * x + 0.0\n')
+    assert len(store.code_version("explorer")) == 12
+    assert store.code_version("explorer") != store.code_version("baseline")
