@@ -1,7 +1,7 @@
 """The forward model in NumPy, vectorised over the population (a loop over steps only).
 
 The reference the Numba kernel is benchmarked against; bench_kernel.py checks that both
-agree before timing them. Same equations as hlevo.kernel (DESIGN.md section 2).
+agree before timing them. Same equations as hlevo.kernel (docs/model.md).
 """
 
 import numpy as np

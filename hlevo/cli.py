@@ -160,7 +160,7 @@ def _cmd_reproduce(args) -> int:
     def say(text):
         print(text, file=sys.stderr, flush=True)
 
-    table = reproduce(load_experiment(args.experiment), args.out, args.figures, say=say,
+    table = reproduce(load_experiment(args.experiment), args.out, args.figures, docs=args.docs, say=say,
                       on_solve=_solve_printer(args.quiet),
                       on_progress=None if args.quiet else _ProgressPrinter())
     print(table.to_markdown(index=False))
@@ -214,6 +214,9 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--out", default=None, help="folder (default: runs/{name}_reproduction)")
     rp.add_argument("--figures", default=None, metavar="DIR", help="also copy the figures to DIR "
                     "as {name}_reproduction_{compare,by_w}.png")
+    rp.add_argument("--docs", default=None, metavar="PAGE", help="also write the tables into the "
+                    "Markdown PAGE, between its lines <!-- reproduce:NAME --> and "
+                    "<!-- /reproduce:NAME -->")
     rp.add_argument("--quiet", action="store_true", help="no progress or per-solve lines")
     rp.set_defaults(func=_cmd_reproduce)
     return parser

@@ -25,7 +25,7 @@ RAW = ("accel_norm", "peak_speed", "peak_accel", "peak_power", "peak_current",
        "arrived", "steps_done")
 #: Constraint violations, each a non-negative amount: speed [m/s] above v_max, current [A]
 #: above I_max, power [V^2]: the most negative radicand V_oc^2 - 4 R p_cell of the cell
-#: current equation (DESIGN.md section 2), SoC [-] below SoC_min, time
+#: current equation (docs/model.md), SoC [-] below SoC_min, time
 #: [m/s] of mean speed missing to meet T_max (all of it when the capsule never arrives).
 VIOLATIONS = ("speed", "current", "power", "soc", "time")
 #: Per-step columns of profile mode; each step's values are at its end.

@@ -2,7 +2,7 @@
 
 Each function is compiled with Numba so that the forward-model kernel (:mod:`hlevo.kernel`)
 inlines the very same code; they are plain callables on scalars from Python too.
-Equation numbers refer to the paper; the discrete forms are those of DESIGN.md section 2.
+Equation numbers refer to the paper; the discrete forms are those of docs/model.md.
 """
 
 from __future__ import annotations

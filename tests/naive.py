@@ -1,4 +1,4 @@
-"""Slow, obviously-correct pure-Python twin of the forward model (DESIGN.md section 2).
+"""Slow, obviously-correct pure-Python twin of the forward model (docs/model.md).
 
 Written line by line from the specification, sharing no code with hlevo's kernel or
 wrappers: only the validated experiment data is read. One plain loop per zone kind.

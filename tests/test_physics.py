@@ -1,4 +1,4 @@
-"""Hand-checkable cases: closed forms of the discrete model (DESIGN.md section 2)."""
+"""Hand-checkable cases: closed forms of the discrete model (docs/model.md)."""
 
 import dataclasses
 

@@ -11,6 +11,6 @@ v_cutoff_V: 2.7             # TUM FTM cell database, Kokam_SLPB11543140H5
 mass_kg: 0.128              # TUM FTM cell database, Kokam_SLPB11543140H5
 # Open-circuit voltage vs SoC: full-cell OCV of a Kokam NMC pouch cell built from the
 # Ecker 2015 electrode potentials in PyBaMM's parameter sets. A proxy: the H5's own
-# curve is not public (DESIGN.md section 3). Linear between points, clamped outside.
+# curve is not public (docs/model.md, Parameters). Linear between points, clamped outside.
 ocv_soc_percent: [0, 5, 10, 20, 30, 40, 50, 60, 70, 80, 90, 95, 100]
 ocv_V: [2.500, 3.294, 3.459, 3.587, 3.709, 3.770, 3.787, 3.815, 3.882, 3.987, 4.079, 4.135, 4.200]
