@@ -57,7 +57,10 @@ def reproduced(gz, tmp_path_factory):
     exp = with_baseline(exp, weights=(1.0, 100.0, 1e8), a_init_m_s2=(0.6,), nsnp_init=(2000.0,),
                         output=str(tmp / "{name}_baseline"))
     lines = []
-    table = reproduce(exp, tmp / "rep", figures=tmp / "fig", say=lines.append)
+    (tmp / "page.md").write_text(f"# Results\n\nprose before\n\n<!-- reproduce:{exp.name} -->\n"
+                                 f"old table\n<!-- /reproduce:{exp.name} -->\n\nprose after\n")
+    table = reproduce(exp, tmp / "rep", figures=tmp / "fig", say=lines.append,
+                      docs=tmp / "page.md")
     return exp, tmp, table, lines
 
 
@@ -111,6 +114,17 @@ def test_a_second_reproduction_reuses_every_finished_run(reproduced):
     assert not any("reusing" in line for line in lines)
 
 
+def test_the_docs_page_gets_the_tables_between_its_markers_and_keeps_its_prose(reproduced):
+    exp, tmp, table, _ = reproduced
+    page = (tmp / "page.md").read_text()
+    assert page.startswith("# Results\n\nprose before\n\n") and page.endswith("\n\nprose after\n")
+    assert "old table" not in page
+    block = page.split(f"<!-- reproduce:{exp.name} -->")[1].split("<!-- /reproduce")[0]
+    assert table.to_markdown(index=False) in block
+    assert f"](fig/{exp.name}_reproduction_by_w.png)" in block  # relative to the page
+    assert "| run " in block and "hypervolume" in block  # the fronts compared
+
+
 def test_differences_are_stated_per_end_of_a_range():
     rel, delta = Row("x", "x", "min", "{:.1f}"), Row("x", "x", "%", "{:+.1f}", "abs")
     assert _difference(rel, (10.0, 20.0), (11.0, 19.0)) == "+10 % / -5 %"
@@ -136,3 +150,10 @@ def test_cli_checks_the_figures_folder_before_any_run(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--figures: is a file, not a folder" in err
     assert list((tmp_path / "rep").iterdir()) == []  # nothing was run
+    page = tmp_path / "page.md"
+    page.write_text("# Results without markers\n")
+    assert main(["reproduce", str(EXPERIMENTS["geneva_zurich"]), "--out", str(tmp_path / "rep"),
+                 "--docs", str(page)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "needs one block '<!-- reproduce:geneva_zurich -->'" in err
+    assert list((tmp_path / "rep").iterdir()) == []
