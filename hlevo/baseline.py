@@ -1,4 +1,5 @@
-"""The paper's weighted-sum gradient method (problem (14), Algorithm 1) on hlevo's model.
+"""The paper's weighted-sum gradient method (problem (14), Algorithm 1) on hlevo's model,
+and the epsilon-constraint reference that the same NLP gives with Np fixed.
 
 ``min Ns Np - w ||a||_2`` over a relaxed, continuous Np and either one acceleration per
 propelled step (``profile: steps``, the paper's formulation) or the explorer's spline
@@ -18,6 +19,11 @@ Written in the linear forms that keep the problem sparse:
 * ``T_avg <= T_max`` as ``sum_j v_j + c_b v_q >= L^2 / (dx T_max)``: the braking speeds are
   ``v_q sqrt(1 - i / n_b)``, so they add ``c_b v_q`` with a constant ``c_b``;
 * ``||a||_2 = sqrt(z)`` with ``z = sum a_j^2`` an extra variable (no dense Hessian block).
+
+With Np fixed the weighted sum is ``max ||a||_2`` for any ``w > 0``: the epsilon-constraint
+problem of the front at that Np. :func:`run_epsilon` solves it on a grid of whole Np, each
+from several starts (constant profiles, the best design of the Np below, a run's designs),
+and keeps the best design that the kernel finds feasible.
 """
 
 from __future__ import annotations
@@ -38,8 +44,9 @@ from .dominance import front_indices
 from .model import evaluate, kernel_params, simulate
 from .profile import DesignSpace
 from .runs import Run, load_run
+from .schema import ConfigError
 
-__all__ = ["Solve", "WeightedSumNLP", "run_baseline"]
+__all__ = ["Solve", "WeightedSumNLP", "epsilon_grid", "run_baseline", "run_epsilon"]
 
 _OK = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 
@@ -59,11 +66,13 @@ class Solve:
     n_parallel_continuous: float
     accel_m_s2: np.ndarray | None  # per propelled step
     coefficients: np.ndarray | None  # spline profile only
+    start: str = "constant"  # what the start profile was
 
 
-#: Relative margin on the speed and current limits and on the time limit. IPOPT meets
-#: constraints to about 1e-8, the kernel's feasibility test is exact: without the margin a
-#: design on its speed or time limit can come back from re-simulation 1e-8 infeasible.
+#: Relative margin on the speed, current, SoC and time limits (SoC: of the usable window
+#: SoC_max - SoC_min). IPOPT meets constraints to about 1e-8, the kernel's feasibility test
+#: is exact: without the margin a design on a limit can come back from re-simulation 1e-8
+#: infeasible.
 BACKOFF = 1e-6
 
 
@@ -128,8 +137,9 @@ class WeightedSumNLP:
             "ipopt.honor_original_bounds": "yes"})  # no 1e-8 bound relaxation in the result
         self._objective = ca.Function("objective", [x, w], [n_cells - w * ca.sqrt(z)])
         self._accel = ca.Function("accel", [x], [a])
+        soc_low = p.soc_min + BACKOFF * (p.soc_start - p.soc_min)
         self._lbx = np.concatenate([[pack.n_parallel_min], control_bounds[0], np.zeros(2 * n),
-                                    np.full(n, p.soc_min), [0.0]])
+                                    np.full(n, soc_low), [0.0]])
         self._ubx = np.concatenate([[pack.n_parallel_max], control_bounds[1],
                                     np.full(n, (1 - BACKOFF) * p.v_max_m_s),
                                     np.full(n, (1 - BACKOFF) * p.i_max_A),
@@ -138,11 +148,14 @@ class WeightedSumNLP:
         self._ubg = np.concatenate([np.zeros(3 * n + 1), [np.inf]])
         self._n = n
 
-    def start(self, a_init_m_s2: float, nsnp_init: float) -> np.ndarray:
-        """Initial point: constant acceleration (clipped to each zone) and its simulation."""
+    def start(self, a_init_m_s2: float, nsnp_init: float, accel=None) -> np.ndarray:
+        """Initial point: a constant acceleration (clipped to each zone), or the per-step
+        profile ``accel``, with the states of its simulation."""
         n_par = min(max(nsnp_init / self.n_series, self.experiment.pack.n_parallel_min),
                     self.experiment.pack.n_parallel_max)
-        accel = np.clip(np.full(self._n, a_init_m_s2), self.lo, self.hi)
+        if accel is None:
+            accel = np.full(self._n, a_init_m_s2)
+        accel = np.clip(accel, self.lo, self.hi)
         profile = simulate(self.experiment, accel, max(1, round(n_par))).profile
         prop = profile.iloc[:self._n]
         p = kernel_params(self.experiment)
@@ -162,23 +175,32 @@ class WeightedSumNLP:
             controls = accel
         return np.concatenate([[n_par], controls, v, cur, soc, [np.sum(accel**2)]])
 
-    def solve(self, w: float, a_init_m_s2: float, nsnp_init: float) -> Solve:
-        """One IPOPT solve; a failure is reported in the result, never raised."""
+    def solve(self, w: float, a_init_m_s2: float, nsnp_init: float, *,
+              n_parallel: int | None = None, accel=None, start: str = "constant") -> Solve:
+        """One IPOPT solve; a failure is reported in the result, never raised.
+
+        ``n_parallel`` fixes Np (the epsilon-constraint problem); ``accel`` replaces the
+        constant start by a per-step profile, described by ``start``.
+        """
         t0 = time.perf_counter()
+        lbx, ubx = self._lbx.copy(), self._ubx.copy()
+        if n_parallel is not None:
+            lbx[0] = ubx[0] = n_parallel
+            nsnp_init = n_parallel * self.n_series
         try:
-            res = self._solver(x0=self.start(a_init_m_s2, nsnp_init), p=w, lbx=self._lbx,
-                               ubx=self._ubx, lbg=self._lbg, ubg=self._ubg)
+            res = self._solver(x0=self.start(a_init_m_s2, nsnp_init, accel), p=w, lbx=lbx,
+                               ubx=ubx, lbg=self._lbg, ubg=self._ubg)
             stats = self._solver.stats()
             status, iterations = stats["return_status"], int(stats["iter_count"])
         except RuntimeError as exc:  # CasADi raises on evaluation errors
             return Solve(w, a_init_m_s2, nsnp_init, f"error: {exc}".splitlines()[0], False, 0,
-                         math.nan, time.perf_counter() - t0, math.nan, None, None)
+                         math.nan, time.perf_counter() - t0, math.nan, None, None, start)
         x = np.asarray(res["x"]).ravel()
         accel = np.clip(np.asarray(self._accel(x)).ravel(), self.lo, self.hi)
         coef = x[1:1 + self._n_controls] if self.profile == "spline" else None
         return Solve(w, a_init_m_s2, nsnp_init, status, status in _OK, iterations,
                      float(self._objective(x, w)), time.perf_counter() - t0, float(x[0]),
-                     accel, coef)
+                     accel, coef, start)
 
 
 
@@ -222,39 +244,206 @@ def run_baseline(experiment: Experiment, out=None, *, profile: str | None = None
     n_max = experiment.pack.n_parallel_max
     n_parallel = np.array([min(math.ceil(s.n_parallel_continuous - 1e-6), n_max)
                            for s in chosen], int)
-    frame = _log(chosen).drop(columns=["success"])
-    if chosen:
-        result = evaluate(experiment, accel, n_parallel)
-        F = experiment.objectives.F(result.metrics)
-        for k, column in enumerate(experiment.objectives.columns):
-            frame[column] = F[:, k]
-        metrics = result.frame().drop(columns=["n_parallel"])
-        frame["n_parallel"] = n_parallel
-        frame = pd.concat([frame, metrics], axis=1)
-        G = np.where(result.metrics["feasible"][:, None], 0.0, 1.0)
-        frame["nondominated"] = np.isin(np.arange(len(frame)), front_indices(F, G))
-    wall = time.perf_counter() - t0
-    store.write_frame_csv(folder / "solves.csv", _log(solves))
-    store.write_frame_csv(folder / "front.csv", frame)
-    store.write_npy(folder / "accelerations.npy", accel)
+    frame = _designs_frame(experiment, _log(chosen).drop(columns=["success"]), accel,
+                           n_parallel)
     ok = [s for s in solves if s.success]
-    store.write_run_info(
-        folder, experiment, "baseline", "complete" if complete else "interrupted",
-        files=("front.csv", "solves.csv", "accelerations.npy"), profile=profile,
-        weights=list(cfg.weights), a_init_m_s2=list(cfg.a_init_m_s2),
-        nsnp_init=list(cfg.nsnp_init), wall_time_s=round(wall, 3), n_solves=len(solves),
-        n_success=len(ok), seconds_per_solve=round(float(np.mean([s.seconds for s in solves])), 3)
-        if solves else None, n_eval=len(solves), n_front=len(frame))
-    run = load_run(folder)
+    run = _write_run(folder, experiment, "baseline", complete, t0, solves, frame, accel,
+                     profile=profile, weights=list(cfg.weights),
+                     a_init_m_s2=list(cfg.a_init_m_s2), nsnp_init=list(cfg.nsnp_init),
+                     n_success=len(ok))
     if len(run.front):
         plots.save(plots.weighted_sum_figure(experiment, run.front), folder, "pareto")
     return run
 
 
+def _designs_frame(experiment: Experiment, frame: pd.DataFrame, accel: np.ndarray,
+                   n_parallel: np.ndarray) -> pd.DataFrame:
+    """``frame`` (one row per design) with the designs' objectives, every metric of a fresh
+    kernel simulation and whether each is non-dominated among the feasible ones."""
+    frame = frame.reset_index(drop=True)
+    if not len(frame):
+        return frame
+    result = evaluate(experiment, accel, n_parallel)
+    F = experiment.objectives.F(result.metrics)
+    for k, column in enumerate(experiment.objectives.columns):
+        frame[column] = F[:, k]
+    metrics = result.frame().drop(columns=["n_parallel"])
+    frame["n_parallel"] = n_parallel
+    frame = pd.concat([frame, metrics], axis=1)
+    G = np.where(result.metrics["feasible"][:, None], 0.0, 1.0)
+    frame["nondominated"] = np.isin(np.arange(len(frame)), front_indices(F, G))
+    return frame
+
+
+def _write_run(folder: Path, experiment: Experiment, stage: str, complete: bool, t0: float,
+               solves: list[Solve], frame: pd.DataFrame, accel: np.ndarray, **fields) -> Run:
+    """The run folder of a gradient-method stage: solves.csv, front.csv, accelerations.npy
+    and run.json; the run read back."""
+    store.write_frame_csv(folder / "solves.csv", _log(solves))
+    store.write_frame_csv(folder / "front.csv", frame)
+    store.write_npy(folder / "accelerations.npy", accel)
+    store.write_run_info(
+        folder, experiment, stage, "complete" if complete else "interrupted",
+        files=("front.csv", "solves.csv", "accelerations.npy"),
+        wall_time_s=round(time.perf_counter() - t0, 3), n_solves=len(solves),
+        seconds_per_solve=round(float(np.mean([s.seconds for s in solves])), 3)
+        if solves else None, n_eval=len(solves), n_front=len(frame), **fields)
+    return load_run(folder)
+
+
+#: The weight of the epsilon-constraint solves: with Np fixed any w > 0 gives max ||a||_2;
+#: this one makes the scaled objective about -||a||_2 / ||a_max||_2, in [-1, 0].
+EPSILON_W = 1e6
+
+
+def epsilon_grid(smallest: int, largest: int) -> list[int]:
+    """The default Np grid: the smallest feasible pack, the next two steps of 1 and 2,
+    then every multiple of 10 and the largest."""
+    grid = {smallest, smallest + 1, smallest + 3, largest}
+    grid |= set(range(10 * (smallest // 10 + 1), largest, 10))
+    return sorted(n for n in grid if smallest <= n <= largest)
+
+
+def _feasible_best(experiment: Experiment, candidates: list[tuple[str, np.ndarray]],
+                   n_parallel: int) -> tuple[str, np.ndarray] | None:
+    """The candidate profile with the largest ||a||_2 that the kernel finds feasible at
+    ``n_parallel`` (one kernel call), or None."""
+    if not candidates:
+        return None
+    result = evaluate(experiment, np.array([a for _, a in candidates]), n_parallel)
+    ok = np.flatnonzero(result.metrics["feasible"])
+    if not ok.size:
+        return None
+    return candidates[ok[np.argmax(result.metrics["accel_norm"][ok])]]
+
+
+def _constant_starts(experiment: Experiment, nlp: WeightedSumNLP, n: int, report,
+                     solved: dict) -> list[tuple[str, np.ndarray]]:
+    """The epsilon-constraint solves at ``n`` from the constant starts (once per Np:
+    kept in ``solved``), as (label, profile) candidates."""
+    if n not in solved:
+        solved[n] = []
+        for a in experiment.baseline.a_init_m_s2:
+            s = nlp.solve(EPSILON_W, a, 0.0, n_parallel=n, start=f"constant {a:g}")
+            report(s)
+            if s.success:
+                solved[n].append((f"IPOPT from {s.start}", s.accel_m_s2))
+    return solved[n]
+
+
+def _smallest_pack(experiment: Experiment, nlp: WeightedSumNLP, report,
+                   solved: dict) -> int | None:
+    """The smallest Np with a feasible profile that the method finds: the relaxed
+    minimum-cells solves (w = 1) rounded up, then whole Np downwards while feasible and
+    upwards until feasible. None if it finds none up to ``n_parallel_max``."""
+    pack = experiment.pack
+    relaxed = []
+    for a in experiment.baseline.a_init_m_s2:
+        s = nlp.solve(1.0, a, pack.n_parallel_max * nlp.n_series, start="min cells")
+        report(s)
+        if s.success:
+            relaxed.append(s.n_parallel_continuous)
+    guess = math.ceil(min(relaxed) - 1e-6) if relaxed else pack.n_parallel_min
+    guess = min(max(guess, pack.n_parallel_min), pack.n_parallel_max)
+
+    def feasible(n):
+        if not pack.n_parallel_min <= n <= pack.n_parallel_max:
+            return False
+        found = _constant_starts(experiment, nlp, n, report, solved)
+        return _feasible_best(experiment, found, n) is not None
+
+    if feasible(guess):
+        while feasible(guess - 1):
+            guess -= 1
+        return guess
+    for n in range(guess + 1, pack.n_parallel_max + 1):
+        if feasible(n):
+            return n
+    return None
+
+
+def _run_starts(run: Run | None, n_parallel: int) -> list[tuple[str, np.ndarray]]:
+    """The design of ``run`` with the most cells in parallel up to ``n_parallel``: feasible
+    at ``n_parallel`` too, since more cells relax every constraint (docs/model.md)."""
+    if run is None:
+        return []
+    fit = run.front[run.front["feasible"].astype(bool) & (run.front["n_parallel"] <= n_parallel)]
+    if not len(fit):
+        return []
+    i = fit["n_parallel"].idxmax()
+    return [(f"{run.path} row {i} (Np {int(fit.loc[i, 'n_parallel'])})", run.accel(i))]
+
+
+def run_epsilon(experiment: Experiment, out=None, *, n_parallel=None, start_from=None,
+                on_solve=None) -> Run:
+    """The epsilon-constraint reference front: for each whole Np of a grid, max ||a||_2
+    over one acceleration per step with Np fixed, into a run folder.
+
+    Each Np is solved from the constant starts ``baseline.a_init_m_s2``, from the best
+    design of the Np below and (``start_from``, a run folder) from that run's design with
+    the most cells up to Np; every result and every start is re-simulated by the kernel,
+    and the best feasible one is kept. Without ``n_parallel`` the grid is
+    :func:`epsilon_grid` from the smallest pack the method finds feasible. Ctrl-C writes
+    what is done (status interrupted). Returns the run read back.
+    """
+    pack = experiment.pack
+    outside = [n for n in (n_parallel or ()) if not pack.n_parallel_min <= n <= pack.n_parallel_max]
+    if outside:
+        raise ConfigError(experiment.source, "--np", f"Np {outside[0]} is outside the pack's "
+                          f"bounds [{pack.n_parallel_min}, {pack.n_parallel_max}]")
+    folder = Path(out) if out is not None else experiment.epsilon_dir
+    reference = load_run(start_from) if start_from is not None else None
+    store.make_folder(folder)
+    store.write_config(folder, experiment)
+    t0 = time.perf_counter()
+    nlp = WeightedSumNLP(experiment, "steps", experiment.baseline.max_iter)
+    solves: list[Solve] = []
+    rows, designs, grid, solved = [], [], [], {}
+
+    def report(solve):
+        solves.append(solve)
+        store.write_frame_csv(folder / "solves.csv", _log(solves))
+        if on_solve is not None:
+            on_solve(len(solves), None, solve)
+
+    complete = True
+    try:
+        if n_parallel is None:
+            smallest = _smallest_pack(experiment, nlp, report, solved)
+            grid = [] if smallest is None else epsilon_grid(smallest, pack.n_parallel_max)
+        else:
+            grid = sorted(set(int(n) for n in n_parallel))
+        previous = []
+        for n in grid:
+            warm = previous + _run_starts(reference, n)  # feasible at n: more cells relax all
+            candidates = list(warm) + _constant_starts(experiment, nlp, n, report, solved)
+            for label, accel in warm:
+                s = nlp.solve(EPSILON_W, 0.0, 0.0, n_parallel=n, accel=accel, start=label)
+                report(s)
+                if s.success:
+                    candidates.append((f"IPOPT from {label}", s.accel_m_s2))
+            best = _feasible_best(experiment, candidates, n)
+            if best is not None:
+                rows.append({"start": best[0], "n_parallel_continuous": float(n)})
+                designs.append(best[1])
+                previous = [(f"Np {n}'s best", best[1])]
+    except KeyboardInterrupt:
+        complete = False
+    accel = np.array(designs).reshape(len(designs), nlp._n)
+    frame = pd.DataFrame(rows, columns=["start", "n_parallel_continuous"])
+    frame = _designs_frame(experiment, frame, accel,
+                           frame["n_parallel_continuous"].to_numpy(dtype=np.int64))
+    inputs = {"n_parallel": None if n_parallel is None else sorted(set(map(int, n_parallel))),
+              "start_from": None if reference is None else reference.info["key"]}
+    run = _write_run(folder, experiment, "epsilon", complete, t0, solves, frame, accel,
+                     key_extra=inputs, n_parallel_grid=grid, start_from=str(start_from) if start_from is not None else None)
+    if len(run.front):
+        plots.save(plots.epsilon_figure(experiment, run.front), folder, "pareto")
+    return run
+
+
 def _log(solves: list[Solve]) -> pd.DataFrame:
     """The per-solve log: weight, start, status, iterations, objective, seconds, Np."""
-    return pd.DataFrame([{k: getattr(s, k) for k in (
-        "w", "a_init_m_s2", "nsnp_init", "status", "success", "iterations", "objective",
-        "seconds", "n_parallel_continuous")} for s in solves],
-        columns=["w", "a_init_m_s2", "nsnp_init", "status", "success", "iterations",
-                 "objective", "seconds", "n_parallel_continuous"])
+    columns = ["w", "a_init_m_s2", "nsnp_init", "start", "status", "success", "iterations",
+               "objective", "seconds", "n_parallel_continuous"]
+    return pd.DataFrame([{k: getattr(s, k) for k in columns} for s in solves], columns=columns)

@@ -103,20 +103,50 @@ def _cmd_report(args) -> int:
     return 0
 
 
+def _whole_numbers(text: str) -> list[int]:
+    """``17,18,20`` or ``17-30`` (both ends included), or a mix: ``17-20,30,40``."""
+    out = []
+    try:
+        for part in text.split(","):
+            lo, _, hi = part.partition("-")
+            out += list(range(int(lo), int(hi or lo) + 1))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected whole numbers like 17,18,20 or 17-30, "
+                                         f"got {text!r}") from None
+    return out
+
+
 def _solve_printer(quiet: bool):
     def on_solve(k, total, solve):
         if not quiet:
-            print(f"solve {k:>4}/{total}  w {solve.w:8.0e}  a_init {solve.a_init_m_s2:4.2f}  "
-                  f"NsNp_init {solve.nsnp_init:6.0f}  {solve.status:<28} {solve.iterations:>5} it "
+            print(f"solve {k:>4}{f'/{total}' if total else ''}  w {solve.w:8.0e}  "
+                  f"start {solve.start[:24]:<24}  {solve.status:<28} {solve.iterations:>5} it "
                   f"{solve.seconds:6.2f} s  Np {solve.n_parallel_continuous:7.3f}",
                   file=sys.stderr, flush=True)
     return on_solve
 
 
 def _cmd_baseline(args) -> int:
-    from .baseline import run_baseline
+    from .baseline import run_baseline, run_epsilon
 
     exp = load_experiment(args.experiment)
+    if args.method == "epsilon":
+        if args.profile is not None:
+            raise ConfigError(args.experiment, "--profile", "the epsilon-constraint method "
+                              "solves one acceleration per step; drop --profile")
+        run = run_epsilon(exp, args.out, n_parallel=args.np, start_from=args.start_from,
+                          on_solve=_solve_printer(args.quiet))
+        info, front = run.info, run.front
+        print(f"{info['n_solves']} solves, {info['seconds_per_solve']:.2f} s per solve, "
+              f"{info['wall_time_s']:.1f} s in all; best feasible profile per Np:")
+        for _, row in front.iterrows():
+            print(f"  Np {row['n_parallel']:>4}  ||a||_2 {row['accel_norm']:6.2f} m/s^2  "
+                  f"T_avg {row['travel_time_avg_s'] / 60:5.2f} min  from {row['start']}")
+        print(f"wrote {run.path}/: front.csv, solves.csv, accelerations.npy, run.json, pareto.png")
+        return 0 if info["status"] == "complete" else 130
+    if args.np is not None or args.start_from is not None:
+        raise ConfigError(args.experiment, "--np" if args.np is not None else "--start-from",
+                          "only for --method epsilon")
     run = run_baseline(exp, args.out, profile=args.profile, on_solve=_solve_printer(args.quiet))
     info, front = run.info, run.front
     print(f"{info['n_success']}/{info['n_solves']} solves succeeded, "
@@ -191,9 +221,20 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--weights", type=_floats, default=None, metavar="W1,W2",
                      help="preference per objective for the pseudo-weights pick (default: equal)")
     rep.set_defaults(func=_cmd_report)
-    base = sub.add_parser("baseline", help="the paper's weighted-sum gradient method (IPOPT)")
+    base = sub.add_parser("baseline", help="the paper's weighted-sum gradient method (IPOPT), "
+                          "or the epsilon-constraint reference front")
     base.add_argument("experiment", help="experiment YAML file")
-    base.add_argument("--out", default=None, help="run folder (default: baseline.output)")
+    base.add_argument("--method", choices=("weighted-sum", "epsilon"), default="weighted-sum",
+                      help="weighted-sum: the paper's Algorithm 1; epsilon: max ||a||_2 with "
+                      "Np fixed, for each Np of a grid")
+    base.add_argument("--np", type=_whole_numbers, default=None, metavar="N1,N2|A-B",
+                      help="epsilon: the Np grid (default: from the smallest pack the method "
+                      "finds feasible to n_parallel_max)")
+    base.add_argument("--start-from", default=None, metavar="RUN",
+                      help="epsilon: also start each Np from this run's design with the most "
+                      "cells up to it")
+    base.add_argument("--out", default=None, help="run folder (default: baseline.output; "
+                      "epsilon: the output with _epsilon)")
     base.add_argument("--profile", choices=("steps", "spline"), default=None,
                       help="decision variables: one acceleration per step, or the explorer's "
                       "splines (default: baseline.profile)")

@@ -400,6 +400,11 @@ class Experiment(FromDict):
         return Path(self.output.format(name=self.name))
 
     @property
+    def epsilon_dir(self) -> Path:
+        """Run folder of the epsilon-constraint reference: the output with ``_epsilon``."""
+        return Path(self.output.format(name=f"{self.name}_epsilon"))
+
+    @property
     def baseline_dir(self) -> Path:
         """Run folder of the weighted-sum baseline."""
         return Path(self.baseline.output.format(name=self.name))

@@ -198,6 +198,21 @@ def weighted_sum_figure(experiment: Experiment, front: pd.DataFrame):
     return fig
 
 
+def epsilon_figure(experiment: Experiment, front: pd.DataFrame):
+    """The epsilon-constraint reference: the best ||a||_2 found at each whole Np."""
+    with plt.rc_context(STYLE):
+        fig, ax = plt.subplots()
+        front = front[front["feasible"].astype(bool)]
+        ax.plot(display_value(experiment, "n_cells", front["n_cells"]),
+                display_value(experiment, "accel_norm", front["accel_norm"]), "D-",
+                color=PICK_COLORS[2], ms=4, lw=1, label="epsilon-constraint, best start per Np")
+        ax.set_xlabel(axis_label("n_cells"))
+        ax.set_ylabel(axis_label("accel_norm"))
+        ax.set_title(f"{experiment.route.name}: epsilon-constraint reference")
+        ax.legend(loc="lower right", frameon=True)
+    return fig
+
+
 def compare_figure(runs: dict, experiment: Experiment, marks: dict | None = None):
     """Overlay of the fronts of several runs (label -> Run); weighted-sum points show w;
     ``marks`` (label -> value of the first objective's metric) are drawn as vertical lines."""
@@ -213,6 +228,9 @@ def compare_figure(runs: dict, experiment: Experiment, marks: dict | None = None
             if run.info.get("kind") == "baseline":
                 ax.plot(x, y, "s", color=color, ms=6, label=f"{label} (weighted sum)", zorder=3)
                 _label_w(ax, x, y, front["w"])
+            elif run.info.get("kind") == "epsilon":
+                ax.plot(x, y, "D--", color=color, ms=4, lw=1, label=f"{label} (epsilon-constraint)",
+                        zorder=3)
             else:
                 ax.plot(x, y, "o-", color=color, ms=3, lw=1, label=f"{label} (NSGA-II)")
         for (label, x), ls in zip((marks or {}).items(), (":", "-.", "--")):

@@ -1,7 +1,8 @@
 """A run folder read back: its front, metadata and experiment, and each design re-simulated.
 
-``hlevo.load_run(path)`` reads what ``hlevo run`` (the explorer) or ``hlevo baseline`` (the
-weighted sum) wrote, checking every file it reads (:mod:`hlevo.store`).
+``hlevo.load_run(path)`` reads what ``hlevo run`` (the explorer, kind ``nsga2``) or
+``hlevo baseline`` (the weighted sum, kind ``baseline``, or the epsilon-constraint
+reference, kind ``epsilon``) wrote, checking every file it reads (:mod:`hlevo.store`).
 """
 
 from __future__ import annotations
@@ -44,14 +45,14 @@ class Run:
     def evaluations(self) -> pd.DataFrame:
         """Every evaluated design (generation, decision vector, F, G); a baseline run has
         its per-solve log instead (``solves.csv``)."""
-        if self.info["kind"] == "baseline":
+        if self.info["kind"] != "nsga2":
             return read_csv(check_file(self.path / "solves.csv", self.info),
                             required=("w", "status"))
         return read_parquet(check_file(self.path / "evaluations.parquet", self.info))
 
     def accel(self, i: int) -> np.ndarray:
         """Per-step accelerations [m/s^2] of front row ``i``."""
-        if self.info["kind"] == "baseline":  # the per-step designs are stored
+        if self.info["kind"] != "nsga2":  # the gradient methods store per-step designs
             shape = (len(self.front), self.experiment.route.n_propelled)
             return read_npy(check_file(self.path / "accelerations.npy", self.info), shape)[i]
         space = DesignSpace(self.experiment)
@@ -65,7 +66,7 @@ class Run:
 
 
 def load_run(path: str | Path) -> Run:
-    """Read a run folder written by ``hlevo run`` or ``hlevo baseline``.
+    """Read a run folder written by ``hlevo run`` or ``hlevo baseline`` (either method).
 
     Raises :class:`ConfigError` naming the file when the folder is not a run folder or one
     of its files is damaged (truncated, edited).

@@ -56,6 +56,8 @@ STAGE_INPUTS = {
     "baseline": ("route", "capsule", "cell", "propulsion", "pack", "baseline.weights",
                  "baseline.a_init_m_s2", "baseline.nsnp_init", "baseline.profile",
                  "baseline.max_iter", "search.objectives", "search.knots"),
+    "epsilon": ("route", "capsule", "cell", "propulsion", "pack", "baseline.a_init_m_s2",
+                "baseline.max_iter", "search.objectives"),
 }
 #: The modules whose code computes each stage's results, and the packages it relies on.
 _STAGE_CODE = {
@@ -64,7 +66,8 @@ _STAGE_CODE = {
     "baseline": (("schema", "config", "physics", "kernel", "model", "quantities", "profile",
                   "dominance", "baseline"), ("casadi",)),
 }
-KINDS = {"explorer": "nsga2", "baseline": "baseline"}
+_STAGE_CODE["epsilon"] = _STAGE_CODE["baseline"]
+KINDS = {"explorer": "nsga2", "baseline": "baseline", "epsilon": "epsilon"}
 
 
 # ----------------------------------------------------------------------------- writing
@@ -142,14 +145,15 @@ def _sha256(path: Path) -> str:
 
 
 def write_run_info(folder: Path, experiment: Experiment, stage: str, status: str,
-                   files: tuple[str, ...], **fields) -> dict:
+                   files: tuple[str, ...], key_extra: dict | None = None, **fields) -> dict:
     """Write ``run.json``, the one place that does: the run's kind and status, the
-    experiment file, the stage's reuse key, package versions, the SHA-256 of each of the
-    result ``files`` already written (checked on read), then ``fields``."""
+    experiment file, the stage's reuse key (with ``key_extra``, inputs given besides the
+    experiment), package versions, the SHA-256 of each of the result ``files`` already
+    written (checked on read), then ``fields``."""
     folder = Path(folder)
     info = {"kind": KINDS[stage], "status": status, "experiment": str(experiment.source),
             "objectives": list(experiment.search.objectives),
-            "key": stage_key(experiment, stage), "versions": versions(),
+            "key": stage_key(experiment, stage, key_extra), "versions": versions(),
             "files": {name: _sha256(folder / name) for name in files}, **fields}
     write_atomic(folder / "run.json", json.dumps(info, indent=2) + "\n")
     return info
@@ -209,18 +213,19 @@ def _section(config: dict, dotted: str):
     return value
 
 
-def stage_key(experiment: Experiment, stage: str) -> dict:
+def stage_key(experiment: Experiment, stage: str, extra: dict | None = None) -> dict:
     """``{"stage", "inputs", "code"}``: the SHA-256 of the experiment's sections that
-    ``stage`` reads and the code version that computes it."""
+    ``stage`` reads (and of ``extra`` inputs) and the code version that computes it."""
     config = resolved_config(experiment)
-    inputs = {k: _section(config, k) for k in STAGE_INPUTS[stage]}
+    inputs = {k: _section(config, k) for k in STAGE_INPUTS[stage]} | (extra or {})
     digest = hashlib.sha256(json.dumps(inputs, sort_keys=True).encode()).hexdigest()
     return {"stage": stage, "inputs": digest, "code": code_version(stage)}
 
 
-def reuse(folder: Path, experiment: Experiment, stage: str) -> tuple[bool, str]:
-    """Whether ``folder`` holds a finished ``stage`` run of ``experiment`` by this code,
-    and a sentence that says so, or why it is recomputed."""
+def reuse(folder: Path, experiment: Experiment, stage: str, extra: dict | None = None
+          ) -> tuple[bool, str]:
+    """Whether ``folder`` holds a finished ``stage`` run of ``experiment`` (and ``extra``
+    inputs) by this code, and a sentence that says so, or why it is recomputed."""
     path = Path(folder) / "run.json"
     if not path.exists():
         return False, f"no finished run in {folder}: computing"
@@ -228,7 +233,7 @@ def reuse(folder: Path, experiment: Experiment, stage: str) -> tuple[bool, str]:
         info = read_json(path)
     except ConfigError as exc:
         return False, f"{exc}: recomputing"
-    want, found = stage_key(experiment, stage), info.get("key") or {}
+    want, found = stage_key(experiment, stage, extra), info.get("key") or {}
     if info.get("status") != "complete":
         return False, f"the run in {folder} did not finish: recomputing"
     if found.get("stage") != stage or found.get("inputs") != want["inputs"]:
