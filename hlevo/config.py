@@ -297,12 +297,13 @@ class Search(FromDict):
     def _check(self, err):
         if not 2 <= len(self.objectives) <= 3:
             err("objectives", f"give two or three objectives, got {len(self.objectives)}")
+        metrics = []
         for i, name in enumerate(self.objectives):
             try:
-                Objective.parse(name)
+                metrics.append(Objective.parse(name).metric)
             except ValueError as exc:
                 err(f"objectives[{i}]", str(exc))
-        if len({n.lstrip("-") for n in self.objectives}) < len(self.objectives):
+        if len(set(metrics)) < len(metrics):
             err("objectives", "each metric may appear once")
 
 

@@ -16,6 +16,7 @@ import pandas as pd
 from .config import Experiment, load_experiment
 from .model import METRICS, Simulation, simulate
 from .profile import DesignSpace
+from .quantities import Objective
 from .schema import ConfigError
 from .store import check_file, read_csv, read_json, read_npy, read_parquet
 
@@ -77,7 +78,10 @@ def load_run(path: str | Path) -> Run:
             raise ConfigError(path, "", f"not a run folder (no {name})")
     info = read_json(path / "run.json")
     experiment = load_experiment(path / "config.yaml")
-    required = [f"f:{name}" for name in info["objectives"]] + list(METRICS)
+    try:
+        required = [Objective.parse(name).column for name in info["objectives"]] + list(METRICS)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(path / "run.json", "objectives", str(exc)) from None
     if info["kind"] == "nsga2":
         required += DesignSpace(experiment).names
     front = read_csv(check_file(path / "front.csv", info), required=required,
