@@ -13,6 +13,8 @@ search:
   population_size: 300
   generations: 400
   seed: 1
-  knots: {M1: 4, M2: 4, M3: 2}
+  profile: arcs               # current-limited arcs per zone (docs/methods.md)
+  arcs: {M1: 1, M2: 1, M3: 1}
+  knots: {M1: 4, M2: 4, M3: 2}  # of the spline family: profile: spline, hlevo baseline --profile spline
   objectives: [n_cells, -accel_norm]
 output: runs/{name}

@@ -290,11 +290,16 @@ class Search(FromDict):
     population_size: int = num(3, 1e6, default=300)
     generations: int = num(0, 1e6, default=400)
     seed: int = num(0, 2**32, lo_open=False, default=1)
+    profile: str = "arcs"
     knots: dict[str, int] = field(default_factory=dict)
+    arcs: dict[str, int] = field(default_factory=dict)
     objectives: tuple[str, ...] = ("n_cells", "-accel_norm")
     checkpoint_every: int = num(0, 1e6, default=10)
 
     def _check(self, err):
+        if self.profile not in ("spline", "arcs"):
+            err("profile", f"{self.profile!r} is not a profile family; allowed: spline "
+                "(B-spline coefficients per zone), arcs (current-limited arcs per zone)")
         if not 2 <= len(self.objectives) <= 3:
             err("objectives", f"give two or three objectives, got {len(self.objectives)}")
         metrics = []
@@ -361,6 +366,11 @@ class Experiment(FromDict):
                 err(f"search.knots.{key}", f"not a propelled zone; allowed: {', '.join(names)}")
             if value < 1:
                 err(f"search.knots.{key}", f"needs at least 1 knot, got {value}")
+        for key, value in self.search.arcs.items():
+            if key not in names:
+                err(f"search.arcs.{key}", f"not a propelled zone; allowed: {', '.join(names)}")
+            if value < 0:
+                err(f"search.arcs.{key}", f"needs 0 or more arcs, got {value}")
 
     @property
     def n_series(self) -> int:

@@ -28,7 +28,7 @@ from . import plots, store
 from .config import Experiment
 from .dominance import front_indices
 from .model import Evaluation, evaluate
-from .profile import DesignSpace
+from .profile import design_space
 from .quantities import CONSTRAINTS, constraint_matrix
 from .runs import Run, load_run
 from .schema import ConfigError
@@ -38,11 +38,11 @@ __all__ = ["CapsuleProblem", "ProfileSampling", "Progress", "State", "WholeNp", 
 
 
 class CapsuleProblem(Problem):
-    """pymoo problem over an experiment's :class:`DesignSpace`, vectorised over the population."""
+    """pymoo problem over an experiment's design space (:func:`hlevo.profile.design_space`), one kernel call per population."""
 
     def __init__(self, experiment: Experiment):
         self.experiment = experiment
-        self.space = DesignSpace(experiment)
+        self.space = design_space(experiment)
         xl, xu = self.space.bounds
         super().__init__(n_var=self.space.n_var, n_obj=len(experiment.objectives),
                          n_ieq_constr=len(CONSTRAINTS), xl=xl, xu=xu)

@@ -4,7 +4,9 @@ Two entry points on the same step loop :func:`simulate_block`:
 
 * batch mode, :func:`batch`: a population (one row of per-step accelerations each) ->
   raw results and constraint violations, parallel over blocks of designs;
-* profile mode, :func:`simulate_block` on one design with a trace array -> per-step arrays.
+* profile mode, :func:`simulate_block` on one design with a trace array -> per-step arrays;
+* current-limited accelerations, :func:`current_limited`: per step the largest acceleration
+  whose cell current stays at a given share of I_max, from the state the step starts in.
 
 Nothing here returns NaN or inf: a capsule that stops, or a power demand beyond what the
 cell can deliver, gives finite values and a positive violation amount.
@@ -65,8 +67,8 @@ BLOCK = 4
 
 @njit(cache=True)
 def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half_rho_s_cd, eta,
-                    r_cell, i_max, i_charge_max, capacity_As, soc_start, soc_min, ocv_soc, ocv_v,
-                    ocv_slope, raw, viol, trace):
+                   r_cell, i_max, i_charge_max, capacity_As, soc_start, soc_min, ocv_soc, ocv_v,
+                   ocv_slope, raw, viol, trace):
     """Simulate the designs ``accel[b]`` (a few rows) in lockstep, step by step.
 
     Fills ``raw[b]`` (see RAW), ``viol[b]`` (see VIOLATIONS) and, if its last axis is not
@@ -167,3 +169,56 @@ def batch(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half_rho_s_cd
                         v_mean_min, half_rho_s_cd, eta, r_cell, i_max, i_charge_max, capacity_As,
                         soc_start, soc_min, ocv_soc, ocv_v, ocv_slope, raw[lo:hi], viol[lo:hi],
                         no_trace)
+
+
+#: Share of the requested current that a current-limited step aims at: the step is chosen
+#: from a state computed in another order of operations than the simulation's, so it stays
+#: this far below the limit to remain feasible when the simulation re-evaluates it.
+CURRENT_MARGIN = 1.0 - 1e-9
+
+
+@njit(cache=True)
+def _traction_at(a, v_prev, mass, dx, half_rho_s_cd):
+    v = step_speed_m_s(v_prev, a, dx)
+    return traction_power_W(mass, a, v, half_rho_s_cd)
+
+
+@njit(cache=True, parallel=True)
+def current_limited(share, a_lo, a_hi, n_cells, mass_kg, dx, half_rho_s_cd, eta, r_cell, i_max,
+                    capacity_As, soc_start, ocv_soc, ocv_v, ocv_slope, accel):
+    """Fill ``accel[b, j]`` for every design ``b`` and propelled step ``j``: where
+    ``share[b, j] > 0``, the largest acceleration in ``[a_lo[j], a_hi[j]]`` at which the cell
+    current of the step (drawn from the step's starting speed and SoC) is at most
+    ``share * I_max``; elsewhere ``a_lo[j]``. Bisection: the traction power grows with the
+    acceleration. The state advances as in :func:`simulate_block`."""
+    n, n_prop = share.shape
+    for b in prange(n):
+        v, soc, seg = 0.0, soc_start, ocv_soc.shape[0] - 2
+        inv_eta_cells = 1.0 / (eta * n_cells[b])
+        for j in range(n_prop):
+            voc, seg = ocv_V(soc, ocv_soc, ocv_v, ocv_slope, seg)
+            lo, hi = a_lo[j], a_hi[j]
+            a = lo
+            if share[b, j] > 0.0 and hi > lo:
+                cur = min(share[b, j], 1.0) * i_max * CURRENT_MARGIN
+                p_max = (voc - r_cell * cur) * cur / inv_eta_cells  # traction at that current
+                if _traction_at(hi, v, mass_kg[b], dx, half_rho_s_cd) <= p_max:
+                    a = hi
+                elif _traction_at(lo, v, mass_kg[b], dx, half_rho_s_cd) < p_max:
+                    for _ in range(52):  # to the last bits of [lo, hi]
+                        mid = 0.5 * (lo + hi)
+                        if _traction_at(mid, v, mass_kg[b], dx, half_rho_s_cd) <= p_max:
+                            lo = mid
+                        else:
+                            hi = mid
+                    a = lo
+            accel[b, j] = a
+            v_new = step_speed_m_s(v, a, dx)
+            if v_new < 0.0 or v + v_new <= 0.0:  # never moves: the rest at the lower bound
+                for k in range(j + 1, n_prop):
+                    accel[b, k] = a_lo[k]
+                break
+            p_tr = traction_power_W(mass_kg[b], a, v_new, half_rho_s_cd)
+            i, _ = cell_current_A(voc, r_cell, p_tr * inv_eta_cells)
+            soc -= i * step_time_s(v, v_new, dx) / capacity_As
+            v = v_new

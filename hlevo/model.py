@@ -18,8 +18,8 @@ import pandas as pd
 from . import kernel
 from .config import Experiment
 
-__all__ = ["METRICS", "NEVER_ARRIVES_S", "Evaluation", "Simulation", "evaluate", "kernel_params",
-           "simulate"]
+__all__ = ["METRICS", "NEVER_ARRIVES_S", "Evaluation", "Simulation", "current_limited_accel",
+           "evaluate", "kernel_params", "simulate"]
 
 #: Travel time [s] reported for a capsule that never reaches the end of the route.
 NEVER_ARRIVES_S = 1e12
@@ -208,3 +208,37 @@ def simulate(experiment: Experiment, accel_m_s2, n_parallel: int, n_series: int 
     steps = int(raw[0, kernel.RAW.index("steps_done")])
     profile = pd.DataFrame(trace[0, :, :steps].T, columns=list(kernel.TRACE))
     return Simulation(metrics, violations, profile)
+
+
+def current_limited_accel(experiment: Experiment, share, n_parallel, n_series=None) -> np.ndarray:
+    """Per-step accelerations [m/s^2] that hold the cell current at a share of I_max.
+
+    Parameters
+    ----------
+    experiment : the loaded experiment.
+    share : (designs, propelled steps) in [0, 1]: where positive, the step's acceleration is
+      the largest within its zone's bounds whose cell current, from the state the step
+      starts in, is at most ``share * I_max`` (a current-limited arc); where 0, the zone's
+      lower bound.
+    n_parallel, n_series : pack size of each design (as for :func:`evaluate`).
+
+    The result is an ordinary design: :func:`evaluate` and :func:`simulate` take it as is.
+    """
+    share = np.ascontiguousarray(np.atleast_2d(np.asarray(share, dtype=float)))
+    route = experiment.route
+    if share.ndim != 2 or share.shape[1] != route.n_propelled:
+        raise ValueError(f"expected {route.n_propelled} current shares per design (one per "
+                         f"propelled step of {route.name}), got shape {share.shape}")
+    if not np.all(np.isfinite(share)) or share.min(initial=0) < 0 or share.max(initial=0) > 1:
+        raise ValueError("current shares must lie in [0, 1]")
+    n = share.shape[0]
+    n_parallel = _as_int_array(n_parallel, "n_parallel", n)
+    ns = experiment.n_series if n_series is None else n_series
+    n_cells = (_as_int_array(ns, "n_series", n) * n_parallel).astype(float)
+    lo, hi = route.accel_bounds_m_s2()
+    p = kernel_params(experiment)
+    accel = np.empty_like(share)
+    kernel.current_limited(share, lo, hi, n_cells, experiment.capsule_mass_kg(n_cells), p.dx_m,
+                           p.half_rho_s_cd_kg_m, p.efficiency, p.r_cell_ohm, p.i_max_A,
+                           p.capacity_As, p.soc_start, p.ocv_soc, p.ocv_V, p.ocv_slope, accel)
+    return accel

@@ -9,6 +9,16 @@ along the zone, each in [0, 1], then the integer cells in parallel Np::
 B-spline basis functions are non-negative and sum to one, so ``s_z`` lies in [0, 1] and
 every acceleration inside its zone's bounds by construction (the convex-hull property).
 The map is linear in the coefficients: one matrix product per zone for a population.
+
+The other family, :class:`ArcSpace` (``search.profile: arcs``), has per propelled zone a few
+*current-limited arcs*, each a start, a length and a share of I_max, all in [0, 1], then Np::
+
+    x = [M1_arc0_start, M1_arc0_length, M1_arc0_current, ..., Np]
+
+On an arc's steps the acceleration is the largest within the zone's bounds whose cell
+current stays at that share of I_max (:func:`hlevo.model.current_limited_accel`), elsewhere
+the zone's lower bound: the bang-bang profiles with current-limited arcs that maximise
+``||a||_2`` at a given pack. :func:`design_space` picks the experiment's family.
 """
 
 from __future__ import annotations
@@ -20,8 +30,9 @@ import numpy as np
 from scipy.interpolate import BSpline
 
 from .config import Experiment, Route
+from .model import current_limited_accel
 
-__all__ = ["DesignSpace", "bspline_basis", "constant_per_zone"]
+__all__ = ["ArcSpace", "DesignSpace", "bspline_basis", "constant_per_zone", "design_space"]
 
 
 def constant_per_zone(route: Route, accel_g) -> np.ndarray:
@@ -104,7 +115,76 @@ class DesignSpace:
 
     def n_parallel(self, X) -> np.ndarray:
         """Whole cells in parallel of each design vector (its last entry)."""
-        np_col = np.atleast_2d(np.asarray(X, dtype=float))[:, -1]
-        if not np.all(np_col == np.round(np_col)):
-            raise ValueError("the n_parallel entry of a design vector must be a whole number")
-        return np_col.astype(np.int64)
+        return _whole_parallel(X)
+
+
+def _whole_parallel(X) -> np.ndarray:
+    np_col = np.atleast_2d(np.asarray(X, dtype=float))[:, -1]
+    if not np.all(np_col == np.round(np_col)):
+        raise ValueError("the n_parallel entry of a design vector must be a whole number")
+    return np_col.astype(np.int64)
+
+
+@dataclass(frozen=True)
+class ArcSpace:
+    """The explorer's design vector of current-limited arcs: per zone and arc a start, a
+    length and a current share (each in [0, 1]), then Np."""
+
+    experiment: Experiment
+
+    @property
+    def arcs(self) -> dict[str, int]:
+        """Arcs per propelled zone (``search.arcs``; 1 where not given)."""
+        given = self.experiment.search.arcs
+        return {z.name: given.get(z.name, 1) for z in self.experiment.route.propelled_zones}
+
+    @property
+    def names(self) -> list[str]:
+        """``M1_arc0_start, M1_arc0_length, M1_arc0_current, ..., n_parallel``."""
+        return [f"{zone}_arc{k}_{part}" for zone, n in self.arcs.items() for k in range(n)
+                for part in ("start", "length", "current")] + ["n_parallel"]
+
+    @property
+    def n_var(self) -> int:
+        return len(self.names)
+
+    @property
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        pack, n = self.experiment.pack, self.n_var - 1
+        return (np.append(np.zeros(n), pack.n_parallel_min).astype(float),
+                np.append(np.ones(n), pack.n_parallel_max).astype(float))
+
+    def shares(self, X) -> np.ndarray:
+        """(designs, propelled steps): the current share of I_max requested on each step
+        (0 off the arcs; where arcs overlap, the larger share)."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        if X.shape[1] != self.n_var:
+            raise ValueError(f"expected design vectors of {self.n_var} values "
+                             f"({', '.join(self.names)}), got {X.shape[1]}")
+        route = self.experiment.route
+        share = np.zeros((len(X), route.n_propelled))
+        col = 0
+        for (zone, n_arcs), steps in zip(self.arcs.items(), route.zone_slices()):
+            n = steps.stop - steps.start
+            j = np.arange(n)
+            for _ in range(n_arcs):
+                start, length, current = (np.clip(X[:, col + k], 0.0, 1.0) for k in range(3))
+                first = np.floor(start * n)                       # arc: steps [first, last)
+                last = first + np.ceil(length * (n - first))
+                on = (j >= first[:, None]) & (j < last[:, None])
+                share[:, steps] = np.maximum(share[:, steps], np.where(on, current[:, None], 0.0))
+                col += 3
+        return share
+
+    def accel(self, X) -> np.ndarray:
+        """Design vectors (designs, n_var) -> accelerations (designs, propelled steps) [m/s^2]."""
+        return current_limited_accel(self.experiment, self.shares(X), self.n_parallel(X))
+
+    def n_parallel(self, X) -> np.ndarray:
+        """Whole cells in parallel of each design vector (its last entry)."""
+        return _whole_parallel(X)
+
+
+def design_space(experiment: Experiment) -> DesignSpace | ArcSpace:
+    """The explorer's design space of an experiment (``search.profile``)."""
+    return ArcSpace(experiment) if experiment.search.profile == "arcs" else DesignSpace(experiment)

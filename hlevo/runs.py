@@ -15,7 +15,7 @@ import pandas as pd
 
 from .config import Experiment, load_experiment
 from .model import METRICS, Simulation, simulate
-from .profile import DesignSpace
+from .profile import design_space
 from .quantities import Objective
 from .schema import ConfigError
 from .store import check_file, read_csv, read_json, read_npy, read_parquet
@@ -56,7 +56,7 @@ class Run:
         if self.info["kind"] != "nsga2":  # the gradient methods store per-step designs
             shape = (len(self.front), self.experiment.route.n_propelled)
             return read_npy(check_file(self.path / "accelerations.npy", self.info), shape)[i]
-        space = DesignSpace(self.experiment)
+        space = design_space(self.experiment)
         return space.accel(self.front.loc[i, space.names].to_numpy(dtype=float))[0]
 
     def simulate(self, i: int) -> Simulation:
@@ -83,7 +83,7 @@ def load_run(path: str | Path) -> Run:
     except (TypeError, ValueError) as exc:
         raise ConfigError(path / "run.json", "objectives", str(exc)) from None
     if info["kind"] == "nsga2":
-        required += DesignSpace(experiment).names
+        required += design_space(experiment).names
     front = read_csv(check_file(path / "front.csv", info), required=required,
                      whole=("n_series", "n_parallel"))
     return Run(path, front, info, experiment)

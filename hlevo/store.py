@@ -52,7 +52,8 @@ CHECKPOINT = "checkpoint.pkl"
 #: The experiment's sections that decide each stage's results (``a.b``: key b of a).
 STAGE_INPUTS = {
     "explorer": ("route", "capsule", "cell", "propulsion", "pack", "search.population_size",
-                 "search.generations", "search.seed", "search.knots", "search.objectives"),
+                 "search.generations", "search.seed", "search.profile", "search.knots",
+                 "search.arcs", "search.objectives"),
     "baseline": ("route", "capsule", "cell", "propulsion", "pack", "baseline.weights",
                  "baseline.a_init_m_s2", "baseline.nsnp_init", "baseline.profile",
                  "baseline.max_iter", "search.objectives", "search.knots"),

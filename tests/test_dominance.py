@@ -11,7 +11,7 @@ import hlevo
 from hlevo.cli import main
 from hlevo.dominance import pick_designs
 from hlevo.explore import run_explorer
-from hlevo.profile import DesignSpace
+from hlevo.profile import design_space
 from hlevo.report import TABLE, pick_table
 
 
@@ -60,7 +60,7 @@ def test_report_numbers_match_simulate(gz, tmp_path):
     run = run_explorer(small(gz, population=40, generations=10), tmp_path / "run")
     table, designs = pick_table(run)
     assert {"O1", "O2", "knee", "weights", "smallest"} <= set(table.pick)
-    space = DesignSpace(run.experiment)  # decode the CSV row independently of Run.simulate
+    space = design_space(run.experiment)  # decode the CSV row independently of Run.simulate
     for _, row in table.iterrows():
         x = run.front.loc[row.front_row, space.names].to_numpy(dtype=float)
         sim = hlevo.simulate(run.experiment, space.accel(x)[0], int(x[-1]))

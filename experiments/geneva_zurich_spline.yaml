@@ -1,0 +1,19 @@
+# Geneva-Zurich with the explorer's B-spline profile family (cubic in the acceleration zones,
+# linear in cruise), to compare with the current-limited arcs of geneva_zurich.yaml.
+name: geneva_zurich_spline
+route: ../problems/routes/geneva_zurich_226km.yaml
+capsule: ../problems/capsules/paper_capsule.yaml
+cell: ../problems/cells/kokam_slpb11543140h5.yaml
+propulsion: ../problems/propulsion/paper_lim_vsi.yaml
+pack:
+  v_pack_target_V: 1500.0   # paper II-B: pack OCV at SoC_max, IEC 60850 -> Ns = 358
+  n_parallel_min: 1
+  n_parallel_max: 120       # 42,960 cells: above the paper's largest 226 km pack (16,468)
+search:
+  population_size: 300
+  generations: 400
+  seed: 1
+  profile: spline             # the B-spline family, for comparison with the arcs of geneva_zurich.yaml
+  knots: {M1: 4, M2: 4, M3: 2}
+  objectives: [n_cells, -accel_norm]
+output: runs/{name}

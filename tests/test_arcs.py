@@ -1,0 +1,70 @@
+"""The current-limited arcs design space: on an arc the cells deliver the requested share of
+I_max (or the zone's a_max), off it the capsule is at a_min."""
+
+import numpy as np
+import pytest
+
+import hlevo
+from hlevo.model import current_limited_accel
+from hlevo.profile import ArcSpace, design_space
+
+
+def test_arcs_are_the_default_family_and_their_genes_are_named(gz):
+    space = design_space(gz)
+    assert isinstance(space, ArcSpace)
+    assert space.names[:3] == ["M1_arc0_start", "M1_arc0_length", "M1_arc0_current"]
+    assert space.n_var == 3 * 3 + 1 and space.names[-1] == "n_parallel"
+
+
+def test_shares_place_each_arc_in_its_zone(gz):
+    space = ArcSpace(gz)
+    # M1 (50 steps): from 10 % for half the rest; M2 (210 steps): length 0; M3: all at 0.5
+    x = np.array([0.1, 0.5, 1.0, 0.3, 0.0, 0.8, 0.0, 1.0, 0.5, 20])
+    share = space.shares(x)[0]
+    m1, m2, m3 = gz.route.zone_slices()
+    assert np.flatnonzero(share[m1]).tolist() == list(range(5, 28))  # steps 5 .. 5 + ceil(22.5)
+    assert share[m1][5] == 1.0
+    assert not share[m2].any()  # length 0: no step
+    assert np.all(share[m3] == 0.5)
+
+
+def test_on_an_arc_the_current_is_the_requested_share_or_the_acceleration_its_bound(gz):
+    n_prop = gz.route.n_propelled
+    share = np.zeros((3, n_prop))
+    share[0, 1:40] = 1.0
+    share[1, 0:50] = 0.4
+    share[2, 60:200] = 0.7
+    n_par = np.array([17, 30, 60])
+    accel = current_limited_accel(gz, share, n_par)
+    lo, hi = gz.route.accel_bounds_m_s2()
+    assert np.all(accel >= lo) and np.all(accel <= hi)
+    np.testing.assert_array_equal(accel[share == 0], np.broadcast_to(lo, share.shape)[share == 0])
+    for b in range(3):
+        sim = hlevo.simulate(gz, accel[b], int(n_par[b]))
+        current = sim.profile.cell_current_A.to_numpy()[:n_prop]
+        on = share[b] > 0
+        limit = share[b] * gz.cell.i_max_A
+        assert np.all(current[on] <= limit[on])  # held by construction
+        at_bound = np.isclose(accel[b], hi, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(current[on & ~at_bound], limit[on & ~at_bound], rtol=1e-6)
+        assert sim.metrics["peak_cell_current_A"] <= gz.cell.i_max_A
+
+
+def test_a_design_decodes_alike_alone_and_in_a_population(gz):
+    space = ArcSpace(gz)
+    rng = np.random.default_rng(3)
+    X = rng.random((64, space.n_var))
+    X[:, -1] = rng.integers(10, 121, 64)
+    A = space.accel(X)
+    for i in (0, 17, 63):
+        np.testing.assert_array_equal(space.accel(X[i])[0], A[i])
+
+
+@pytest.mark.parametrize("share, message", [
+    (np.full((1, 5), 0.5), "expected 2060 current shares"),
+    (np.full((1, 2060), 1.5), r"must lie in \[0, 1\]"),
+    (np.full((1, 2060), np.nan), r"must lie in \[0, 1\]"),
+])
+def test_current_limited_accel_checks_its_inputs(gz, share, message):
+    with pytest.raises(ValueError, match=message):
+        current_limited_accel(gz, share, [17])
