@@ -334,8 +334,10 @@ def _constant_starts(experiment: Experiment, nlp: WeightedSumNLP, n: int, report
 def _smallest_pack(experiment: Experiment, nlp: WeightedSumNLP, report,
                    solved: dict) -> int | None:
     """The smallest Np with a feasible profile that the method finds: the relaxed
-    minimum-cells solves (w = 1) rounded up, then whole Np downwards while feasible and
-    upwards until feasible. None if it finds none up to ``n_parallel_max``."""
+    minimum-cells solves (w = 1) give a lower bound, and whole Np from it upwards are
+    solved until one is feasible. None if none is, up to ``n_parallel_max``. (Below the
+    bound IPOPT would have to prove an NLP infeasible, which can take it longer than all
+    the other solves together.)"""
     pack = experiment.pack
     relaxed = []
     for a in experiment.baseline.a_init_m_s2:
@@ -352,14 +354,7 @@ def _smallest_pack(experiment: Experiment, nlp: WeightedSumNLP, report,
         found = _constant_starts(experiment, nlp, n, report, solved)
         return _feasible_best(experiment, found, n) is not None
 
-    if feasible(guess):
-        while feasible(guess - 1):
-            guess -= 1
-        return guess
-    for n in range(guess + 1, pack.n_parallel_max + 1):
-        if feasible(n):
-            return n
-    return None
+    return next((n for n in range(guess, pack.n_parallel_max + 1) if feasible(n)), None)
 
 
 def _run_starts(run: Run | None, n_parallel: int) -> list[tuple[str, np.ndarray]]:
