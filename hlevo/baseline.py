@@ -80,7 +80,7 @@ class WeightedSumNLP:
     """Problem (14) of an experiment, built once and solved for many weights and starts."""
 
     def __init__(self, experiment: Experiment, profile: str = "steps", max_iter: int = 3000,
-                 mu_strategy: str = "adaptive"):
+                 mu_strategy: str = "adaptive", ipopt: dict | None = None):
         import casadi as ca  # imported here: only the baseline needs it
 
         self.experiment, self.profile = experiment, profile
@@ -134,7 +134,8 @@ class WeightedSumNLP:
             # than 10 min); on Geneva-Zurich 2x slower per solve but a better optimum at
             # 7 of the 9 weights (benchmarks/bench_baseline.py --mu monotone adaptive)
             "ipopt.mu_strategy": mu_strategy,
-            "ipopt.honor_original_bounds": "yes"})  # no 1e-8 bound relaxation in the result
+            "ipopt.honor_original_bounds": "yes",  # no 1e-8 bound relaxation in the result
+            **{f"ipopt.{k}": v for k, v in (ipopt or {}).items()}})
         self._objective = ca.Function("objective", [x, w], [n_cells - w * ca.sqrt(z)])
         self._accel = ca.Function("accel", [x], [a])
         soc_low = p.soc_min + BACKOFF * (p.soc_start - p.soc_min)
@@ -294,6 +295,12 @@ def _write_run(folder: Path, experiment: Experiment, stage: str, complete: bool,
 #: The weight of the epsilon-constraint solves: with Np fixed any w > 0 gives max ||a||_2;
 #: this one makes the scaled objective about -||a||_2 / ||a_max||_2, in [-1, 0].
 EPSILON_W = 1e6
+#: IPOPT's options for a solve that starts from a good design (the Np below, a run's): the
+#: start is kept close to its bounds and the barrier starts small, so that the iterates
+#: improve on its structure instead of leaving it (from the interior, IPOPT ends below the
+#: explorer's bang-bang designs at every Np of Geneva-Zurich; from here, above them).
+WARM_START = {"warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
+              "warm_start_mult_bound_push": 1e-9, "bound_push": 1e-9, "mu_init": 1e-6}
 
 
 def epsilon_grid(smallest: int, largest: int) -> list[int]:
@@ -374,10 +381,11 @@ def run_epsilon(experiment: Experiment, out=None, *, n_parallel=None, start_from
     """The epsilon-constraint reference front: for each whole Np of a grid, max ||a||_2
     over one acceleration per step with Np fixed, into a run folder.
 
-    Each Np is solved from the constant starts ``baseline.a_init_m_s2``, from the best
-    design of the Np below and (``start_from``, a run folder) from that run's design with
-    the most cells up to Np; every result and every start is re-simulated by the kernel,
-    and the best feasible one is kept. Without ``n_parallel`` the grid is
+    Each Np is solved from the constant starts ``baseline.a_init_m_s2``, and with IPOPT's
+    warm-start options (:data:`WARM_START`) from the best design of the Np below and
+    (``start_from``, a run folder) from that run's design with the most cells up to Np;
+    every result and every start is re-simulated by the kernel, and the best feasible one
+    is kept. Without ``n_parallel`` the grid is
     :func:`epsilon_grid` from the smallest pack the method finds feasible. Ctrl-C writes
     what is done (status interrupted). Returns the run read back.
     """
@@ -392,6 +400,7 @@ def run_epsilon(experiment: Experiment, out=None, *, n_parallel=None, start_from
     store.write_config(folder, experiment)
     t0 = time.perf_counter()
     nlp = WeightedSumNLP(experiment, "steps", experiment.baseline.max_iter)
+    warm_nlp = WeightedSumNLP(experiment, "steps", experiment.baseline.max_iter, ipopt=WARM_START)
     solves: list[Solve] = []
     rows, designs, grid, solved = [], [], [], {}
 
@@ -413,7 +422,7 @@ def run_epsilon(experiment: Experiment, out=None, *, n_parallel=None, start_from
             warm = previous + _run_starts(reference, n)  # feasible at n: more cells relax all
             candidates = list(warm) + _constant_starts(experiment, nlp, n, report, solved)
             for label, accel in warm:
-                s = nlp.solve(EPSILON_W, 0.0, 0.0, n_parallel=n, accel=accel, start=label)
+                s = warm_nlp.solve(EPSILON_W, 0.0, 0.0, n_parallel=n, accel=accel, start=label)
                 report(s)
                 if s.success:
                     candidates.append((f"IPOPT from {label}", s.accel_m_s2))
