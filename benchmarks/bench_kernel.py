@@ -1,4 +1,5 @@
-"""Designs per second of the batch kernel vs NumPy vectorised over the population.
+"""Designs per second of the batch kernel vs NumPy vectorised over the population, and of
+the current-limited arcs' pre-pass that turns the explorer's genes into accelerations.
 
     python benchmarks/bench_kernel.py [--sizes 1,100,10000]
 
@@ -18,6 +19,7 @@ import numpy as np
 import hlevo
 from hlevo import kernel
 from hlevo.model import kernel_params
+from hlevo.profile import ArcSpace
 
 sys.path.insert(0, str(Path(__file__).parent))
 from numpy_model import simulate_population  # noqa: E402
@@ -71,6 +73,14 @@ def main():
         t_k = best_time(lambda: run_kernel(*data))
         t_n = best_time(lambda: simulate_population(*data, params), max_repeats=3)
         print(f"{size:>10} {size / t_k:>16,.0f} {size / t_n:>16,.0f} {t_n / t_k:>6.0f}x")
+
+    space = ArcSpace(exp)  # the explorer's default design space: its decoding pre-pass
+    print(f"{'population':>10} {'arcs decoded/s':>16}")
+    for size in [int(s) for s in args.sizes.split(",")]:
+        X = rng.random((size, space.n_var))
+        X[:, -1] = rng.integers(10, 121, size)
+        t_a = best_time(lambda: space.accel(X))
+        print(f"{size:>10} {size / t_a:>16,.0f}")
 
 
 if __name__ == "__main__":

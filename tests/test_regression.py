@@ -100,10 +100,16 @@ def test_weighted_sum_designs_of_geneva_zurich(gz):
 #: Hypervolume of the default run's front (population 300 x 400 generations): a band 1 %
 #: beyond the range measured over seeds 1-4 (quoted).
 HYPERVOLUME = {
-    "geneva_zurich": (0.2857, 0.2927),  # seeds 1-4: 0.2886 - 0.2898
-    "route_500km": (0.3232, 0.3335),    # seeds 1-4: 0.3265 - 0.3302
-    "route_1000km": (0.3143, 0.3256),   # seeds 1-4: 0.3175 - 0.3224
+    "geneva_zurich": (0.3129, 0.3194),  # seeds 1-4: 0.3161 - 0.3162
+    "route_500km": (0.3571, 0.3650),    # seeds 1-4: 0.3607 - 0.3614
+    "route_1000km": (0.3466, 0.3544),   # seeds 1-4: 0.3501 - 0.3509
 }
+#: The epsilon-constraint reference of Geneva-Zurich: the best ||a||_2 [m/s^2] at each Np
+#: (``hlevo baseline experiments/geneva_zurich.yaml --method epsilon --start-from
+#: runs/geneva_zurich``, quoted in docs/results.md). The default run reaches 99.8 % of it
+#: or more at every Np; pinned at 99 %.
+EPSILON_GZ = {17: 19.63, 18: 20.77, 20: 22.69, 30: 30.63, 40: 36.76, 50: 41.85, 60: 46.01,
+              70: 47.73, 80: 49.20, 90: 50.41, 100: 51.44, 110: 52.29, 120: 53.10}
 
 
 @pytest.mark.slow
@@ -111,8 +117,8 @@ HYPERVOLUME = {
 def test_main_job_front(name, tmp_path):
     """``hlevo run experiments/NAME.yaml`` with its default budget and seed: the front spans
     the packs from near the smallest that constant profiles fly to near the bound.
-    Measured over seeds 1-4: smallest Np 17-18 / 25-32 / 41-42, largest 106-120 / 197-200 /
-    216-250 (bounds 120 / 200 / 250)."""
+    Measured over seeds 1-4: smallest Np 17 / 25-26 / 41-42, largest 119-120 / 197-200 /
+    249-250 (bounds 120 / 200 / 250)."""
     assert main(["run", str(EXPERIMENTS[name]), "--out", str(tmp_path), "--quiet",
                  "--no-report"]) == 0
     run = hlevo.load_run(tmp_path)
@@ -123,10 +129,13 @@ def test_main_job_front(name, tmp_path):
     assert front.n_parallel.max() >= 0.8 * exp.pack.n_parallel_max
     for i in range(0, len(front), 9):
         assert run.simulate(i).metrics["feasible"]
+    if name == "geneva_zurich":  # at the reference at every Np
+        for n, best in EPSILON_GZ.items():
+            assert front.accel_norm[front.n_parallel <= n].max() >= 0.99 * best, n
     # the paper's dominant design: O1's pick and the w = 100 pick are small packs flying
-    # close to the time limit (seeds 1-4: T_avg >= 0.85 T_max)
+    # close to the time limit (seeds 1-4: T_avg >= 0.97 T_max)
     o1 = front.loc[{p.name: p.row for p in pick_designs(front)}["O1"]]
     w100 = weighted_sum_picks(front, [100.0]).iloc[0]
     for design in (o1, w100):
         assert design.n_parallel <= 1.5 * SMALLEST[name]
-        assert design.travel_time_avg_s >= 0.85 * exp.route.t_max_s
+        assert design.travel_time_avg_s >= 0.95 * exp.route.t_max_s
