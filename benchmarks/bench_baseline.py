@@ -1,6 +1,7 @@
-"""Seconds per weighted-sum solve on Geneva-Zurich, beside the paper's 35-37 s per solve.
+"""Seconds per weighted-sum solve on a route (default Geneva-Zurich), beside the paper's 35-37 s per solve.
 
     python benchmarks/bench_baseline.py [--profile steps|spline] [--mu adaptive|monotone ...]
+        [--experiment experiments/geneva_zurich.yaml]
 
 Builds the NLP once (timed apart), then solves the experiment's start grid for each of the
 paper's nine weights and prints the seconds, iterations and best objective per weight, for
@@ -23,8 +24,9 @@ def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--profile", default="steps", choices=("steps", "spline"))
     parser.add_argument("--mu", nargs="+", default=["adaptive"], choices=("adaptive", "monotone"))
+    parser.add_argument("--experiment", default=str(ROOT / "experiments" / "geneva_zurich.yaml"))
     args = parser.parse_args()
-    exp = hlevo.load_experiment(ROOT / "experiments" / "geneva_zurich.yaml")
+    exp = hlevo.load_experiment(args.experiment)
     cfg = exp.baseline
     best = {}
     for mu in args.mu:
@@ -36,8 +38,8 @@ def main():
         sec = np.array([s.seconds for s in solves])
         it = np.array([s.iterations for s in solves])
         ok = sum(s.success for s in solves)
-        print(f"Geneva-Zurich, profile {args.profile}, mu_strategy {mu}: {nlp._n} propelled "
-              f"steps; NLP built in {build:.2f} s")
+        print(f"{exp.route.name}, profile {args.profile}, mu_strategy {mu}: "
+              f"{exp.route.n_propelled} propelled steps; NLP built in {build:.2f} s")
         print(f"  {len(solves)} solves ({ok} succeeded): {sec.mean():.2f} s per solve (median "
               f"{np.median(sec):.2f}, max {sec.max():.2f}), {it.mean():.0f} IPOPT iterations on "
               "average")

@@ -44,11 +44,16 @@ def main():
         values = [best_up_to(r.front, n) for r in runs.values()]
         share = values[0] / np.nanmax(values)
         shares.append(share)
-        print(f"{n:>5}" + "".join(f"{v:>{width}.2f}" for v in values) + f"{100 * share:>13.1f}%")
+        print(f"{n:>5}" + "".join(f"{v:>{width}.2f}" for v in values)
+              + (f"{100 * share:>13.1f}%" if np.isfinite(share) else f"{'none':>14}"))
     smallest = {p: int(r.front.loc[r.front["feasible"].astype(bool), "n_parallel"].min())
                 for p, r in runs.items()}
-    print(f"\n{first}: at least {100 * min(shares):.1f} % of the best at every Np of the grid "
-          f"(lowest at Np {grid[int(np.argmin(shares))]})")
+    shares = np.array(shares)
+    missing = [n for n, share in zip(grid, shares) if np.isnan(share)]
+    have = ~np.isnan(shares)
+    print(f"\n{first}: at least {100 * shares[have].min():.1f} % of the best at every Np of the "
+          f"grid where it has a design (lowest at Np {np.array(grid)[have][np.argmin(shares[have])]})"
+          + (f"; none at Np {', '.join(map(str, missing))}" if missing else ""))
     print("smallest feasible Np: " + ", ".join(f"{r.path.name} {smallest[p]}"
                                               for p, r in runs.items()))
 
