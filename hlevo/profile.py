@@ -59,21 +59,11 @@ def bspline_basis(n_knots: int, n_steps: int) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class DesignSpace:
-    """The explorer's design vector for an experiment: spline coefficients, then Np."""
+class _GenesThenNp:
+    """A design vector of genes in [0, 1] followed by the whole cells in parallel Np; a
+    subclass names the genes (``names``) and decodes them (``accel``)."""
 
     experiment: Experiment
-
-    @property
-    def knots(self) -> dict[str, int]:
-        """Spline coefficients per propelled zone (``search.knots``; 4 where not given)."""
-        given = self.experiment.search.knots
-        return {z.name: given.get(z.name, 4) for z in self.experiment.route.propelled_zones}
-
-    @property
-    def names(self) -> list[str]:
-        """Names of the decision variables: ``M1_c0 ... n_parallel``."""
-        return [f"{zone}_c{k}" for zone, n in self.knots.items() for k in range(n)] + ["n_parallel"]
 
     @property
     def n_var(self) -> int:
@@ -86,6 +76,38 @@ class DesignSpace:
         return (np.append(np.zeros(n), pack.n_parallel_min).astype(float),
                 np.append(np.ones(n), pack.n_parallel_max).astype(float))
 
+    def matrix(self, X) -> np.ndarray:
+        """Design vectors as a (designs, n_var) float array; a ValueError naming the genes
+        if their number is wrong."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        if X.shape[1] != self.n_var:
+            raise ValueError(f"expected design vectors of {self.n_var} values "
+                             f"({', '.join(self.names)}), got {X.shape[1]}")
+        return X
+
+    def n_parallel(self, X) -> np.ndarray:
+        """Whole cells in parallel of each design vector (its last entry)."""
+        np_col = np.atleast_2d(np.asarray(X, dtype=float))[:, -1]
+        if not np.all(np_col == np.round(np_col)):
+            raise ValueError("the n_parallel entry of a design vector must be a whole number")
+        return np_col.astype(np.int64)
+
+
+@dataclass(frozen=True)
+class DesignSpace(_GenesThenNp):
+    """The explorer's design vector for an experiment: spline coefficients, then Np."""
+
+    @property
+    def knots(self) -> dict[str, int]:
+        """Spline coefficients per propelled zone (``search.knots``; 4 where not given)."""
+        given = self.experiment.search.knots
+        return {z.name: given.get(z.name, 4) for z in self.experiment.route.propelled_zones}
+
+    @property
+    def names(self) -> list[str]:
+        """Names of the decision variables: ``M1_c0 ... n_parallel``."""
+        return [f"{zone}_c{k}" for zone, n in self.knots.items() for k in range(n)] + ["n_parallel"]
+
     @cached_property
     def bases(self) -> list[np.ndarray]:
         """Per propelled zone, its (steps, coefficients) B-spline basis."""
@@ -94,10 +116,7 @@ class DesignSpace:
 
     def accel(self, X) -> np.ndarray:
         """Design vectors (designs, n_var) -> accelerations (designs, propelled steps) [m/s^2]."""
-        X = np.atleast_2d(np.asarray(X, dtype=float))
-        if X.shape[1] != self.n_var:
-            raise ValueError(f"expected design vectors of {self.n_var} values "
-                             f"({', '.join(self.names)}), got {X.shape[1]}")
+        X = self.matrix(X)
         route = self.experiment.route
         g, parts, start = route.gravity_m_s2, [], 0
         for zone, basis in zip(route.propelled_zones, self.bases):
@@ -113,24 +132,11 @@ class DesignSpace:
             start += basis.shape[1]
         return np.hstack(parts)
 
-    def n_parallel(self, X) -> np.ndarray:
-        """Whole cells in parallel of each design vector (its last entry)."""
-        return _whole_parallel(X)
-
-
-def _whole_parallel(X) -> np.ndarray:
-    np_col = np.atleast_2d(np.asarray(X, dtype=float))[:, -1]
-    if not np.all(np_col == np.round(np_col)):
-        raise ValueError("the n_parallel entry of a design vector must be a whole number")
-    return np_col.astype(np.int64)
-
 
 @dataclass(frozen=True)
-class ArcSpace:
+class ArcSpace(_GenesThenNp):
     """The explorer's design vector of current-limited arcs: per zone and arc a start, a
     length and a current share (each in [0, 1]), then Np."""
-
-    experiment: Experiment
 
     @property
     def arcs(self) -> dict[str, int]:
@@ -144,23 +150,10 @@ class ArcSpace:
         return [f"{zone}_arc{k}_{part}" for zone, n in self.arcs.items() for k in range(n)
                 for part in ("start", "length", "current")] + ["n_parallel"]
 
-    @property
-    def n_var(self) -> int:
-        return len(self.names)
-
-    @property
-    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        pack, n = self.experiment.pack, self.n_var - 1
-        return (np.append(np.zeros(n), pack.n_parallel_min).astype(float),
-                np.append(np.ones(n), pack.n_parallel_max).astype(float))
-
     def shares(self, X) -> np.ndarray:
         """(designs, propelled steps): the current share of I_max requested on each step
         (0 off the arcs; where arcs overlap, the larger share)."""
-        X = np.atleast_2d(np.asarray(X, dtype=float))
-        if X.shape[1] != self.n_var:
-            raise ValueError(f"expected design vectors of {self.n_var} values "
-                             f"({', '.join(self.names)}), got {X.shape[1]}")
+        X = self.matrix(X)
         route = self.experiment.route
         share = np.zeros((len(X), route.n_propelled))
         col = 0
@@ -179,10 +172,6 @@ class ArcSpace:
     def accel(self, X) -> np.ndarray:
         """Design vectors (designs, n_var) -> accelerations (designs, propelled steps) [m/s^2]."""
         return current_limited_accel(self.experiment, self.shares(X), self.n_parallel(X))
-
-    def n_parallel(self, X) -> np.ndarray:
-        """Whole cells in parallel of each design vector (its last entry)."""
-        return _whole_parallel(X)
 
 
 def design_space(experiment: Experiment) -> DesignSpace | ArcSpace:
