@@ -4,8 +4,8 @@
 
 Runs an experiment (default: Geneva-Zurich, its own budget) after a short warm-up run
 (compilation excluded) with the two kernel entry points wrapped in wall-clock timers, and
-prints the search loop's wall time (run.json's ``wall_time_s``) and the share spent in
-the arcs' decoding kernel and in the batch kernel. No profiler runs: cProfile would slow
+prints the search loop's wall time (run.json's ``wall_time_s``, the edge stage included) and
+the share spent in the arcs' decoding kernel and in the batch kernel, and the edge stage's. No profiler runs: cProfile would slow
 pymoo's many small Python calls and overstate their share, not the kernels'.
 """
 
@@ -57,6 +57,11 @@ def main():
     both = sum(totals.values())
     print(f"  both kernels            {both:6.2f} s  {100 * both / loop:5.1f} %")
     print(f"  the rest (pymoo, ours)  {loop - both:6.2f} s  {100 * (loop - both) / loop:5.1f} %")
+    edge = run.info.get("edge") or []
+    if edge:  # hlevo.edge: after the generations, part of the loop's time above
+        seconds, n_eval = sum(e["seconds"] for e in edge), sum(e["n_eval"] for e in edge)
+        print(f"  of the loop, the edge stage {seconds:6.2f} s  {100 * seconds / loop:5.1f} %  "
+              f"({len(edge)} pack sizes searched, {n_eval:,} designs)")
 
 
 if __name__ == "__main__":

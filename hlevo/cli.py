@@ -63,7 +63,9 @@ class _ProgressPrinter:
         self.tty = sys.stderr.isatty()
 
     def __call__(self, progress):
-        if self.tty:
+        if not hasattr(progress, "generation"):  # the edge stage: a line per pack size
+            print(progress.line(), file=sys.stderr, flush=True)
+        elif self.tty:
             end = "\n" if progress.generation == progress.generations else ""
             print(f"\r{progress.line()}", end=end, file=sys.stderr, flush=True)
         elif progress.generation % max(1, progress.generations // 10) == 0:
@@ -272,7 +274,7 @@ def _cmd_study(args) -> int:
     from .study import run_study
 
     study = run_study(load_experiment(args.experiment), args.seeds, args.out,
-                      scheduler=args.scheduler, jobs=args.jobs,
+                      reference=args.reference, scheduler=args.scheduler, jobs=args.jobs,
                       on_progress=None if args.quiet else _JobsPrinter())
     text = (study.path / "study.md").read_text(encoding="utf-8")
     print(text.split("## Attainment surfaces")[0].rstrip())
@@ -373,6 +375,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="the seeds, e.g. 1-8")
     st.add_argument("--out", default=None, help="study folder (default: the experiment's "
                     "output with _study)")
+    st.add_argument("--reference", default=None, metavar="RUN", help="a run folder (the "
+                    "epsilon-constraint reference) to hold the seeds' smallest packs against")
     st.add_argument("--jobs", type=int, default=None, help="parallel runs (default: cores)")
     st.add_argument("--scheduler", default=None, metavar="ADDRESS", help="run the seeds on "
                     "the Dask cluster of this scheduler (as for sweep)")

@@ -16,7 +16,7 @@ from .schema import ConfigError
 from .store import write_atomic, write_frame_csv
 from .study import median_run
 
-__all__ = ["compare_runs", "conclusion", "coverage", "coverage_matrix", "load_front"]
+__all__ = ["compare_runs", "conclusion", "coverage", "coverage_matrix", "load_front", "small_end"]
 
 
 def coverage(A: np.ndarray, B: np.ndarray) -> float:
@@ -62,8 +62,35 @@ def _np_span(values, most: int = 6) -> str:
                            if len(runs) > most else "")
 
 
-def conclusion(table: pd.DataFrame, fronts: dict, n_parallel: dict) -> str:
-    """The comparison in words, from the numbers: the largest hypervolume, and for each run
+def small_end(fronts: dict, n_parallel: dict, objectives) -> list[str]:
+    """The small-pack end in words, where O1 and O2 choose: which fronts reach the smallest
+    feasible Np that any of them reaches, which stop short of it and by how much, and which
+    flies the most of the other objective there (two objectives, the pack size first)."""
+    reach = {a: int(n.min()) for a, n in n_parallel.items() if len(n)}
+    if len(reach) < 2:
+        return []
+    least = min(reach.values())
+    first = [a for a, n in reach.items() if n == least]
+    short = [f"{b} stops at Np {n}" for b, n in reach.items() if n > least]
+    by = " and ".join(first)
+    lines = [f"**The smallest feasible pack, Np {least}, is reached by {by} only; "
+             f"{', '.join(short)}.**" if short else
+             f"Every front reaches the same smallest feasible pack, Np {least}."]
+    goal = list(objectives)[1] if len(objectives) == 2 and objectives.columns[0] == "f:n_cells" else None
+    if goal is not None and len(first) > 1:
+        value = {a: goal.sign * fronts[a][n_parallel[a] == least, 1].min() for a in first}
+        order = sorted(first, key=lambda a: goal.sign * value[a])
+        top = order[0]
+        rest = ", ".join(f"{a} {value[a]:.4g} ({100 * value[a] / value[top]:.2f} %)"
+                         for a in order[1:])
+        lines.append(f"At Np {least}, {top} flies the {'most' if goal.maximise else 'least'} "
+                     f"{goal.metric}: {value[top]:.4g} ({rest}).")
+    return lines
+
+
+def conclusion(table: pd.DataFrame, fronts: dict, n_parallel: dict, objectives=None) -> str:
+    """The comparison in words, from the numbers: first the small-pack end
+    (:func:`small_end`, with ``objectives``), then the largest hypervolume, and for each run
     which of the others dominate its designs, how many and where on the front (Np).
 
     ``fronts``: label -> minimised objectives of its non-dominated designs; ``n_parallel``:
@@ -72,8 +99,9 @@ def conclusion(table: pd.DataFrame, fronts: dict, n_parallel: dict) -> str:
     hv = table.set_index("run")["hypervolume"].sort_values(ascending=False)
     best = hv.index[0]
     others = ", ".join(f"{k} {v:.4g}" for k, v in hv.iloc[1:].items())
-    lines = [f"**{best}** has the largest hypervolume ({hv.iloc[0]:.4g}"
-             + (f"; {others})." if others else ").")]
+    lines = [] if objectives is None else small_end(fronts, n_parallel, objectives)
+    lines.append(f"**{best}** has the largest hypervolume ({hv.iloc[0]:.4g}"
+                 + (f"; {others})." if others else ")."))
     for b, B in fronts.items():
         if len(B) == 0:
             lines.append(f"{b} has no feasible design.")
@@ -147,7 +175,8 @@ def compare_runs(paths: list[str | Path], out: str | Path, marks: dict | None = 
     table = pd.DataFrame(rows)
     rows_of = {label: _front_rows(run) for label, run in runs.items()}
     text = conclusion(table, fronts,
-                      {label: r["n_parallel"].to_numpy() for label, r in rows_of.items()})
+                      {label: r["n_parallel"].to_numpy() for label, r in rows_of.items()},
+                      box)
     matrix = coverage_matrix(fronts).rename_axis("C(row, column)")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -3,7 +3,9 @@
 The pymoo problem evaluates a whole population with one batch-kernel call; constraints are
 pymoo inequality constraints (``G <= 0``), so NSGA-II's feasibility-first rule applies.
 Np is a whole number throughout: sampled, crossed and mutated as a real gene, then rounded
-by :class:`WholeNp` before any evaluation.
+by :class:`WholeNp` before any evaluation. After the generations, the edge stage
+(:mod:`hlevo.edge`) searches the smallest packs one `Np` at a time; the front is the
+non-dominated set of every evaluation of both.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from pymoo.operators.mutation.pm import PM
 
 from . import plots, store
 from .config import Experiment
+from .edge import EdgeSolve, Evaluations, edge_applies, search_edge
 from .dominance import front_indices
 from .model import Evaluation, evaluate
 from .profile import design_space
@@ -33,8 +36,8 @@ from .quantities import CONSTRAINTS, constraint_matrix
 from .runs import Run, diagnose, load_run
 from .schema import ConfigError
 
-__all__ = ["CapsuleProblem", "ProfileSampling", "Progress", "State", "WholeNp", "explore",
-           "make_algorithm", "run_explorer"]
+__all__ = ["CapsuleProblem", "EdgeProgress", "ProfileSampling", "Progress", "State", "WholeNp",
+           "explore", "make_algorithm", "run_edge", "run_explorer"]
 
 
 class CapsuleProblem(Problem):
@@ -51,10 +54,14 @@ class CapsuleProblem(Problem):
         """hlevo metrics of design vectors (one batch-kernel call)."""
         return evaluate(self.experiment, self.space.accel(X), self.space.n_parallel(X))
 
-    def _evaluate(self, X, out, *args, **kwargs):
+    def objectives_and_constraints(self, X) -> tuple[np.ndarray, np.ndarray]:
+        """pymoo's F and G of design vectors (one batch-kernel call)."""
         result = self.evaluate_designs(X)
-        out["F"] = self.experiment.objectives.F(result.metrics)
-        out["G"] = constraint_matrix(self.experiment, result.violations)
+        return (self.experiment.objectives.F(result.metrics),
+                constraint_matrix(self.experiment, result.violations))
+
+    def _evaluate(self, X, out, *args, **kwargs):
+        out["F"], out["G"] = self.objectives_and_constraints(X)
 
 
 class ProfileSampling(Sampling):
@@ -104,10 +111,19 @@ class State:
     G: list[np.ndarray] = field(default_factory=list)
     history: list[dict] = field(default_factory=list)  # per generation
     elapsed_s: float = 0.0
+    edge: list[dict] | None = None  # per edge solve (hlevo.edge); None: not run yet
+    n_nsga2_batches: int | None = None  # batches of X, F, G before the edge stage's
 
     @property
     def n_eval(self) -> int:
         return int(sum(len(x) for x in self.X))
+
+    def stages(self) -> np.ndarray:
+        """Per evaluation, the stage that made it: ``nsga2`` or ``edge``."""
+        first = getattr(self, "n_nsga2_batches", None)  # absent from older checkpoints
+        first = len(self.X) if first is None else first
+        return np.array(["nsga2"] * sum(len(x) for x in self.X[:first])
+                        + ["edge"] * sum(len(x) for x in self.X[first:]), dtype=object)
 
     def arrays(self):
         """All evaluations so far: generation, X, F, G."""
@@ -140,6 +156,18 @@ class Progress:
                 f"ETA {self.eta_s:5.1f} s")
 
 
+@dataclass(frozen=True)
+class EdgeProgress:
+    """What the edge stage reports after each pack size it searched."""
+
+    solve: EdgeSolve
+    label: str
+    sign: float
+
+    def line(self) -> str:
+        return self.solve.line(self.label, self.sign)
+
+
 class _StopRequest:
     """First Ctrl-C asks the loop to stop after the current generation; a second one aborts."""
 
@@ -167,11 +195,14 @@ def _graceful_sigint():
 
 
 def explore(state: State, on_generation: Callable[[State, Progress], None] | None = None,
-            checkpoint: Callable[[State], None] | None = None) -> bool:
-    """Advance NSGA-II generation by generation until done or interrupted (SIGINT).
+            checkpoint: Callable[[State], None] | None = None,
+            on_edge: Callable[[EdgeProgress], None] | None = None) -> bool:
+    """Advance NSGA-II generation by generation until done or interrupted (SIGINT), then run
+    the edge stage (:func:`run_edge`).
 
     ``on_generation`` is called after each generation, ``checkpoint`` every
-    ``search.checkpoint_every`` generations. Returns True when the run is complete.
+    ``search.checkpoint_every`` generations, ``on_edge`` after each edge solve. Returns True
+    when the run is complete.
     """
     algorithm = state.algorithm
     experiment = algorithm.problem.experiment
@@ -200,7 +231,44 @@ def explore(state: State, on_generation: Callable[[State, Progress], None] | Non
                                               share, hv, state.elapsed_s))
             if checkpoint is not None and gen % every == 0:
                 checkpoint(state)
-    return not algorithm.has_next()
+        if not algorithm.has_next() and getattr(state, "edge", None) is None:
+            run_edge(state, lambda: stop.requested, on_edge)
+    return not algorithm.has_next() and state.edge is not None
+
+
+def run_edge(state: State, stop: Callable[[], bool] = lambda: False,
+             on_edge: Callable[[EdgeProgress], None] | None = None) -> None:
+    """The edge stage on ``state``'s evaluations (:func:`hlevo.edge.search_edge`): its
+    evaluations join the archive and ``state.edge`` records each solve, all at once when
+    the stage ends; a ``stop()`` between two solves leaves ``state`` as it was."""
+    problem = state.algorithm.problem
+    experiment = problem.experiment
+    objectives = experiment.objectives
+    k = edge_applies(objectives.columns)
+    t0 = time.perf_counter()
+    solves = []
+    if k is not None:
+        goal = list(objectives)[k]
+        _, X, F, G = state.arrays()
+        report = None if on_edge is None else (
+            lambda s: on_edge(EdgeProgress(s, goal.metric, goal.sign)))
+        pop, gens = experiment.search.edge_budget
+        solves = search_edge(lambda X: Evaluations(X, *problem.objectives_and_constraints(X)),
+                             Evaluations(X, F, G), k, problem.space.zone_genes,
+                             experiment.pack.n_parallel_min, experiment.pack.n_parallel_max,
+                             experiment.search.edge_packs, pop, gens, experiment.search.seed,
+                             stop, report)
+        if solves is None:
+            return
+    state.n_nsga2_batches = len(state.X)
+    for s in solves:
+        e = s.evaluations
+        state.generations.append(np.full(len(e.X), experiment.search.generations))
+        state.X.append(e.X)
+        state.F.append(e.F)
+        state.G.append(e.G)
+    state.edge = [s.as_dict() for s in solves]
+    state.elapsed_s += time.perf_counter() - t0
 
 
 def evaluations_frame(state: State) -> pd.DataFrame:
@@ -209,6 +277,7 @@ def evaluations_frame(state: State) -> pd.DataFrame:
     gen, X, F, G = state.arrays()
     frame = pd.DataFrame(X, columns=problem.space.names)
     frame.insert(0, "generation", gen)
+    frame.insert(1, "stage", state.stages())
     for k, column in enumerate(problem.experiment.objectives.columns):
         frame[column] = F[:, k]
     for k, name in enumerate(CONSTRAINTS):
@@ -257,7 +326,7 @@ def write_results(folder: Path, state: State, complete: bool) -> None:
         files=files, seed=s.seed,
         population_size=s.population_size, generations=s.generations,
         generations_done=len(state.history), wall_time_s=round(state.elapsed_s, 3),
-        n_eval=state.n_eval, n_front=len(front),
+        n_eval=state.n_eval, n_front=len(front), edge=getattr(state, "edge", None),
         diagnosis=None if diagnosis is None else diagnosis.as_dict(), history=state.history)
     if diagnosis is None:
         plots.save(plots.pareto_figure(experiment, evals, front), folder, "pareto")
@@ -296,7 +365,8 @@ def run_explorer(experiment: Experiment, out: str | Path | None = None, *, resum
         if on_progress is not None:
             on_progress(progress)
 
-    complete = explore(state, report, checkpoint=lambda s: store.save_checkpoint(folder, s))
+    complete = explore(state, report, checkpoint=lambda s: store.save_checkpoint(folder, s),
+                       on_edge=on_progress)
     if not complete:
         store.save_checkpoint(folder, state)
     write_results(folder, state, complete)

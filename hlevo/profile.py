@@ -61,7 +61,8 @@ def bspline_basis(n_knots: int, n_steps: int) -> np.ndarray:
 @dataclass(frozen=True)
 class _GenesThenNp:
     """A design vector of genes in [0, 1] followed by the whole cells in parallel Np; a
-    subclass names the genes (``names``) and decodes them (``accel``)."""
+    subclass names the genes (``names``), counts them per zone (``genes_per_zone``) and
+    decodes them (``accel``)."""
 
     experiment: Experiment
 
@@ -85,6 +86,12 @@ class _GenesThenNp:
                              f"({', '.join(self.names)}), got {X.shape[1]}")
         return X
 
+    @property
+    def zone_genes(self) -> list[np.ndarray]:
+        """Per propelled zone, the indices of its genes in the design vector."""
+        bounds = np.cumsum([0, *self.genes_per_zone])
+        return [np.arange(a, b) for a, b in zip(bounds[:-1], bounds[1:])]
+
     def n_parallel(self, X) -> np.ndarray:
         """Whole cells in parallel of each design vector (its last entry)."""
         np_col = np.atleast_2d(np.asarray(X, dtype=float))[:, -1]
@@ -102,6 +109,10 @@ class DesignSpace(_GenesThenNp):
         """Spline coefficients per propelled zone (``search.knots``; 4 where not given)."""
         given = self.experiment.search.knots
         return {z.name: given.get(z.name, 4) for z in self.experiment.route.propelled_zones}
+
+    @property
+    def genes_per_zone(self) -> list[int]:
+        return list(self.knots.values())
 
     @property
     def names(self) -> list[str]:
@@ -143,6 +154,10 @@ class ArcSpace(_GenesThenNp):
         """Arcs per propelled zone (``search.arcs``; 1 where not given)."""
         given = self.experiment.search.arcs
         return {z.name: given.get(z.name, 1) for z in self.experiment.route.propelled_zones}
+
+    @property
+    def genes_per_zone(self) -> list[int]:
+        return [3 * n for n in self.arcs.values()]
 
     @property
     def names(self) -> list[str]:

@@ -56,7 +56,8 @@ CHECKPOINT = "checkpoint.pkl"
 STAGE_INPUTS = {
     "explorer": ("route", "capsule", "cell", "propulsion", "pack", "search.population_size",
                  "search.generations", "search.seed", "search.profile", "search.knots",
-                 "search.arcs", "search.objectives"),
+                 "search.arcs", "search.objectives", "search.edge_packs",
+                 "search.edge_population", "search.edge_generations"),
     "baseline": ("route", "capsule", "cell", "propulsion", "pack", "baseline.weights",
                  "baseline.a_init_m_s2", "baseline.nsnp_init", "baseline.profile",
                  "baseline.max_iter", "search.objectives", "search.knots"),
@@ -66,7 +67,7 @@ STAGE_INPUTS = {
 #: The modules whose code computes each stage's results, and the packages it relies on.
 _STAGE_CODE = {
     "explorer": (("schema", "config", "physics", "kernel", "model", "quantities", "profile",
-                  "dominance", "explore"), ("pymoo",)),
+                  "dominance", "edge", "explore"), ("pymoo",)),
     "baseline": (("schema", "config", "physics", "kernel", "model", "quantities", "profile",
                   "dominance", "baseline"), ("casadi",)),
 }

@@ -38,7 +38,7 @@ from .store import (check_file, make_folder, read_csv, read_json, sha256_of, wri
                     write_frame_csv)
 
 __all__ = ["STUDY_PICKS", "Study", "attainment_surfaces", "load_study", "median_run",
-           "run_study", "study_folder", "summarise"]
+           "run_study", "small_end_table", "study_folder", "summarise"]
 
 #: The picks a study follows across seeds (names of :func:`hlevo.dominance.pick_designs`).
 STUDY_PICKS = ("O1", "O2", "knee")
@@ -84,12 +84,15 @@ def _seed_tasks(experiment: Experiment, seeds: Sequence[int], folder: Path) -> l
 
 
 def run_study(experiment: Experiment, seeds: Sequence[int], out: str | Path | None = None, *,
-              scheduler: str | None = None, jobs: int | None = None,
+              reference: str | Path | None = None, scheduler: str | None = None,
+              jobs: int | None = None,
               on_progress: Callable[[JobProgress], None] | None = None) -> Study:
     """One explorer run per seed (finished ones are kept), then the study's summary.
 
     ``scheduler``: a Dask scheduler address; without it a local cluster of ``jobs`` worker
-    processes (:func:`hlevo.jobs.run_tasks`). Returns the study folder read back.
+    processes (:func:`hlevo.jobs.run_tasks`). ``reference``: a run folder (the
+    epsilon-constraint reference, say) that the seeds' small-pack end is held against in
+    ``study.md``. Returns the study folder read back.
     """
     seeds = sorted(set(int(s) for s in seeds))
     if len(seeds) < 2:
@@ -98,9 +101,11 @@ def run_study(experiment: Experiment, seeds: Sequence[int], out: str | Path | No
     if len(experiment.objectives) != 2:
         raise ConfigError(experiment.source, "search.objectives", "a seed study compares "
                           "attainment surfaces of two objectives; give two")
+    if reference is not None:
+        load_run(reference)  # a wrong folder is an error before the seeds run
     folder = make_folder(Path(out) if out is not None else study_folder(experiment))
     run_tasks(_seed_tasks(experiment, seeds, folder), scheduler, jobs, on_progress, unit="seed")
-    return summarise(folder, experiment, seeds)
+    return summarise(folder, experiment, seeds, reference)
 
 
 # ----------------------------------------------------------------------------- attainment
@@ -181,8 +186,69 @@ def _spread(values: pd.Series) -> str:
             f"max {values.max():.4g})")
 
 
+def _best_up_to(front: pd.DataFrame, metric: str, sign: float, n_parallel: int) -> float:
+    """The best value of ``metric`` among ``front``'s feasible designs with at most
+    ``n_parallel`` cells in parallel (NaN where none)."""
+    rows = front[front.n_parallel <= n_parallel]
+    if "feasible" in rows:
+        rows = rows[rows["feasible"].astype(bool)]
+    if not len(rows):
+        return float("nan")
+    return float(rows[metric].min() if sign > 0 else rows[metric].max())
+
+
+def small_end_table(runs: dict[int, Run], reference: Run | None = None) -> pd.DataFrame:
+    """Per seed, the small-pack end where O1 and O2 choose: its smallest feasible Np, the
+    second objective there, and, with a ``reference`` run, the reference's best with at most
+    as many cells and the seed's share of it."""
+    rows = []
+    for seed, run in runs.items():
+        (_, goal) = run.experiment.objectives.items
+        n = int(run.front.n_parallel.min())
+        row = {"seed": seed, "smallest_np": n,
+               goal.metric: _best_up_to(run.front, goal.metric, goal.sign, n)}
+        if reference is not None:
+            ref = _best_up_to(reference.front, goal.metric, goal.sign, n)
+            row["reference_smallest_np"] = int(reference.front.n_parallel.min())
+            row[f"reference_{goal.metric}"] = ref
+            row["of_reference_percent"] = 100 * row[goal.metric] / ref
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _small_end_lines(exp: Experiment, info: dict, table: pd.DataFrame) -> list[str]:
+    (_, goal) = exp.objectives.items
+    label = f"{DISPLAY[goal.metric].label} [{DISPLAY[goal.metric].unit}]"
+    least = table.smallest_np.min()
+    at = table[table.smallest_np == least][goal.metric]
+    lines = ["## The small-pack end", "",
+             f"Where O1 and O2 choose: each seed's smallest feasible pack and its {label} "
+             "there.", "", table.to_markdown(index=False, floatfmt=".4g"), "",
+             f"Smallest feasible Np {least}..{table.smallest_np.max()}; at Np {least} "
+             f"{at.min():.4g}..{at.max():.4g} "
+             f"({100 * (at.max() - at.min()) / at.abs().max():.2f} % spread, {len(at)} of "
+             f"{len(table)} seeds there).", ""]
+    if info.get("reference") is None:
+        lines += ["**No reference front was given**: the spread says how far the seeds agree "
+                  "with each other, not whether they are right. A reference front says that: "
+                  "`hlevo study EXPERIMENT --seeds ... --reference RUN`, for example the "
+                  "epsilon-constraint reference `hlevo baseline EXPERIMENT --method epsilon "
+                  "--np N-1,N --start-from SEED_RUN` run down from the seeds' smallest pack "
+                  "`N`.", ""]
+    else:
+        ref_least = int(table.reference_smallest_np.iloc[0])
+        verdict = ("every seed reaches it" if table.smallest_np.max() <= ref_least else
+                   f"{int((table.smallest_np > ref_least).sum())} of {len(table)} seeds do not")
+        share = table.of_reference_percent
+        lines += [f"Against the reference `{info['reference']}`: its smallest feasible pack "
+                  f"is Np {ref_least}, and {verdict}; at its smallest pack each seed flies "
+                  f"{share.min():.2f}..{share.max():.2f} % of the reference's {goal.metric} "
+                  "with at most as many cells.", ""]
+    return lines
+
+
 def _markdown(exp: Experiment, info: dict, seeds: pd.DataFrame, picks: pd.DataFrame,
-              surfaces: dict, gap: pd.DataFrame) -> str:
+              surfaces: dict, gap: pd.DataFrame, edge: pd.DataFrame) -> str:
     (o1, o2) = exp.objectives.items
     hv = seeds["hypervolume"]
     s = exp.search
@@ -204,6 +270,8 @@ def _markdown(exp: Experiment, info: dict, seeds: pd.DataFrame, picks: pd.DataFr
     for name, rows in view.groupby("pick", sort=False):
         lines.append(f"| {name} | " + " | ".join(_spread(rows[c]) for c in view.columns[2:])
                      + " |")
+    if edge is not None:
+        lines += [""] + _small_end_lines(exp, info, edge)[:-1]
     hv_of = {name: exp.objectives.hypervolume(points) for name, (_, points) in surfaces.items()}
     lines += ["", "## Attainment surfaces", "",
               "![attainment surfaces](attainment.png)", "",
@@ -234,8 +302,10 @@ def _markdown(exp: Experiment, info: dict, seeds: pd.DataFrame, picks: pd.DataFr
     return "\n".join(lines) + "\n"
 
 
-def summarise(folder: str | Path, experiment: Experiment, seeds: Sequence[int]) -> Study:
-    """Write the summary of the seeds' finished runs in ``folder`` and read it back."""
+def summarise(folder: str | Path, experiment: Experiment, seeds: Sequence[int],
+              reference: str | Path | None = None) -> Study:
+    """Write the summary of the seeds' finished runs in ``folder`` and read it back;
+    ``reference``: a run folder whose front the small-pack end is held against."""
     folder = Path(folder)
     runs = {seed: load_run(folder / f"seed_{seed:02d}") for seed in seeds}
     empty = [seed for seed, run in runs.items() if len(run.front) == 0]
@@ -257,6 +327,9 @@ def summarise(folder: str | Path, experiment: Experiment, seeds: Sequence[int]) 
     attainment = pd.concat(rows, ignore_index=True)
     gap = _gap_table(exp, fronts, surfaces)
     seed_table, picks = _seed_rows(runs)
+    pack_first = objectives.columns[0] == "f:n_cells"
+    edge = (small_end_table(runs, None if reference is None else load_run(reference))
+            if pack_first else None)
     write_frame_csv(folder / "attainment.csv", attainment)
     write_frame_csv(folder / "attainment_gap.csv", gap)
     write_frame_csv(folder / "seeds.csv", seed_table)
@@ -264,11 +337,12 @@ def summarise(folder: str | Path, experiment: Experiment, seeds: Sequence[int]) 
     info = {"kind": "study", "experiment": str(experiment.source), "seeds": list(seeds),
             "runs": {str(seed): f"seed_{seed:02d}" for seed in seeds},
             "objectives": list(objectives.names),
+            "reference": None if reference is None else str(reference),
             "files": {name: sha256_of(folder / name) for name in _FILES}}
     plots.save(plots.attainment_figure(exp, {seed: run.front for seed, run in runs.items()},
                                        {k: v[1] for k, v in surfaces.items()}, gap),
                folder, "attainment")
-    write_atomic(folder / "study.md", _markdown(exp, info, seed_table, picks, surfaces, gap))
+    write_atomic(folder / "study.md", _markdown(exp, info, seed_table, picks, surfaces, gap, edge))
     write_atomic(folder / "study.json", json.dumps(info, indent=2) + "\n")
     return load_study(folder)
 

@@ -10,7 +10,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "hlevo"
 #: hlevo's modules from the bottom layer up: each may import only modules before it.
 LAYERS = ("schema", "quantities", "physics", "config", "kernel", "model", "profile", "store",
-          "dominance", "runs", "plots", "report", "explore", "baseline", "api", "jobs", "study",
+          "dominance", "runs", "plots", "report", "edge", "explore", "baseline", "api", "jobs", "study",
           "compare", "sweep", "reproduce", "cli")
 
 

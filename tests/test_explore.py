@@ -64,7 +64,8 @@ def test_population_is_evaluated_in_one_kernel_call(gz, monkeypatch):
     algorithm = explore.make_algorithm(small(gz))
     state = explore.State(algorithm, {})
     assert explore.explore(state)
-    assert len(calls) == 8 and sum(calls) == state.n_eval
+    assert calls[:8] == [24] * 8 and sum(calls) == state.n_eval  # NSGA-II, then the edge
+    assert len(calls) > 8 and max(calls[8:]) <= len(state.X[8]) <= state.n_eval
     gen, X, F, G = state.arrays()
     assert np.all(X[:, -1] == np.round(X[:, -1]))  # whole Np throughout
     assert np.all((X[:, -1] >= 1) & (X[:, -1] <= gz.pack.n_parallel_max))
@@ -116,7 +117,8 @@ def test_run_folder_and_front_rows_resimulate(gz, tmp_path):
                  "pareto.svg", "hypervolume.png", "hypervolume.svg"):
         assert (tmp_path / "run" / name).stat().st_size > 0, name
     info = json.loads((tmp_path / "run" / "run.json").read_text())
-    assert info["n_eval"] == len(run.evaluations) == 40 * 15
+    assert info["n_eval"] == len(run.evaluations)
+    assert (run.evaluations.stage == "nsga2").sum() == 40 * 15  # and the edge stage's
     assert [h["generation"] for h in info["history"]] == list(range(1, 16))
     assert set(info["versions"]) >= {"numpy", "numba", "pymoo"}
     front = run.front

@@ -197,6 +197,22 @@ def test_conclusion_names_who_dominates_whom_and_where():
     assert "Of b's 3 designs (Np 10..40), 1 (33.3 %) is dominated by a's, at Np 20." in text
 
 
+def test_conclusion_says_first_who_reaches_the_smaller_pack(gz):
+    """A front that reaches a smaller feasible pack, or flies more at the smallest one, is
+    named before anything else, whatever the hypervolumes say."""
+    table = pd.DataFrame({"run": ["explorer", "baseline"], "hypervolume": [0.3, 0.2]})
+    fronts = {"explorer": np.array([[24.0, -20.0], [30.0, -25.0]]),
+              "baseline": np.array([[23.0, -18.0], [30.0, -24.0]])}
+    n_parallel = {"explorer": np.array([24, 30]), "baseline": np.array([23, 30])}
+    text = conclusion(table, fronts, n_parallel, gz.objectives)
+    assert text.startswith("**The smallest feasible pack, Np 23, is reached by baseline only; "
+                           "explorer stops at Np 24.**\n\n**explorer** has the largest")
+    fronts["explorer"][0, 0], n_parallel["explorer"][0] = 23.0, 23
+    text = conclusion(table, fronts, n_parallel, gz.objectives)
+    assert text.startswith("Every front reaches the same smallest feasible pack, Np 23.\n\n"
+                           "At Np 23, explorer flies the most accel_norm: 20 (baseline 18 (90.00 %)).")
+
+
 def test_compare_of_two_tiny_runs_states_its_conclusion(tiny, gz, tmp_path, capsys):
     other = run_explorer(small(gz, population=24, generations=3, seed=5), tmp_path / "short")
     out = tmp_path / "cmp"

@@ -114,7 +114,15 @@ def test_a_rerun_keeps_the_seeds_and_compare_reads_a_study(studies, tmp_path, ca
     assert main(["study", str(exp_file), "--seeds", "1-3", "--out", str(study.path),
                  "--quiet"]) == 0
     assert (study.path / "seed_01" / "run.json").stat().st_mtime_ns == stamp
-    assert "## Hypervolume" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "## Hypervolume" in printed and "**No reference front was given**" in printed
+    # against a reference: here seed 2's own run, so seed 2 flies 100 % of it
+    assert main(["study", str(exp_file), "--seeds", "1-3", "--out", str(study.path),
+                 "--quiet", "--reference", str(study.path / "seed_02")]) == 0
+    printed = capsys.readouterr().out
+    assert "No reference front" not in printed and "Against the reference" in printed
+    seed2 = load_study(study.path).runs[2].front
+    assert f"is Np {seed2.n_parallel.min()}," in printed
     table = compare_runs([study.path, study.path / "seed_02"], tmp_path / "cmp")
     assert list(table.kind) == ["study", "nsga2"]
     median = load_study(study.path).surface("median")
