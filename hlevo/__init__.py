@@ -12,7 +12,8 @@ The layers, each importing only those above it::
     dominance   fronts and picks: O1, O2, knee, pseudo-weights
     runs        a run folder read back: load_run, Run (picks, designs, diagnosis)
     plots       figures                                      report  report.md
-    explore     NSGA-II                                      baseline  the paper's method
+    edge        the smallest packs, one Np at a time (pymoo GA)
+    explore     NSGA-II, then the edge stage                 baseline  the paper's method
     api         run: the main job in one call
     compare, sweep, reproduce, cli
 

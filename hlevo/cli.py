@@ -83,9 +83,10 @@ def _overrides(args) -> dict:
             out[key.strip()] = yaml.safe_load(value)
         except yaml.YAMLError:
             raise ConfigError("--set", key.strip(), f"{value!r} is not a YAML value") from None
-    for key, value in (("search.seed", args.seed), ("search.generations", args.generations)):
+    for key in ("seed", "generations"):  # hlevo run's shorthands
+        value = getattr(args, key, None)
         if value is not None:
-            out[key] = value
+            out[f"search.{key}"] = value
     return out
 
 
@@ -194,7 +195,7 @@ def _solve_printer(quiet: bool):
 def _cmd_baseline(args) -> int:
     from .baseline import run_baseline, run_epsilon
 
-    exp = load_experiment(args.experiment)
+    exp = load_experiment(args.experiment, _overrides(args))
     if args.method == "epsilon":
         if args.profile is not None:
             raise ConfigError(args.experiment, "--profile", "the epsilon-constraint method "
@@ -354,6 +355,8 @@ def build_parser() -> argparse.ArgumentParser:
                       help="decision variables: one acceleration per step, or the explorer's "
                       "splines (default: baseline.profile)")
     base.add_argument("--quiet", action="store_true", help="no per-solve lines")
+    base.add_argument("--set", action="append", metavar="KEY=VALUE", help="change a value of "
+                      "the experiment, as for run (baseline.max_iter=300)")
     base.set_defaults(func=_cmd_baseline)
     cmp_ = sub.add_parser("compare", help="indicators and an overlay of several runs' fronts")
     cmp_.add_argument("runs", nargs="+", help="run folders")

@@ -47,8 +47,8 @@ __all__ = ["EdgeSolve", "Evaluations", "FixedNp", "edge_applies", "search_edge"]
 
 #: Designs with Np in [n + 1, n + NEAR] start one of the searches at n.
 NEAR = 3
-#: Passes over the smallest packs: the second starts each from its neighbours' results.
-SWEEPS = 2
+#: Passes over the smallest packs: each after the first starts from its neighbours' results.
+SWEEPS = 3
 #: Random profiles of each kind (:func:`_fresh`) per GA run, in populations.
 FRESH = 2
 
@@ -176,9 +176,9 @@ def _best_at(e: Evaluations, k: int, m: int, population: int) -> np.ndarray:
 
 def _solve(evaluator: Evaluator, pool: Evaluations, n: int, found: dict[int, np.ndarray],
            zones: list[np.ndarray], phase: str, before: float | None, k: int,
-           population: int, generations: int, seed: int) -> EdgeSolve:
-    """The three GA runs at Np ``n`` of the module's description; ``found``: the stage's
-    feasible designs so far, per Np."""
+           population: int, generations: int, seed: int, fresh: bool) -> EdgeSolve:
+    """The GA runs at Np ``n`` of the module's description (without random profiles
+    unless ``fresh``); ``found``: the stage's feasible designs so far, per Np."""
     t0 = time.perf_counter()
     n_genes = pool.X.shape[1] - 1
     problem = FixedNp(evaluator, n, n_genes, pool.G.shape[1], k)
@@ -186,8 +186,11 @@ def _solve(evaluator: Evaluator, pool: Evaluations, n: int, found: dict[int, np.
     here = np.vstack([_best_at(pool, k, n, population), found.get(n - 1, empty)])
     above = np.vstack([found.get(n + 1, empty)] + [_best_at(pool, k, m, population)
                                                    for m in range(n + 1, n + NEAR + 1)])
-    fresh = _fresh(np.random.default_rng([seed, n]), FRESH * population, n_genes, zones)
-    for start in (here, above, fresh):
+    starts = [here, above]
+    if fresh:
+        starts.append(_fresh(np.random.default_rng([seed, n]), FRESH * population, n_genes,
+                             zones))
+    for start in starts:
         if len(start):
             _ga(problem, np.unique(start, axis=0), population, generations, seed)
     e = Evaluations.join(problem.seen)
@@ -208,13 +211,13 @@ def search_edge(evaluator: Evaluator, archive: Evaluations, k: int, zones: list[
     n_min = int(archive.X[ok, -1].min())
     solves, found = [], {}
 
-    def solve(n, phase):
+    def solve(n, phase, fresh=True):
         if stop():
             raise _Stopped
         pool = Evaluations.join([archive] + [s.evaluations for s in solves])
         s = _solve(evaluator, pool, n, found, zones, phase,
                    _best(archive.at(archive.X[:, -1] == n), k), k, population, generations,
-                   seed)
+                   seed, fresh)
         feasible = s.evaluations.at(np.all(s.evaluations.G <= 0.0, axis=1))
         found[n] = feasible.X[np.argsort(feasible.F[:, k], kind="stable")[:population], :-1]
         solves.append(s)
@@ -226,9 +229,9 @@ def search_edge(evaluator: Evaluator, archive: Evaluations, k: int, zones: list[
         n = n_min - 1
         while n >= n_parallel_min and solve(n, "down").best is not None:
             n_min, n = n, n - 1
-        for _ in range(SWEEPS):
+        for sweep in range(SWEEPS):  # random profiles in the first only
             for n in range(n_min, min(n_min + packs, n_parallel_max + 1)):
-                solve(n, "up")
+                solve(n, "up", fresh=sweep == 0)
     except _Stopped:
         return None
     return solves

@@ -94,7 +94,8 @@ def test_overrides_are_applied_and_recorded(tiny, gz):
     exp = run.experiment
     assert (exp.search.population_size, exp.pack.n_parallel_max, exp.search.seed,
             exp.search.generations) == (16, 80, 5, 4)
-    assert run.info["n_eval"] == 64 and run.front["n_parallel"].max() <= 80
+    assert (run.evaluations.stage == "nsga2").sum() == 64  # 16 x 4, then the edge stage's
+    assert run.info["n_eval"] == len(run.evaluations) and run.front["n_parallel"].max() <= 80
     config = (tiny / "config.yaml").read_text()
     assert "# --set search.population_size=16\n# --set pack.n_parallel_max=80\n" in config
     assert "# --set search.seed=5\n# --set search.generations=4\n" in config

@@ -32,7 +32,7 @@ def test_edge_stage_reaches_smaller_packs_and_never_loses_a_design(gz):
     smallest = min(s.n_parallel for s in solves if s.best is not None) if len(down) > 1 else n0
     assert smallest < n0  # this budget leaves NSGA-II a few Np short of the edge
     up = [s.n_parallel for s in solves if s.phase == "up"]
-    assert up == list(range(smallest, smallest + 3)) * 2  # two sweeps
+    assert up == list(range(smallest, smallest + 3)) * 3  # three sweeps
     for s in solves:
         e = s.evaluations
         assert np.all(e.X[:, -1] == s.n_parallel)
