@@ -1,6 +1,15 @@
 """The small-pack end before and after the edge stage, from seed studies.
 
     python benchmarks/bench_edge.py runs/geneva_zurich_study [runs/route_500km_study ...]
+    python benchmarks/bench_edge.py --below experiments/geneva_zurich.yaml runs/REFERENCE
+
+``--below``: the gradient method one Np below a reference's smallest pack: the relaxed
+minimum-cells solves (w = 1, Np continuous, from the constant starts of
+``baseline.a_init_m_s2``: the bound ``hlevo baseline --method epsilon`` starts its grid at);
+with ``--fixed`` also the epsilon-constraint solve at that Np from the constant starts and
+from the reference's design at its smallest pack, each capped at ``--cpu`` seconds of
+IPOPT's CPU time (minutes of wall time: IPOPT does not converge there), every result
+re-simulated by the kernel.
 
 For each study folder (``hlevo study EXPERIMENT --seeds 1-8``, with ``--reference RUN`` for
 the reference columns), per seed and then as ranges over the seeds: the smallest feasible
@@ -85,11 +94,42 @@ def summary(name: str, t: pd.DataFrame) -> str:
     return "\n".join(lines)
 
 
+def below(experiment: str, reference: str, cpu_s: float, fixed: bool) -> None:
+    import hlevo
+    from hlevo.baseline import EPSILON_W, WARM_START, WeightedSumNLP
+
+    exp, ref = hlevo.load_experiment(experiment), load_run(reference)
+    n = int(ref.front.n_parallel.min()) - 1
+    cap = {"max_cpu_time": float(cpu_s)}
+    nlp = WeightedSumNLP(exp, "steps", exp.baseline.max_iter, ipopt=cap)
+    warm = WeightedSumNLP(exp, "steps", exp.baseline.max_iter, ipopt={**WARM_START, **cap})
+    print(f"{exp.name}: the gradient method one Np below {reference}'s smallest pack ({n + 1})")
+    for a in exp.baseline.a_init_m_s2:
+        s = nlp.solve(1.0, a, exp.pack.n_parallel_max * nlp.n_series, start="min cells")
+        print(f"  relaxed min cells from constant {a:g}: {s.status}, {s.iterations} it, "
+              f"{s.seconds:.1f} s, Np {s.n_parallel_continuous:.3f}")
+    if not fixed:
+        return
+    row = ref.front.index[ref.front.n_parallel == n + 1][0]
+    starts = [(f"constant {a:g}", nlp, a, None) for a in exp.baseline.a_init_m_s2]
+    starts.append((f"{reference} Np {n + 1}", warm, 0.0, ref.accel(row)))
+    for label, solver, a, accel in starts:
+        s = solver.solve(EPSILON_W, a, 0.0, n_parallel=n, accel=accel, start=label)
+        ok = s.success and bool(hlevo.simulate(exp, s.accel_m_s2, n).metrics["feasible"])
+        print(f"  Np {n} from {label}: {s.status}, {s.iterations} it, {s.seconds:.1f} s, "
+              f"{'feasible' if ok else 'no feasible design'}")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("studies", nargs="+", help="study folders")
+    parser.add_argument("studies", nargs="*", help="study folders")
     parser.add_argument("--seeds", action="store_true", help="also print the per-seed table")
+    parser.add_argument("--below", nargs=2, metavar=("EXPERIMENT", "REFERENCE"))
+    parser.add_argument("--fixed", action="store_true", help="with --below: the fixed-Np solves")
+    parser.add_argument("--cpu", type=float, default=30.0, help="IPOPT's limit per solve [s]")
     args = parser.parse_args()
+    if args.below:
+        below(*args.below, args.cpu, args.fixed)
     for path in args.studies:
         study = load_study(path)
         table = seed_rows(study)

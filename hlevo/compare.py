@@ -81,10 +81,10 @@ def small_end(fronts: dict, n_parallel: dict, objectives) -> list[str]:
         value = {a: goal.sign * fronts[a][n_parallel[a] == least, 1].min() for a in first}
         order = sorted(first, key=lambda a: goal.sign * value[a])
         top = order[0]
-        rest = ", ".join(f"{a} {value[a]:.4g} ({100 * value[a] / value[top]:.2f} %)"
+        rest = "; ".join(f"{a} {value[a]:.4g} ({100 * value[a] / value[top]:.2f} %)"
                          for a in order[1:])
         lines.append(f"At Np {least}, {top} flies the {'most' if goal.maximise else 'least'} "
-                     f"{goal.metric}: {value[top]:.4g} ({rest}).")
+                     f"{goal.metric}, {value[top]:.4g}; {rest}.")
     return lines
 
 

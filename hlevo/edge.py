@@ -94,7 +94,7 @@ class EdgeSolve:
         if self.best is None:
             return head + "no feasible design"
         was = "none" if self.before is None else f"{sign * self.before:.4g}"
-        return head + f"best {label} {sign * self.best:.4g} (NSGA-II: {was})"
+        return head + f"best {label} {sign * self.best:.4g} (NSGA-II's: {was})"
 
     def as_dict(self) -> dict:
         return {"phase": self.phase, "n_parallel": self.n_parallel,
@@ -197,8 +197,9 @@ def _solve(evaluator: Evaluator, pool: Evaluations, n: int, found: dict[int, np.
     return EdgeSolve(phase, n, e, _best(e, k), before, time.perf_counter() - t0)
 
 
-def search_edge(evaluator: Evaluator, archive: Evaluations, k: int, zones: list[np.ndarray], n_parallel_min: int, n_parallel_max: int, packs: int,
-                population: int, generations: int, seed: int,
+def search_edge(evaluator: Evaluator, archive: Evaluations, k: int, zones: list[np.ndarray],
+                n_parallel_min: int, n_parallel_max: int, packs: int, population: int,
+                generations: int, seed: int,
                 stop: Callable[[], bool] = lambda: False,
                 on_solve: Callable[[EdgeSolve], None] | None = None) -> list[EdgeSolve] | None:
     """The edge stage over the evaluations ``archive``, for objective ``k`` (minimised, as

@@ -28,8 +28,8 @@ from pymoo.operators.mutation.pm import PM
 
 from . import plots, store
 from .config import Experiment
-from .edge import EdgeSolve, Evaluations, edge_applies, search_edge
 from .dominance import front_indices
+from .edge import EdgeSolve, Evaluations, edge_applies, search_edge
 from .model import Evaluation, evaluate
 from .profile import design_space
 from .quantities import CONSTRAINTS, constraint_matrix

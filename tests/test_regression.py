@@ -122,6 +122,20 @@ EPSILON = {
 }
 
 
+#: The small-pack end, where O1 and O2 choose: the smallest feasible Np that any method finds,
+#: and per Np there the best ||a||_2 of the epsilon-constraint reference started from the
+#: best of seeds 1-8 (``hlevo baseline ... --method epsilon --np N,N+1 --start-from``;
+#: docs/results.md#the-small-pack-end-the-edge-stage) with the share of it that every one of
+#: seeds 1-8 reaching that Np flies there (measured, quoted), rounded down. The default
+#: run's smallest Np must be one of them, with that share.
+SMALL_END = {
+    "geneva_zurich": {17: (19.72, 0.995)},  # seeds 1-8: Np 17, 99.85-100.00 %
+    "route_500km": {25: (20.78, 0.995)},    # seeds 1-8: Np 25, 99.54-99.94 %
+    "route_1000km": {40: (15.13, 0.96),     # seed 1: Np 40, 96.67 %
+                     41: (22.57, 0.99)},    # seeds 2-8: Np 41, 99.03-100.19 %
+}
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", HYPERVOLUME)
 def test_main_job_front(name, tmp_path):
@@ -141,6 +155,10 @@ def test_main_job_front(name, tmp_path):
         assert run.simulate(i).metrics["feasible"]
     for n, best in EPSILON.get(name, {}).items():  # at the reference at every Np
         assert front.accel_norm[front.n_parallel <= n].max() >= 0.99 * best, n
+    n = int(front.n_parallel.min())  # the small end: the edge stage's
+    assert n in SMALL_END[name]
+    reference, share = SMALL_END[name][n]
+    assert front.accel_norm[front.n_parallel == n].max() >= share * reference
     # the paper's dominant design: O1's pick and the w = 100 pick are small packs flying
     # close to the time limit (seeds 1-4: T_avg >= 0.97 T_max)
     o1 = front.loc[{p.name: p.row for p in pick_designs(front)}["O1"]]
