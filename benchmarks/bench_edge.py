@@ -28,7 +28,7 @@ import pandas as pd
 from hlevo.dominance import pick_designs
 from hlevo.quantities import CONSTRAINTS
 from hlevo.runs import load_run
-from hlevo.study import load_study
+from hlevo.study import load_study, small_end_table
 
 
 def _smallest(frame: pd.DataFrame) -> tuple[int, float]:
@@ -39,19 +39,14 @@ def _smallest(frame: pd.DataFrame) -> tuple[int, float]:
     return n, float(-ok.loc[ok.n_parallel == n, "f:-accel_norm"].min())
 
 
-def _best_up_to(front: pd.DataFrame, n: int) -> float:
-    rows = front[front.n_parallel <= n]
-    return float(rows.accel_norm.max()) if len(rows) else float("nan")
-
-
 def seed_rows(study) -> pd.DataFrame:
     reference = study.info.get("reference")
-    ref = load_run(reference) if reference else None
+    ends = small_end_table(study.runs, load_run(reference) if reference else None)
     rows = []
-    for seed, run in study.runs.items():
+    for (seed, run), end in zip(study.runs.items(), ends.itertuples()):
         ev = run.evaluations
         n0, a0 = _smallest(ev[ev.stage == "nsga2"])
-        n1, a1 = _smallest(ev)
+        n1, a1 = end.smallest_np, end.accel_norm  # the whole run's
         o1 = run.front.loc[{p.name: p.row for p in pick_designs(run.front)}["O1"]]
         edge = run.info.get("edge") or []
         seconds = sum(e["seconds"] for e in edge)
@@ -59,9 +54,9 @@ def seed_rows(study) -> pd.DataFrame:
                "o1_np": int(o1.n_parallel), "o1_accel": float(o1.accel_norm),
                "edge_designs": sum(e["n_eval"] for e in edge), "edge_s": seconds,
                "edge_share": seconds / run.info["wall_time_s"]}
-        if ref is not None:
-            row["ref_np"] = int(ref.front.n_parallel.min())
-            row["of_ref"] = a1 / _best_up_to(ref.front, n1)
+        if reference:
+            row["ref_np"] = end.reference_smallest_np
+            row["of_ref"] = end.of_reference_percent / 100
         rows.append(row)
     return pd.DataFrame(rows)
 

@@ -76,9 +76,10 @@ def small_end(fronts: dict, n_parallel: dict, objectives) -> list[str]:
     lines = [f"**The smallest feasible pack, Np {least}, is reached by {by} only; "
              f"{', '.join(short)}.**" if short else
              f"Every front reaches the same smallest feasible pack, Np {least}."]
-    goal = list(objectives)[1] if len(objectives) == 2 and objectives.columns[0] == "f:n_cells" else None
-    if goal is not None and len(first) > 1:
-        value = {a: goal.sign * fronts[a][n_parallel[a] == least, 1].min() for a in first}
+    k = objectives.at_fixed_pack
+    if k is not None and len(first) > 1:
+        goal = objectives.items[k]
+        value = {a: goal.sign * fronts[a][n_parallel[a] == least, k].min() for a in first}
         order = sorted(first, key=lambda a: goal.sign * value[a])
         top = order[0]
         rest = "; ".join(f"{a} {value[a]:.4g} ({100 * value[a] / value[top]:.2f} %)"

@@ -43,7 +43,7 @@ from pymoo.operators.crossover.sbx import SBX
 from pymoo.operators.mutation.pm import PM
 from pymoo.optimize import minimize
 
-__all__ = ["EdgeSolve", "Evaluations", "FixedNp", "edge_applies", "search_edge"]
+__all__ = ["EdgeSolve", "Evaluations", "FixedNp", "search_edge"]
 
 #: Designs with Np in [n + 1, n + NEAR] start one of the searches at n.
 NEAR = 3
@@ -124,12 +124,6 @@ class FixedNp(Problem):
 
 class _Stopped(Exception):
     """``stop()`` asked the stage to end between two solves."""
-
-
-def edge_applies(columns: list[str]) -> int | None:
-    """The index of the objective the edge stage optimises at fixed Np, or None: it needs
-    two objectives, the pack's size first (``f:n_cells``)."""
-    return 1 if len(columns) == 2 and columns[0] == "f:n_cells" else None
 
 
 def _rank(e: Evaluations, k: int) -> np.ndarray:

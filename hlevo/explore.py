@@ -29,7 +29,7 @@ from pymoo.operators.mutation.pm import PM
 from . import plots, store
 from .config import Experiment
 from .dominance import front_indices
-from .edge import EdgeSolve, Evaluations, edge_applies, search_edge
+from .edge import EdgeSolve, Evaluations, search_edge
 from .model import Evaluation, evaluate
 from .profile import design_space
 from .quantities import CONSTRAINTS, constraint_matrix
@@ -112,18 +112,10 @@ class State:
     history: list[dict] = field(default_factory=list)  # per generation
     elapsed_s: float = 0.0
     edge: list[dict] | None = None  # per edge solve (hlevo.edge); None: not run yet
-    n_nsga2_batches: int | None = None  # batches of X, F, G before the edge stage's
 
     @property
     def n_eval(self) -> int:
         return int(sum(len(x) for x in self.X))
-
-    def stages(self) -> np.ndarray:
-        """Per evaluation, the stage that made it: ``nsga2`` or ``edge``."""
-        first = getattr(self, "n_nsga2_batches", None)  # absent from older checkpoints
-        first = len(self.X) if first is None else first
-        return np.array(["nsga2"] * sum(len(x) for x in self.X[:first])
-                        + ["edge"] * sum(len(x) for x in self.X[first:]), dtype=object)
 
     def arrays(self):
         """All evaluations so far: generation, X, F, G."""
@@ -231,7 +223,7 @@ def explore(state: State, on_generation: Callable[[State, Progress], None] | Non
                                               share, hv, state.elapsed_s))
             if checkpoint is not None and gen % every == 0:
                 checkpoint(state)
-        if not algorithm.has_next() and getattr(state, "edge", None) is None:
+        if not algorithm.has_next() and state.edge is None:  # older checkpoints: the default
             run_edge(state, lambda: stop.requested, on_edge)
     return not algorithm.has_next() and state.edge is not None
 
@@ -244,7 +236,7 @@ def run_edge(state: State, stop: Callable[[], bool] = lambda: False,
     problem = state.algorithm.problem
     experiment = problem.experiment
     objectives = experiment.objectives
-    k = edge_applies(objectives.columns)
+    k = objectives.at_fixed_pack
     t0 = time.perf_counter()
     solves = []
     if k is not None:
@@ -260,10 +252,9 @@ def run_edge(state: State, stop: Callable[[], bool] = lambda: False,
                              stop, report)
         if solves is None:
             return
-    state.n_nsga2_batches = len(state.X)
     for s in solves:
         e = s.evaluations
-        state.generations.append(np.full(len(e.X), experiment.search.generations))
+        state.generations.append(np.full(len(e.X), experiment.search.generations + 1))
         state.X.append(e.X)
         state.F.append(e.F)
         state.G.append(e.G)
@@ -277,7 +268,9 @@ def evaluations_frame(state: State) -> pd.DataFrame:
     gen, X, F, G = state.arrays()
     frame = pd.DataFrame(X, columns=problem.space.names)
     frame.insert(0, "generation", gen)
-    frame.insert(1, "stage", state.stages())
+    # the edge stage's evaluations carry the generation after NSGA-II's last (run_edge)
+    edge = gen > problem.experiment.search.generations
+    frame.insert(1, "stage", np.where(edge, "edge", "nsga2").astype(object))
     for k, column in enumerate(problem.experiment.objectives.columns):
         frame[column] = F[:, k]
     for k, name in enumerate(CONSTRAINTS):
@@ -326,7 +319,7 @@ def write_results(folder: Path, state: State, complete: bool) -> None:
         files=files, seed=s.seed,
         population_size=s.population_size, generations=s.generations,
         generations_done=len(state.history), wall_time_s=round(state.elapsed_s, 3),
-        n_eval=state.n_eval, n_front=len(front), edge=getattr(state, "edge", None),
+        n_eval=state.n_eval, n_front=len(front), edge=state.edge,
         diagnosis=None if diagnosis is None else diagnosis.as_dict(), history=state.history)
     if diagnosis is None:
         plots.save(plots.pareto_figure(experiment, evals, front), folder, "pareto")

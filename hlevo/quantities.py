@@ -193,6 +193,12 @@ class Objectives:
     def columns(self) -> list[str]:
         return [o.column for o in self.items]
 
+    @property
+    def at_fixed_pack(self) -> int | None:
+        """The index of the objective that a pack size's best design is best in: with two
+        objectives, the pack size (``n_cells``, minimised) first, the other one; else None."""
+        return 1 if len(self.items) == 2 and self.items[0].name == "n_cells" else None
+
     def F(self, metrics: Mapping[str, np.ndarray]) -> np.ndarray:
         """(designs, objectives) to minimise, from metrics (arrays or DataFrame columns)."""
         return np.column_stack([o.sign * np.asarray(metrics[o.metric], dtype=float)

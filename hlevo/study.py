@@ -327,9 +327,8 @@ def summarise(folder: str | Path, experiment: Experiment, seeds: Sequence[int],
     attainment = pd.concat(rows, ignore_index=True)
     gap = _gap_table(exp, fronts, surfaces)
     seed_table, picks = _seed_rows(runs)
-    pack_first = objectives.columns[0] == "f:n_cells"
     edge = (small_end_table(runs, None if reference is None else load_run(reference))
-            if pack_first else None)
+            if objectives.at_fixed_pack is not None else None)
     write_frame_csv(folder / "attainment.csv", attainment)
     write_frame_csv(folder / "attainment_gap.csv", gap)
     write_frame_csv(folder / "seeds.csv", seed_table)

@@ -5,6 +5,7 @@ import signal
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import EXPERIMENTS
 from test_explore import small
 
 import hlevo
@@ -49,6 +50,8 @@ def test_edge_designs_join_the_front_and_resimulate(gz, tmp_path):
     assert edge and {e["phase"] for e in edge} <= {"down", "up"}
     ev = run.evaluations
     assert set(ev.stage) == {"nsga2", "edge"}
+    assert ev.generation[ev.stage == "edge"].min() == 10 + 1  # after NSGA-II's last, 10
+    assert ev.generation[ev.stage == "nsga2"].max() == 10
     assert run.info["n_eval"] == len(ev) == 30 * 10 + sum(e["n_eval"] for e in edge)
     smallest = run.front.n_parallel.min()
     best = max(e["best"] is not None and -e["best"] for e in edge if e["n_parallel"] == smallest)
@@ -88,7 +91,6 @@ def test_edge_budget_follows_the_search_budget_unless_given(gz):
     assert small(gz, edge_population=7, edge_generations=0).search.edge_budget == (7, 0)
 
 
-def test_edge_settings_are_validated(tmp_path):
-    from conftest import EXPERIMENTS
+def test_edge_settings_are_validated():
     with pytest.raises(hlevo.ConfigError, match="edge_packs: -1 is outside"):
         hlevo.load_experiment(EXPERIMENTS["geneva_zurich"], {"search.edge_packs": -1})
