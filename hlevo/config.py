@@ -467,17 +467,8 @@ class Search(FromDict):
     objectives: tuple[str, ...] = ("n_cells", "-accel_norm")
     checkpoint_every: int = num(0, 1e6, default=10)
     edge_packs: int = num(0, 1e4, lo_open=False, default=3)
-    edge_population: int | None = num(3, 1e6, default=None)
-    edge_generations: int | None = num(0, 1e6, lo_open=False, default=None)
-
-    @property
-    def edge_budget(self) -> tuple[int, int]:
-        """Population and generations of each GA run of the edge stage (:mod:`hlevo.edge`):
-        given, or a sixth of NSGA-II's population (at least 10) and a twelfth of its
-        generations (at least 5)."""
-        pop = self.edge_population or max(10, self.population_size // 6)
-        gens = self.edge_generations
-        return pop, max(5, self.generations // 12) if gens is None else gens
+    edge_knots: dict[str, int] = field(default_factory=dict)
+    edge_iterations: int = num(0, 1e5, lo_open=False, default=100)
 
     def _check(self, err):
         if self.profile not in ("spline", "arcs"):
@@ -554,6 +545,12 @@ class Experiment(FromDict):
                 err(f"search.knots.{key}", f"not a propelled zone; allowed: {', '.join(names)}")
             if value < 1:
                 err(f"search.knots.{key}", f"needs at least 1 knot, got {value}")
+        for key, value in self.search.edge_knots.items():
+            if key not in names:
+                err(f"search.edge_knots.{key}", f"not a propelled zone; allowed: "
+                    f"{', '.join(names)}")
+            if value < 1:
+                err(f"search.edge_knots.{key}", f"needs at least 1 knot, got {value}")
         for key, value in self.search.arcs.items():
             if key not in names:
                 err(f"search.arcs.{key}", f"not a propelled zone; allowed: {', '.join(names)}")

@@ -1,32 +1,33 @@
-"""The edge stage: the small-pack end of the front, searched one pack size at a time.
+"""The edge stage: the small-pack end of the front, polished one pack size at a time.
 
 NSGA-II spreads its effort along the whole front, and its smallest feasible pack is carried
 by the one individual at the front's end: whether a seed reaches the last `Np`, and how
 well it flies it, is a draw. That end is where the paper's dominance metrics O1 and O2
-choose. After the generations the explorer therefore searches it with `Np` fixed:
+choose, and where the optima leave the arcs' shapes: their current tapers within a zone
+(docs/results.md). After the generations the explorer therefore solves it with `Np` fixed,
+by a gradient method over a profile family that holds those shapes,
+:class:`hlevo.profile.BlendSpace`:
 
-1. **down**: from the smallest feasible `Np` of all evaluations, `Np − 1`, `Np − 2`, … are
-   searched until one has no feasible design. In the paper's model more cells relax every
-   limit (a profile that flies `Np` flies `Np + 1`), so a pack size without a design means
-   none below it has one either; with a propulsion rating that holds only nearly;
-2. **up**: the performance objective (the second; the first is the pack size) is maximised
-   at the ``search.edge_packs`` smallest feasible `Np`, in :data:`SWEEPS` passes.
+1. **front**: the ``search.edge_packs`` smallest `Np` NSGA-II reached, from the largest of
+   them down to its smallest;
+2. **below**: then `Np − 1`, `Np − 2`, … below it, until one ends without a feasible design.
 
-Each pack size gets three runs of pymoo's single-objective GA (SBX, polynomial mutation,
-binary tournament by feasibility first, then the objective) over the profile genes with `Np`
-fixed, one kernel call per generation, from three kinds of start:
+Each pack size is solved from up to three starts: the stage's design of the pack above it
+(which breaks a limit at the smaller pack, and shows the solve where the limits bind), and
+NSGA-II's best designs at `Np` and `Np + 1`, taken into the family at `Np`
+(:meth:`~hlevo.profile.BlendSpace.genes_of`). Each solve is SciPy's SLSQP: maximise the
+performance objective (the second; the first is the pack size) subject to every margin of
+:func:`hlevo.quantities.margin_matrix` being at least :data:`MARGIN_TOL`, in at most
+``search.edge_iterations`` iterations, with gradients by forward differences in one kernel
+call per iteration. From an infeasible start it first seeks a feasible design alone. The
+pack size's design is the best feasible one that any of its solves evaluated; a pack whose
+solves find none ends the stage. This is a local method: that no solve found a design at a
+pack is not a proof that none exists (docs/results.md checks it against the gradient
+method's relaxed bound).
 
-- the best designs evaluated at that `Np` and the stage's designs of `Np − 1`;
-- the best designs of the next :data:`NEAR` pack sizes and the stage's of `Np + 1`, moved
-  to `Np`;
-- random profiles (:func:`_fresh`): NSGA-II's kind, and one arc alone in one zone.
-
-Under feasibility first the designs that already fly `Np` would win every tournament
-against the others, whose profiles are often the better ones once shrunk to fit or the
-only ones that fit at all: so they are searched apart. Every evaluation joins the run's
-archive: the front is the non-dominated set of all of them. The budget of each GA run is
-``search.edge_population`` × ``search.edge_generations``
-(:attr:`hlevo.config.Search.edge_budget`).
+Every design a solve evaluates (not its difference steps) joins the run's archive: the
+front is the non-dominated set of all. The stage is deterministic: a run stopped during it
+does it again whole.
 """
 
 from __future__ import annotations
@@ -36,30 +37,33 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from pymoo.algorithms.soo.nonconvex.ga import GA
-from pymoo.core.population import Population
-from pymoo.core.problem import Problem
-from pymoo.operators.crossover.sbx import SBX
-from pymoo.operators.mutation.pm import PM
-from pymoo.optimize import minimize
+from scipy.optimize import minimize
+from threadpoolctl import threadpool_limits
 
-__all__ = ["EdgeSolve", "Evaluations", "FixedNp", "search_edge"]
+__all__ = ["EdgeSolve", "Evaluations", "polish", "search_edge"]
 
-#: Designs with Np in [n + 1, n + NEAR] start one of the searches at n.
-NEAR = 3
-#: Passes over the smallest packs: each after the first starts from its neighbours' results.
-SWEEPS = 3
-#: Random profiles of each kind (:func:`_fresh`) per GA run, in populations.
-FRESH = 2
+#: NSGA-II's designs at Np, Np + 1, ... that start a solve at Np.
+NEAR = 2
+#: The least relative margin a solve asks of every limit: its designs stay feasible when
+#: re-simulated (G <= 0), a margin far below any a review reads.
+MARGIN_TOL = 1e-9
+#: Forward-difference step of the genes, which lie in [0, 1].
+STEP = 1e-6
+#: SLSQP's tolerance on the relative change of the objective.
+FTOL = 1e-9
+#: Iterations a solve from an infeasible design spends on finding a feasible one.
+RESTORE = 30
 
 
 @dataclass(frozen=True)
 class Evaluations:
-    """Designs (genes, Np last) and what they give: pymoo's F and G."""
+    """Designs (genes, Np last) and what they give: pymoo's F and G, and the relative
+    margins M (:func:`hlevo.quantities.margin_matrix`; empty where not computed)."""
 
     X: np.ndarray
     F: np.ndarray
     G: np.ndarray
+    M: np.ndarray | None = None
 
     @staticmethod
     def join(parts) -> Evaluations:
@@ -70,27 +74,34 @@ class Evaluations:
     def at(self, mask) -> Evaluations:
         return Evaluations(self.X[mask], self.F[mask], self.G[mask])
 
+    @property
+    def feasible(self) -> np.ndarray:
+        return np.all(self.G <= 0.0, axis=1)
 
-#: Design vectors (designs, genes + Np) -> their evaluations, one kernel call.
+
+#: Design vectors (designs, genes + Np) -> their evaluations with margins, one kernel call.
 Evaluator = Callable[[np.ndarray], Evaluations]
 
 
 @dataclass(frozen=True)
 class EdgeSolve:
-    """One pack size of the edge stage: every design it evaluated, the best feasible value
-    of the objective it found (None: no feasible design) and NSGA-II's there."""
+    """One pack size of the edge stage: every design its solves evaluated, the best
+    feasible value of the objective among them (None: no feasible design), NSGA-II's there,
+    and how many solves and iterations it took."""
 
-    phase: str  # "down" or "up"
+    phase: str  # "front": a pack NSGA-II reached; "below": one below its smallest
     n_parallel: int
     evaluations: Evaluations
     best: float | None
     before: float | None
     seconds: float
+    starts: int = 0
+    iterations: int = 0
 
     def line(self, label: str, sign: float) -> str:
         """One progress line: ``label`` names the objective, ``sign`` turns F into its value."""
         head = (f"edge  Np {self.n_parallel:>4}  {self.phase:<4}  "
-                f"evals {len(self.evaluations.X):>6,}  {self.seconds:4.1f} s  ")
+                f"solves {self.starts}  iterations {self.iterations:>4}  {self.seconds:4.1f} s  ")
         if self.best is None:
             return head + "no feasible design"
         was = "none" if self.before is None else f"{sign * self.before:.4g}"
@@ -98,28 +109,9 @@ class EdgeSolve:
 
     def as_dict(self) -> dict:
         return {"phase": self.phase, "n_parallel": self.n_parallel,
-                "n_eval": len(self.evaluations.X), "best": self.best, "before": self.before,
+                "n_eval": len(self.evaluations.X), "solves": self.starts,
+                "iterations": self.iterations, "best": self.best, "before": self.before,
                 "seconds": round(self.seconds, 3)}
-
-
-class FixedNp(Problem):
-    """The profile genes of a design space with Np fixed: one objective, column ``k`` of F,
-    and every constraint. Every evaluation is kept in ``seen``."""
-
-    def __init__(self, evaluator: Evaluator, n_parallel: int, n_genes: int, n_constr: int,
-                 k: int):
-        self.evaluator, self.n_parallel, self.k = evaluator, n_parallel, k
-        self.seen: list[Evaluations] = []
-        super().__init__(n_var=n_genes, n_obj=1, xl=np.zeros(n_genes), xu=np.ones(n_genes),
-                         n_ieq_constr=n_constr)
-
-    def full(self, genes: np.ndarray) -> np.ndarray:
-        return np.hstack([genes, np.full((len(genes), 1), float(self.n_parallel))])
-
-    def _evaluate(self, X, out, *args, **kwargs):
-        e = self.evaluator(self.full(X))
-        self.seen.append(e)
-        out["F"], out["G"] = e.F[:, self.k:self.k + 1], e.G
 
 
 class _Stopped(Exception):
@@ -132,101 +124,123 @@ def _rank(e: Evaluations, k: int) -> np.ndarray:
 
 
 def _best(e: Evaluations, k: int) -> float | None:
-    ok = np.all(e.G <= 0.0, axis=1)
+    ok = e.feasible
     return float(e.F[ok, k].min()) if ok.any() else None
 
 
-def _fresh(rng: np.random.Generator, n: int, n_genes: int, zones: list[np.ndarray]
-           ) -> np.ndarray:
-    """Random profiles, ``n`` of each kind: genes raised to a power in [1, 20], as in
-    NSGA-II's first population (short, weak arcs); and for each zone, its genes uniform and
-    every other zone's zero (one arc anywhere in one zone, ``a_min`` elsewhere)."""
-    kinds = [rng.random((n, n_genes)) ** np.exp(rng.uniform(0.0, np.log(20.0), (n, 1)))]
-    for genes in zones:
-        one = np.zeros((n, n_genes))
-        one[:, genes] = rng.random((n, len(genes)))
-        kinds.append(one)
-    return np.vstack(kinds)
+def polish(evaluator: Evaluator, x0: np.ndarray, k: int, iterations: int
+           ) -> tuple[Evaluations, int]:
+    """SLSQP from the design vector ``x0`` (genes in [0, 1], Np last and fixed): minimise
+    objective ``k`` with every margin at least :data:`MARGIN_TOL`. From an infeasible
+    ``x0`` it first seeks a feasible design alone (the objective left out, at most
+    :data:`RESTORE` iterations, and no more than ``iterations``) and ends there if it
+    finds none. Returns every design it
+    evaluated (not its difference steps) and the iterations it took."""
+    n_parallel = x0[-1]
+    seen: list[Evaluations] = []
+    last: dict[bytes, Evaluations] = {}
+    grads: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
+
+    def full(U):
+        return np.hstack([U, np.full((len(U), 1), n_parallel)])
+
+    def at(u):  # the design u, evaluated once
+        key = u.tobytes()
+        if key not in last:
+            last.clear()
+            last[key] = evaluator(full(u[None]))
+            seen.append(last[key])
+        return last[key]
+
+    def grad(u):  # forward differences, every gene in one kernel call
+        key = u.tobytes()
+        if key not in grads:
+            step = np.where(u + STEP <= 1.0, STEP, -STEP)
+            e, base = evaluator(full(u + np.diag(step))), at(u)
+            grads.clear()
+            grads[key] = ((e.F[:, k] - base.F[0, k]) / step, (e.M - base.M[0]) / step[:, None])
+        return grads[key]
+
+    def slsqp(u, objective, gradient, maxiter):
+        return minimize(objective, u, jac=gradient, method="SLSQP",
+                        bounds=[(0.0, 1.0)] * len(u),
+                        constraints=[{"type": "ineq", "fun": lambda u: at(u).M[0] - MARGIN_TOL,
+                                      "jac": lambda u: grad(u)[1].T}],
+                        options={"maxiter": max(maxiter, 1), "ftol": FTOL})
+
+    u, nit = np.clip(x0[:-1], 0.0, 1.0), 0
+    # SLSQP's linear algebra on one BLAS thread: idle BLAS threads spin and take the cores
+    # from the kernel's threads, which made a solve four times slower on 2 cores
+    with threadpool_limits(limits=1, user_api="blas"):
+        if not at(u).feasible[0]:
+            res = slsqp(u, lambda u: 0.0, np.zeros_like, min(RESTORE, iterations))
+            nit += int(res.nit)
+            u = res.x
+            if not at(u).feasible[0]:
+                return Evaluations.join(seen), nit
+        scale = max(abs(float(at(u).F[0, k])), 1e-12)
+        res = slsqp(u, lambda u: at(u).F[0, k] / scale, lambda u: grad(u)[0] / scale,
+                    iterations)
+    return Evaluations.join(seen), nit + int(res.nit)
 
 
-def _ga(problem: FixedNp, start: np.ndarray, population: int, generations: int,
-        seed: int) -> None:
-    """pymoo's GA from the ``population`` best of ``start`` (genes, evaluated first)."""
-    e = problem.evaluator(problem.full(start))
-    problem.seen.append(e)
-    first = start[_rank(e, problem.k)[:population]]
-    algorithm = GA(pop_size=population, sampling=Population.new(X=first),
-                   crossover=SBX(eta=15, prob=0.9), mutation=PM(eta=20),
-                   eliminate_duplicates=True)
-    minimize(problem, algorithm, ("n_gen", generations), seed=seed, verbose=False)
-
-
-def _best_at(e: Evaluations, k: int, m: int, population: int) -> np.ndarray:
-    """The genes of the ``population`` best designs with Np ``m`` (feasibility first, then
-    objective ``k``, at Np ``m``)."""
+def _best_at(e: Evaluations, k: int, m: int, count: int) -> np.ndarray:
+    """The ``count`` best design vectors with Np ``m`` (feasibility first, then ``k``)."""
     here = e.at(e.X[:, -1] == m)
-    return here.X[_rank(here, k)[:population], :-1]
+    return here.X[_rank(here, k)[:count]]
 
 
-def _solve(evaluator: Evaluator, pool: Evaluations, n: int, found: dict[int, np.ndarray],
-           zones: list[np.ndarray], phase: str, before: float | None, k: int,
-           population: int, generations: int, seed: int, fresh: bool) -> EdgeSolve:
-    """The GA runs at Np ``n`` of the module's description (without random profiles
-    unless ``fresh``); ``found``: the stage's feasible designs so far, per Np."""
-    t0 = time.perf_counter()
-    n_genes = pool.X.shape[1] - 1
-    problem = FixedNp(evaluator, n, n_genes, pool.G.shape[1], k)
-    empty = pool.X[:0, :-1]
-    here = np.vstack([_best_at(pool, k, n, population), found.get(n - 1, empty)])
-    above = np.vstack([found.get(n + 1, empty)] + [_best_at(pool, k, m, population)
-                                                   for m in range(n + 1, n + NEAR + 1)])
-    starts = [here, above]
-    if fresh:
-        starts.append(_fresh(np.random.default_rng([seed, n]), FRESH * population, n_genes,
-                             zones))
-    for start in starts:
-        if len(start):
-            _ga(problem, np.unique(start, axis=0), population, generations, seed)
-    e = Evaluations.join(problem.seen)
-    return EdgeSolve(phase, n, e, _best(e, k), before, time.perf_counter() - t0)
-
-
-def search_edge(evaluator: Evaluator, archive: Evaluations, k: int, zones: list[np.ndarray],
-                n_parallel_min: int, n_parallel_max: int, packs: int, population: int,
-                generations: int, seed: int,
-                stop: Callable[[], bool] = lambda: False,
+def search_edge(evaluator: Evaluator, into_family: Callable[[np.ndarray, int], np.ndarray],
+                archive: Evaluations, k: int, n_parallel_min: int, n_parallel_max: int,
+                packs: int, iterations: int, stop: Callable[[], bool] = lambda: False,
                 on_solve: Callable[[EdgeSolve], None] | None = None) -> list[EdgeSolve] | None:
-    """The edge stage over the evaluations ``archive``, for objective ``k`` (minimised, as
-    pymoo minimises); ``zones``: the genes of each zone. Returns the solves in order, or
-    None when ``stop()`` said so between two of them (the stage is then run again whole: it
-    is deterministic)."""
-    ok = np.all(archive.G <= 0.0, axis=1)
+    """The edge stage over NSGA-II's evaluations ``archive``, for objective ``k``
+    (minimised, as pymoo minimises). ``evaluator`` takes design vectors of the stage's
+    family; ``into_family(X, n)`` turns NSGA-II's design vectors into them at Np ``n``.
+    Returns the solves in order, or None when ``stop()`` said so between two of them."""
+    ok = archive.feasible
     if not ok.any() or packs == 0:
         return []
     n_min = int(archive.X[ok, -1].min())
-    solves, found = [], {}
+    solves: list[EdgeSolve] = []
+    found: dict[int, np.ndarray] = {}  # the stage's best design vector per Np
 
-    def solve(n, phase, fresh=True):
+    def solve(n, phase):
         if stop():
             raise _Stopped
-        pool = Evaluations.join([archive] + [s.evaluations for s in solves])
-        s = _solve(evaluator, pool, n, found, zones, phase,
-                   _best(archive.at(archive.X[:, -1] == n), k), k, population, generations,
-                   seed, fresh)
-        feasible = s.evaluations.at(np.all(s.evaluations.G <= 0.0, axis=1))
-        found[n] = feasible.X[np.argsort(feasible.F[:, k], kind="stable")[:population], :-1]
+        t0 = time.perf_counter()
+        starts = [found[n + 1][None]] if n + 1 in found else []
+        nsga = np.vstack([_best_at(archive, k, m, 1) for m in range(n, n + NEAR)])
+        if len(nsga):
+            starts.append(into_family(nsga, n))
+        if not starts:  # nothing evaluated at or above this pack to start from
+            return None
+        starts = np.unique(np.vstack(starts), axis=0)
+        starts[:, -1] = n
+        parts, its = [], 0
+        for x0 in starts:
+            e, nit = polish(evaluator, x0, k, iterations)
+            parts.append(e)
+            its += nit
+        e = Evaluations.join(parts)
+        best = _best(e, k)
+        if best is not None:
+            found[n] = e.X[e.feasible][np.argmin(e.F[e.feasible, k])]
+        s = EdgeSolve(phase, n, e, best, _best(archive.at(archive.X[:, -1] == n), k),
+                      time.perf_counter() - t0, len(starts), its)
         solves.append(s)
         if on_solve is not None:
             on_solve(s)
         return s
 
     try:
+        # from the packs NSGA-II reached down to its smallest, each started from the
+        # design of the pack above it too, then below it until a pack has no design
+        for n in range(min(n_min + packs, n_parallel_max + 1) - 1, n_min - 1, -1):
+            solve(n, "front")
         n = n_min - 1
-        while n >= n_parallel_min and solve(n, "down").best is not None:
-            n_min, n = n, n - 1
-        for sweep in range(SWEEPS):  # random profiles in the first only
-            for n in range(n_min, min(n_min + packs, n_parallel_max + 1)):
-                solve(n, "up", fresh=sweep == 0)
+        while n >= n_parallel_min and n + 1 in found and solve(n, "below").best is not None:
+            n -= 1  # (found[n + 1]: a start)
     except _Stopped:
         return None
     return solves

@@ -4,8 +4,9 @@ The pymoo problem evaluates a whole population with one batch-kernel call; const
 pymoo inequality constraints (``G <= 0``), so NSGA-II's feasibility-first rule applies.
 Np is a whole number throughout: sampled, crossed and mutated as a real gene, then rounded
 by :class:`WholeNp` before any evaluation. After the generations, the edge stage
-(:mod:`hlevo.edge`) searches the smallest packs one `Np` at a time; the front is the
-non-dominated set of every evaluation of both.
+(:mod:`hlevo.edge`) polishes the smallest packs one `Np` at a time, in its own profile
+family (:class:`hlevo.profile.BlendSpace`); the front is the non-dominated set of every
+evaluation of both.
 """
 
 from __future__ import annotations
@@ -29,8 +30,8 @@ from .config import Experiment
 from .dominance import front_indices
 from .edge import EdgeSolve, Evaluations, search_edge
 from .model import Evaluation, evaluate
-from .profile import design_space
-from .quantities import CONSTRAINTS, constraint_matrix
+from .profile import BlendSpace, design_space
+from .quantities import CONSTRAINTS, constraint_matrix, margin_matrix
 from .runs import Run, diagnose, load_run
 from .schema import ConfigError
 
@@ -45,19 +46,35 @@ class CapsuleProblem(Problem):
     def __init__(self, experiment: Experiment):
         self.experiment = experiment
         self.space = design_space(experiment)
+        self.edge_space = BlendSpace(experiment)
         xl, xu = self.space.bounds
         super().__init__(n_var=self.space.n_var, n_obj=len(experiment.objectives),
                          n_ieq_constr=len(CONSTRAINTS), xl=xl, xu=xu)
 
-    def evaluate_designs(self, X) -> Evaluation:
-        """hlevo metrics of design vectors (one batch-kernel call)."""
-        return evaluate(self.experiment, self.space.accel(X), self.space.n_parallel(X))
+    def evaluate_designs(self, X, space=None) -> Evaluation:
+        """hlevo metrics of design vectors of ``space`` (default: NSGA-II's), one
+        batch-kernel call."""
+        space = space or self.space
+        return evaluate(self.experiment, space.accel(X), space.n_parallel(X))
 
     def objectives_and_constraints(self, X) -> tuple[np.ndarray, np.ndarray]:
         """pymoo's F and G of design vectors (one batch-kernel call)."""
         result = self.evaluate_designs(X)
         return (self.experiment.objectives.F(result.metrics),
                 constraint_matrix(self.experiment, result.violations))
+
+    def edge_evaluations(self, X) -> Evaluations:
+        """F, G and the relative margins of the edge stage's design vectors (one call)."""
+        result = self.evaluate_designs(X, self.edge_space)
+        return Evaluations(X, self.experiment.objectives.F(result.metrics),
+                           constraint_matrix(self.experiment, result.violations),
+                           margin_matrix(self.experiment, result.metrics))
+
+    def into_edge_space(self, X, n_parallel: int) -> np.ndarray:
+        """NSGA-II's design vectors as the edge stage's, at Np ``n_parallel``."""
+        X = np.array(self.space.matrix(X))
+        X[:, -1] = n_parallel
+        return self.edge_space.genes_of(self.space.accel(X), n_parallel)
 
     def _evaluate(self, X, out, *args, **kwargs):
         out["F"], out["G"] = self.objectives_and_constraints(X)
@@ -113,10 +130,12 @@ class State:
     history: list[dict] = field(default_factory=list)  # per generation
     elapsed_s: float = 0.0
     edge: list[dict] | None = None  # per edge solve (hlevo.edge); None: not run yet
+    edge_evaluations: Evaluations | None = None  # its designs (BlendSpace), F and G
 
     @property
     def n_eval(self) -> int:
-        return int(sum(len(x) for x in self.X))
+        edge = 0 if self.edge_evaluations is None else len(self.edge_evaluations.X)
+        return int(sum(len(x) for x in self.X)) + edge
 
     def arrays(self):
         """All evaluations so far: generation, X, F, G."""
@@ -206,8 +225,8 @@ def explore(state: State, on_generation: Callable[[State, Progress], None] | Non
 def run_edge(state: State, stop: Callable[[], bool] = lambda: False,
              on_edge: Callable[[EdgeProgress], None] | None = None) -> None:
     """The edge stage on ``state``'s evaluations (:func:`hlevo.edge.search_edge`): its
-    evaluations join the archive and ``state.edge`` records each solve, all at once when
-    the stage ends; a ``stop()`` between two solves leaves ``state`` as it was."""
+    designs go to ``state.edge_evaluations`` and ``state.edge`` records each solve, all at
+    once when the stage ends; a ``stop()`` between two solves leaves ``state`` as it was."""
     problem = state.algorithm.problem
     experiment = problem.experiment
     objectives = experiment.objectives
@@ -219,37 +238,48 @@ def run_edge(state: State, stop: Callable[[], bool] = lambda: False,
         _, X, F, G = state.arrays()
         report = None if on_edge is None else (
             lambda s: on_edge(EdgeProgress(s, goal.metric, goal.sign)))
-        pop, gens = experiment.search.edge_budget
-        solves = search_edge(lambda X: Evaluations(X, *problem.objectives_and_constraints(X)),
-                             Evaluations(X, F, G), k, problem.space.zone_genes,
-                             experiment.pack.n_parallel_min, experiment.pack.n_parallel_max,
-                             experiment.search.edge_packs, pop, gens, experiment.search.seed,
+        s = experiment.search
+        solves = search_edge(problem.edge_evaluations, problem.into_edge_space,
+                             Evaluations(X, F, G), k, experiment.pack.n_parallel_min,
+                             experiment.pack.n_parallel_max, s.edge_packs, s.edge_iterations,
                              stop, report)
         if solves is None:
             return
-    for s in solves:
-        e = s.evaluations
-        state.generations.append(np.full(len(e.X), experiment.search.generations + 1))
-        state.X.append(e.X)
-        state.F.append(e.F)
-        state.G.append(e.G)
+    n_var = problem.edge_space.n_var
+    state.edge_evaluations = Evaluations.join(
+        [Evaluations(np.empty((0, n_var)), np.empty((0, problem.n_obj)),
+                     np.empty((0, problem.n_ieq_constr)))] + [s.evaluations for s in solves])
     state.edge = [s.as_dict() for s in solves]
     state.elapsed_s += time.perf_counter() - t0
 
 
 def evaluations_frame(state: State) -> pd.DataFrame:
-    """Every evaluated design: generation, decision vector, F (f:...) and G (g:...)."""
+    """Every evaluated design: generation, stage, decision vector (NSGA-II's genes or the
+    edge stage's, the other family's columns empty), F (f:...) and G (g:...)."""
     problem = state.algorithm.problem
+    experiment = problem.experiment
     gen, X, F, G = state.arrays()
-    frame = pd.DataFrame(X, columns=problem.space.names)
-    frame.insert(0, "generation", gen)
-    # the edge stage's evaluations carry the generation after NSGA-II's last (run_edge)
-    edge = gen > problem.experiment.search.generations
-    frame.insert(1, "stage", np.where(edge, "edge", "nsga2").astype(object))
-    for k, column in enumerate(problem.experiment.objectives.columns):
-        frame[column] = F[:, k]
-    for k, name in enumerate(CONSTRAINTS):
-        frame[f"g:{name}"] = G[:, k]
+    edge = state.edge_evaluations or Evaluations(np.empty((0, problem.edge_space.n_var)),
+                                                 F[:0], G[:0])
+    parts = []
+    for stage, names, X, F, G, g in (
+            ("nsga2", problem.space.names, X, F, G, gen),
+            # the edge stage's designs carry the generation after NSGA-II's last
+            ("edge", problem.edge_space.names, edge.X, edge.F, edge.G,
+             np.full(len(edge.X), experiment.search.generations + 1))):
+        frame = pd.DataFrame(X, columns=names)
+        frame.insert(0, "generation", g)
+        frame.insert(1, "stage", stage)
+        for k, column in enumerate(experiment.objectives.columns):
+            frame[column] = F[:, k]
+        for k, name in enumerate(CONSTRAINTS):
+            frame[f"g:{name}"] = G[:, k]
+        parts.append(frame)
+    genes = [n for n in problem.space.names + problem.edge_space.names if n != "n_parallel"]
+    columns = ["generation", "stage", *genes, "n_parallel", *experiment.objectives.columns,
+               *(f"g:{name}" for name in CONSTRAINTS)]
+    frame = pd.concat(parts, ignore_index=True)[columns]
+    frame["stage"] = frame["stage"].astype(object)
     return frame
 
 
@@ -263,9 +293,14 @@ def front_frame(state: State) -> pd.DataFrame:
     front = front.reset_index(drop=True)
     front["n_parallel"] = front["n_parallel"].astype(np.int64)
     if len(front):
-        X = front[problem.space.names].to_numpy()
-        metrics = problem.evaluate_designs(X).frame().drop(columns=["n_parallel"])
-        front = pd.concat([front, metrics], axis=1)
+        metrics = []
+        for stage, space in (("nsga2", problem.space), ("edge", problem.edge_space)):
+            rows = front.index[front["stage"] == stage]
+            if len(rows):
+                X = front.loc[rows, space.names].to_numpy(dtype=float)
+                m = problem.evaluate_designs(X, space).frame().drop(columns=["n_parallel"])
+                metrics.append(m.set_index(rows))
+        front = pd.concat([front, pd.concat(metrics).sort_index()], axis=1)
     return front.sort_values(problem.experiment.objectives.columns[0],
                              kind="stable").reset_index(drop=True)
 

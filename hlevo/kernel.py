@@ -7,7 +7,8 @@ Three entry points, the first two on the same step loop :func:`simulate_block`:
 * profile mode, :func:`simulate_block` on one design with a trace array -> per-step arrays;
 * current-limited accelerations, :func:`current_limited`: per step the largest acceleration
   whose cell current stays at a given share of I_max (and within the cut-off voltage and the
-  propulsion's ratings), from the state the step starts in.
+  propulsion's ratings), from the state the step starts in; or a share of the way from the
+  lower bound to it (the edge stage's profiles), and the shares that give a design back.
 
 Nothing here returns NaN or inf: a capsule that stops, or a power demand beyond what the
 cell can deliver, gives finite values and a positive violation amount.
@@ -261,17 +262,54 @@ def _demand(a, v_prev, mass, dx, half_rho_s_cd):
     return f, f * v
 
 
+@njit(cache=True)
+def _largest_accel(lo, hi, share, v, voc, mass, dx, half_rho_s_cd, inv_eta_cells, r_cell,
+                   i_max, p_tr_max, f_max, v_cutoff):
+    """The largest acceleration in ``[lo, hi]`` whose cell current from speed ``v`` and OCV
+    ``voc`` is at most ``share * I_max`` and the cut-off's current, and whose traction power
+    and thrust keep the propulsion's ratings; ``lo`` when even ``lo`` breaks one. Bisection:
+    current, power and thrust grow with the acceleration."""
+    cur = min(min(share, 1.0) * i_max, (voc - v_cutoff) / r_cell) * CURRENT_MARGIN
+    # traction at that current, and the propulsion's rating
+    p_max = min((voc - r_cell * cur) * cur / inv_eta_cells, p_tr_max * CURRENT_MARGIN)
+    f_cap = f_max * CURRENT_MARGIN
+    f_hi, p_hi = _demand(hi, v, mass, dx, half_rho_s_cd)
+    if p_hi <= p_max and f_hi <= f_cap:
+        return hi
+    f_lo, p_lo = _demand(lo, v, mass, dx, half_rho_s_cd)
+    if p_lo < p_max and f_lo < f_cap:
+        for _ in range(52):  # to the last bits of [lo, hi]
+            mid = 0.5 * (lo + hi)
+            f_mid, p_mid = _demand(mid, v, mass, dx, half_rho_s_cd)
+            if p_mid <= p_max and f_mid <= f_cap:
+                lo = mid
+            else:
+                hi = mid
+    return lo
+
+
+#: Modes of :func:`current_limited`: what ``share`` means.
+SHARE, BLEND, FRACTIONS = 0, 1, 2
+
+
 @njit(cache=True, parallel=True)
 def current_limited(share, a_lo, a_hi, n_cells, mass_kg, dx, half_rho_s_cd, eta, r_cell, i_max,
                     capacity_As, soc_start, ocv_soc, ocv_v, ocv_slope, p_tr_max, f_max, v_cutoff,
-                    accel):
-    """Fill ``accel[b, j]`` for every design ``b`` and propelled step ``j``: where
-    ``share[b, j] > 0``, the largest acceleration in ``[a_lo[j], a_hi[j]]`` at which the cell
-    current of the step (drawn from the step's starting speed and SoC) is at most
-    ``share * I_max`` and at most the current that keeps the terminal voltage at
-    ``v_cutoff``, and the traction power and thrust are within ``p_tr_max`` and ``f_max``
-    (inf, -inf: no such limit); elsewhere ``a_lo[j]``. Bisection: current, power and thrust
-    grow with the acceleration. The state advances as in :func:`simulate_block`."""
+                    accel, mode=SHARE):
+    """Fill ``accel[b, j]`` for every design ``b`` and propelled step ``j`` from the largest
+    acceleration ``top`` in ``[a_lo[j], a_hi[j]]`` whose cell current (drawn from the step's
+    starting speed and SoC) is within a share of I_max and the current that keeps the
+    terminal voltage at ``v_cutoff``, and whose traction power and thrust are within
+    ``p_tr_max`` and ``f_max`` (inf, -inf: no such limit). By ``mode``:
+
+    * ``SHARE``: ``top`` at ``share[b, j] * I_max`` where the share is positive, elsewhere
+      ``a_lo[j]`` (current-limited arcs);
+    * ``BLEND``: ``a_lo + share (top - a_lo)``, ``top`` at I_max: the share of the way from
+      the lower bound to the largest acceleration the limits allow;
+    * ``FRACTIONS``: ``accel`` holds a design on entry; it is clipped to ``[a_lo, top]`` and
+      ``share`` receives its ``BLEND`` shares, so that ``BLEND`` gives it back.
+
+    The state advances as in :func:`simulate_block`."""
     n, n_prop = share.shape
     for b in prange(n):
         v, soc, seg = 0.0, soc_start, ocv_soc.shape[0] - 2
@@ -280,30 +318,28 @@ def current_limited(share, a_lo, a_hi, n_cells, mass_kg, dx, half_rho_s_cd, eta,
             voc, seg = ocv_V(soc, ocv_soc, ocv_v, ocv_slope, seg)
             lo, hi = a_lo[j], a_hi[j]
             a = lo
-            if share[b, j] > 0.0 and hi > lo:
-                cur = min(min(share[b, j], 1.0) * i_max, (voc - v_cutoff) / r_cell) * CURRENT_MARGIN
-                # traction at that current, and the propulsion's rating
-                p_max = min((voc - r_cell * cur) * cur / inv_eta_cells, p_tr_max * CURRENT_MARGIN)
-                f_cap = f_max * CURRENT_MARGIN
-                f_hi, p_hi = _demand(hi, v, mass_kg[b], dx, half_rho_s_cd)
-                if p_hi <= p_max and f_hi <= f_cap:
-                    a = hi
+            if mode == SHARE:
+                if share[b, j] > 0.0 and hi > lo:
+                    a = _largest_accel(lo, hi, share[b, j], v, voc, mass_kg[b], dx,
+                                       half_rho_s_cd, inv_eta_cells, r_cell, i_max, p_tr_max,
+                                       f_max, v_cutoff)
+            elif hi > lo:
+                top = _largest_accel(lo, hi, 1.0, v, voc, mass_kg[b], dx, half_rho_s_cd,
+                                     inv_eta_cells, r_cell, i_max, p_tr_max, f_max, v_cutoff)
+                if mode == FRACTIONS:
+                    a = min(max(accel[b, j], lo), top)
+                    share[b, j] = (a - lo) / (top - lo) if top > lo else 0.0
                 else:
-                    f_lo, p_lo = _demand(lo, v, mass_kg[b], dx, half_rho_s_cd)
-                    if p_lo < p_max and f_lo < f_cap:
-                        for _ in range(52):  # to the last bits of [lo, hi]
-                            mid = 0.5 * (lo + hi)
-                            f_mid, p_mid = _demand(mid, v, mass_kg[b], dx, half_rho_s_cd)
-                            if p_mid <= p_max and f_mid <= f_cap:
-                                lo = mid
-                            else:
-                                hi = mid
-                        a = lo
+                    a = lo + min(max(share[b, j], 0.0), 1.0) * (top - lo)
+            elif mode == FRACTIONS:
+                share[b, j] = 0.0
             accel[b, j] = a
             v_new = step_speed_m_s(v, a, dx)
             if v_new < 0.0 or v + v_new <= 0.0:  # never moves: the rest at the lower bound
                 for k in range(j + 1, n_prop):
                     accel[b, k] = a_lo[k]
+                    if mode == FRACTIONS:
+                        share[b, k] = 0.0
                 break
             p_tr = traction_power_W(mass_kg[b], a, v_new, half_rho_s_cd)
             i, _ = cell_current_A(voc, r_cell, p_tr * inv_eta_cells)

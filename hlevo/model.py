@@ -21,7 +21,7 @@ from .quantities import CELL_STATE
 from .schema import UserError
 
 __all__ = ["METRICS", "NEVER_ARRIVES_S", "Evaluation", "Simulation",
-           "current_limited_accel", "evaluate", "kernel_params", "simulate"]
+           "blend_shares", "current_limited_accel", "evaluate", "kernel_params", "simulate"]
 
 #: Travel time [s] reported for a capsule that never reaches the end of the route.
 NEVER_ARRIVES_S = 1e12
@@ -284,7 +284,8 @@ def _at_rest(experiment: Experiment) -> np.ndarray:
     return np.array([list(rest.values())])
 
 
-def current_limited_accel(experiment: Experiment, share, n_parallel, n_series=None) -> np.ndarray:
+def current_limited_accel(experiment: Experiment, share, n_parallel, n_series=None,
+                          blend: bool = False) -> np.ndarray:
     """Per-step accelerations [m/s^2] that hold the cell current at a share of I_max.
 
     Parameters
@@ -297,6 +298,9 @@ def current_limited_accel(experiment: Experiment, share, n_parallel, n_series=No
       cut-off voltage (where that is not implied by SoC_min and I_max,
       :attr:`hlevo.config.Experiment.v_cutoff_implied`); where 0, the zone's lower bound.
     n_parallel, n_series : pack size of each design (as for :func:`evaluate`).
+    blend : instead, each step's acceleration is ``share`` of the way from the zone's lower
+      bound to the largest the same limits allow at I_max (the edge stage's profiles,
+      :class:`hlevo.profile.BlendSpace`): continuous in the shares, 0 the lower bound.
 
     The result is an ordinary design: :func:`evaluate` and :func:`simulate` take it as is.
     """
@@ -307,13 +311,33 @@ def current_limited_accel(experiment: Experiment, share, n_parallel, n_series=No
                          f"propelled step of {route.name}), got shape {share.shape}")
     if not np.all(np.isfinite(share)) or share.min(initial=0) < 0 or share.max(initial=0) > 1:
         raise UserError("current shares must lie in [0, 1]")
+    accel = np.empty_like(share)
+    _current_limited(experiment, share, n_parallel, n_series, accel,
+                     kernel.BLEND if blend else kernel.SHARE)
+    return accel
+
+
+def blend_shares(experiment: Experiment, accel_m_s2, n_parallel, n_series=None) -> np.ndarray:
+    """The shares (designs, propelled steps) in [0, 1] that give each design back through
+    ``current_limited_accel(..., blend=True)``: each step's acceleration as a share of the
+    way from the zone's lower bound to the largest the limits allow, at the state the
+    design reaches. Accelerations above that largest are taken at it (share 1)."""
+    accel = np.array(np.atleast_2d(np.asarray(accel_m_s2, dtype=float)))
+    _check_accel(experiment, accel)
+    share = np.zeros_like(accel)
+    _current_limited(experiment, share, n_parallel, n_series, accel, kernel.FRACTIONS)
+    return np.clip(share, 0.0, 1.0)
+
+
+def _current_limited(experiment, share, n_parallel, n_series, accel, mode) -> None:
+    """:func:`hlevo.kernel.current_limited` for an experiment's designs, in ``mode``."""
+    route = experiment.route
     n = share.shape[0]
     n_parallel = _as_int_array(n_parallel, "n_parallel", n)
     ns = experiment.n_series if n_series is None else n_series
     n_cells = (_as_int_array(ns, "n_series", n) * n_parallel).astype(float)
     lo, hi = route.accel_bounds_m_s2()
     p = kernel_params(experiment)
-    accel = np.empty_like(share)
     # an implied cut-off is no limit of its own: leaving it out keeps the arcs of designs that
     # already break SoC_min as they were
     v_cutoff = -np.inf if experiment.v_cutoff_implied else p.v_cutoff_V
@@ -322,5 +346,4 @@ def current_limited_accel(experiment: Experiment, share, n_parallel, n_series=No
     kernel.current_limited(share, lo, hi, n_cells, experiment.capsule_mass_kg(n_cells), p.dx_m,
                            p.half_rho_s_cd_kg_m, p.efficiency, p.eol_r_cell_ohm, p.i_max_A,
                            p.eol_capacity_As, p.soc_start, p.ocv_soc, p.ocv_V, p.ocv_slope,
-                           p.p_traction_max_W, p.thrust_max_N, v_cutoff, accel)
-    return accel
+                           p.p_traction_max_W, p.thrust_max_N, v_cutoff, accel, mode)

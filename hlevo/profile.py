@@ -22,6 +22,14 @@ On an arc's steps the acceleration is the largest within the zone's bounds whose
 current stays at that share of I_max (:func:`hlevo.model.current_limited_accel`), elsewhere
 the zone's lower bound: the bang-bang profiles with current-limited arcs that maximise
 ``||a||_2`` at a given pack.
+
+The edge stage (:mod:`hlevo.edge`) polishes the smallest packs in a third family,
+:class:`BlendSpace`: per propelled zone the knots of a piecewise-linear share ``b(t)`` in
+[0, 1], then Np. Each step's acceleration is ``b`` of the way from the zone's lower bound to
+the largest acceleration that I_max (and the ratings and cut-off) allow from the state the
+step starts in (``current_limited_accel(..., blend=True)``). It holds the arcs' shapes and
+the tapering currents of the optima at the small end, and it is continuous in its genes,
+which a gradient method needs.
 """
 
 from __future__ import annotations
@@ -34,11 +42,11 @@ from numba import njit, prange
 from scipy.interpolate import BSpline
 
 from .config import Experiment, Route
-from .model import current_limited_accel
+from .model import blend_shares, current_limited_accel
 from .schema import UserError
 
-__all__ = ["ArcSpace", "DesignSpace", "SplineSpace", "bspline_basis", "constant_per_zone",
-           "design_space"]
+__all__ = ["ArcSpace", "BlendSpace", "DesignSpace", "SplineSpace", "bspline_basis",
+           "constant_per_zone", "design_space", "hat_basis"]
 
 
 def constant_per_zone(route: Route, accel_g) -> np.ndarray:
@@ -62,6 +70,18 @@ def bspline_basis(n_knots: int, n_steps: int) -> np.ndarray:
     knots = np.concatenate([np.zeros(degree), inner, np.ones(degree)])
     t = (np.arange(n_steps) + 0.5) / n_steps
     return BSpline.design_matrix(t, knots, degree).toarray()
+
+
+def hat_basis(n_knots: int, n_steps: int) -> np.ndarray:
+    """(n_steps, n_knots) piecewise-linear interpolation from knots evenly spread over the
+    zone's steps, the first at its first step and the last at its last; one knot is a
+    constant, and with a knot per step (or more) the identity. Rows sum to one."""
+    if n_knots >= n_steps:
+        return np.eye(n_steps)
+    if n_knots == 1:
+        return np.ones((n_steps, 1))
+    t = np.arange(n_steps) * ((n_knots - 1) / max(n_steps - 1, 1))
+    return np.maximum(0.0, 1.0 - np.abs(t[:, None] - np.arange(n_knots)[None, :]))
 
 
 @dataclass(frozen=True)
@@ -189,7 +209,80 @@ class ArcSpace(_GenesThenNp):
         return current_limited_accel(self.experiment, self.shares(X), self.n_parallel(X))
 
 
-#: Either family of design vector.
+@dataclass(frozen=True)
+class BlendSpace(_GenesThenNp):
+    """The edge stage's design vector: per zone the knots of the share of the way from
+    the zone's lower bound to the largest acceleration the limits allow, then Np."""
+
+    #: Knots of the first propelled zone, where speed and current change fastest, at most
+    #: (one per step where it has fewer steps), and of each other zone.
+    FIRST, OTHER = 50, 8
+
+    @property
+    def knots(self) -> dict[str, int]:
+        """Knots per propelled zone (``search.edge_knots``; by default one per step of the
+        first zone up to :attr:`FIRST`, :attr:`OTHER` in the others), at most a knot per
+        step."""
+        given, route = self.experiment.search.edge_knots, self.experiment.route
+        zones, steps = route.propelled_zones, route.zone_steps
+        return {z.name: int(min(n, given.get(z.name, self.FIRST if i == 0 else self.OTHER)))
+                for i, (z, n) in enumerate(zip(zones, steps))}
+
+    @property
+    def genes_per_zone(self) -> list[int]:
+        return list(self.knots.values())
+
+    @property
+    def names(self) -> list[str]:
+        """``M1_b0 ... n_parallel``."""
+        return [f"{zone}_b{k}" for zone, n in self.knots.items() for k in range(n)] + ["n_parallel"]
+
+    @cached_property
+    def bases(self) -> list[np.ndarray]:
+        """Per propelled zone, its (steps, knots) interpolation (:func:`hat_basis`)."""
+        return [hat_basis(k, n) for k, n in zip(self.knots.values(),
+                                                self.experiment.route.zone_steps)]
+
+    @cached_property
+    def _interpolation(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per propelled step, the design-vector indices of its two knots and the weight
+        of each (the rows of :attr:`bases`)."""
+        left, right, w = [], [], []
+        for genes, basis in zip(self.zone_genes, self.bases):
+            first = np.argmax(basis > 0, axis=1)
+            second = np.minimum(first + 1, basis.shape[1] - 1)
+            left.append(genes[first])
+            right.append(genes[second])
+            w.append(np.where(second > first, basis[np.arange(len(basis)), second], 0.0))
+        return np.concatenate(left), np.concatenate(right), np.concatenate(w)
+
+    def shares(self, X) -> np.ndarray:
+        """(designs, propelled steps): each step's share of the way to the largest
+        acceleration, interpolated between its two knots elementwise (not a matrix
+        product, whose rounding depends on the batch: each design is decoded bitwise the
+        same alone or in a population)."""
+        U = np.clip(self.matrix(X)[:, :-1], 0.0, 1.0)
+        left, right, w = self._interpolation
+        return np.clip(U[:, left] * (1.0 - w) + U[:, right] * w, 0.0, 1.0)
+
+    def accel(self, X) -> np.ndarray:
+        """Design vectors (designs, n_var) -> accelerations (designs, propelled steps) [m/s^2]."""
+        return current_limited_accel(self.experiment, self.shares(X), self.n_parallel(X),
+                                     blend=True)
+
+    def genes_of(self, accel_m_s2, n_parallel) -> np.ndarray:
+        """Design vectors of this family near given designs (designs, propelled steps) at
+        ``n_parallel``: their shares (:func:`hlevo.model.blend_shares`), least squares on
+        each zone's knots. Exact where a zone has a knot per step."""
+        share = blend_shares(self.experiment, accel_m_s2, n_parallel)
+        n = len(share)
+        parts = [np.linalg.lstsq(basis, share[:, s].T, rcond=None)[0].T
+                 for s, basis in zip(self.experiment.route.zone_slices(), self.bases)]
+        return np.hstack([np.clip(np.hstack(parts), 0.0, 1.0),
+                          np.broadcast_to(np.asarray(n_parallel, float), (n,))[:, None]])
+
+
+#: Either family of design vector the explorer's NSGA-II searches.
 DesignSpace = SplineSpace | ArcSpace
 
 

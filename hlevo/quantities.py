@@ -32,7 +32,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
 __all__ = ["CELL_STATE", "CONSTRAINTS", "DISPLAY", "FIGURES", "LIMITS", "OBJECTIVE_METRICS",
            "Constraint", "Limit", "Margin", "Objective", "Objectives", "constraint_matrix",
-           "display_of", "display_value", "format_value", "margins"]
+           "display_of", "display_value", "format_value", "margin_matrix", "margins"]
 
 
 @dataclass(frozen=True)
@@ -322,6 +322,13 @@ class Limit:
     constraint: str = ""
     note: str = ""
 
+    def relative(self, experiment: Experiment, value):
+        """The relative margin of ``value`` (a number or an array) [-]: negative where the
+        limit is broken."""
+        bound = self.limit(experiment)
+        scale = self.scale(experiment) if self.scale else abs(bound)
+        return ((bound - value) if self.upper else (value - bound)) / scale
+
 
 #: The limits of a design's margins (``hlevo report``): adding a limit is one line here.
 #: Every entry of :data:`CONSTRAINTS` has one (tests/test_report.py checks).
@@ -375,14 +382,29 @@ def margins(experiment: Experiment, metrics: Mapping[str, float]) -> list[Margin
         bound = lim.limit(experiment)
         if bound is None:
             continue
-        scale = lim.scale(experiment) if lim.scale else abs(bound)
-        cells = [("new cell", lim.metric)]
-        if experiment.ageing is not None and lim.metric in CELL_STATE:
-            cells.append(("end of life", f"eol_{lim.metric}"))
-        options = []
-        for scenario, key in cells:
-            value = float(metrics[key])
-            gap = bound - value if lim.upper else value - bound
-            options.append(Margin(lim, value, float(bound), gap / scale, scenario))
+        options = [Margin(lim, float(metrics[key]), float(bound),
+                          float(lim.relative(experiment, float(metrics[key]))), scenario)
+                   for scenario, key in _scenarios(experiment, lim)]
         out.append(min(options, key=lambda m: m.relative))
     return out
+
+
+def _scenarios(experiment: Experiment, lim: Limit) -> list[tuple[str, str]]:
+    """The cells a limit is kept by, and the metric of each: the new cell, and the
+    end-of-life one for the cell's state where the experiment has ``ageing``."""
+    cells = [("new cell", lim.metric)]
+    if experiment.ageing is not None and lim.metric in CELL_STATE:
+        cells.append(("end of life", f"eol_{lim.metric}"))
+    return cells
+
+
+def margin_matrix(experiment: Experiment, metrics: Mapping[str, np.ndarray]) -> np.ndarray:
+    """(designs, margins) the relative margins of :func:`margins` for a population, one
+    column per limit the experiment sets and cell (new, end of life) that keeps it, from
+    :func:`hlevo.evaluate`'s metrics: continuous where ``G`` is flat at 0, which a gradient
+    method needs. Limits on metrics the batch does not give (the cell power's share) are
+    left out: ``G`` holds them."""
+    cols = [lim.relative(experiment, np.asarray(metrics[key], dtype=float))
+            for lim in LIMITS if lim.limit(experiment) is not None
+            for _, key in _scenarios(experiment, lim) if key in metrics]
+    return np.column_stack(cols)

@@ -22,7 +22,7 @@ import pandas as pd
 
 from .config import Experiment, load_experiment
 from .model import METRICS, Simulation, evaluate, simulate
-from .profile import design_space
+from .profile import BlendSpace, DesignSpace, design_space
 from .quantities import CONSTRAINTS, DISPLAY, Objective, format_value
 from .schema import ConfigError, UserError
 from .store import STAGE_KINDS, check_file, read_csv, read_json, read_npy, read_parquet
@@ -292,6 +292,11 @@ class Run:
         """The front.csv columns beyond the objectives that this kind's reader needs."""
         return ["n_series", "n_parallel", "accel_norm", "feasible"]
 
+    @classmethod
+    def check_front(cls, front: pd.DataFrame, path: Path, experiment: Experiment) -> None:
+        """A :class:`ConfigError` naming ``path`` where ``front`` lacks what the kind needs
+        beyond :meth:`required_columns`."""
+
 
 class ExplorerRun(Run):
     """``hlevo run``: NSGA-II and the edge stage; designs are decision vectors of the
@@ -318,8 +323,13 @@ class ExplorerRun(Run):
                 "the runs with `hlevo compare` to measure it (docs/results.md does for the "
                 "shipped experiments).")
 
+    def space(self, i: int) -> DesignSpace | BlendSpace:
+        """The family of front design ``i``: NSGA-II's, or the edge stage's."""
+        edge = self.front.loc[i, "stage"] == "edge"
+        return (BlendSpace if edge else design_space)(self.experiment)
+
     def accel(self, i: int, n_parallel: int | None = None) -> np.ndarray:
-        space = design_space(self.experiment)
+        space = self.space(i)
         x = self.front.loc[i, space.names].to_numpy(dtype=float, copy=True)
         if n_parallel is not None:
             x[-1] = n_parallel
@@ -327,7 +337,18 @@ class ExplorerRun(Run):
 
     @classmethod
     def required_columns(cls, experiment: Experiment) -> list[str]:
-        return super().required_columns(experiment) + design_space(experiment).names
+        return super().required_columns(experiment) + ["stage"]
+
+    @classmethod
+    def check_front(cls, front: pd.DataFrame, path: Path, experiment: Experiment) -> None:
+        """Each design has every gene of its family (NSGA-II's or the edge stage's)."""
+        for stage, space in (("nsga2", design_space(experiment)), ("edge", BlendSpace(experiment))):
+            rows = front[front["stage"] == stage]
+            missing = [n for n in space.names if n not in rows or rows[n].isna().any()]
+            if len(rows) and missing:
+                raise ConfigError(path, missing[0], f"a design of the {stage} stage has no "
+                                  "value here: the file is damaged or was edited; rerun the run "
+                                  "that wrote it")
 
 
 class _GradientRun(Run):
@@ -407,6 +428,7 @@ def load_run(path: str | Path) -> Run:
     front = read_csv(check_file(path / "front.csv", info),
                      required=required + cls.required_columns(experiment),
                      whole=("n_series", "n_parallel"))
+    cls.check_front(front, path / "front.csv", experiment)
     run = cls(path, front, info, experiment)
     missing = [m for m in METRICS if m not in front]
     if missing and len(front):  # a folder from before these metrics: simulate them

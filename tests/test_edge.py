@@ -1,4 +1,4 @@
-"""The edge stage: the smallest packs searched at fixed Np after NSGA-II (hlevo.edge)."""
+"""The edge stage: the smallest packs solved at fixed Np after NSGA-II (hlevo.edge)."""
 
 import signal
 
@@ -10,13 +10,13 @@ from test_explore import small
 
 import hlevo
 from hlevo import explore
-from hlevo.edge import Evaluations, search_edge
+from hlevo.edge import Evaluations, polish, search_edge
 
 
-def test_edge_stage_reaches_smaller_packs_and_never_loses_a_design(gz):
-    """A short NSGA-II run stops short of the smallest pack; the edge stage goes down from
-    its smallest feasible Np until one has no feasible design, and at every Np it searched
-    its best is at least what NSGA-II had there (its GA starts from those designs)."""
+def test_edge_stage_reaches_smaller_packs_and_reports_what_it_evaluated(gz):
+    """A short NSGA-II run stops short of the smallest pack; the edge stage solves its three
+    smallest packs, from the largest down, then goes below until a pack has no feasible
+    design; what it reports is what the kernel gives for its designs."""
     state = explore.State(explore.make_algorithm(small(gz, population=30, generations=10,
                                                        edge_packs=0)), {})
     assert explore.explore(state)  # NSGA-II only
@@ -24,30 +24,50 @@ def test_edge_stage_reaches_smaller_packs_and_never_loses_a_design(gz):
     _, X, F, G = state.arrays()
     ok = np.all(G <= 0, axis=1)
     n0 = int(X[ok, -1].min())
-    solves = search_edge(lambda X: Evaluations(X, *problem.objectives_and_constraints(X)),
-                         Evaluations(X, F, G), 1, problem.space.zone_genes,
-                         gz.pack.n_parallel_min, gz.pack.n_parallel_max, 3, 20, 10, 1)
-    down = [s for s in solves if s.phase == "down"]
-    assert [s.n_parallel for s in down] == list(range(n0 - 1, n0 - 1 - len(down), -1))
-    assert down[-1].best is None and all(s.best is not None for s in down[:-1])
-    smallest = min(s.n_parallel for s in solves if s.best is not None) if len(down) > 1 else n0
-    assert smallest < n0  # this budget leaves NSGA-II a few Np short of the edge
-    up = [s.n_parallel for s in solves if s.phase == "up"]
-    assert up == list(range(smallest, smallest + 3)) * 3  # three sweeps
+    solves = search_edge(problem.edge_evaluations, problem.into_edge_space,
+                         Evaluations(X, F, G), 1, gz.pack.n_parallel_min,
+                         gz.pack.n_parallel_max, 3, 30)
+    front = [s.n_parallel for s in solves if s.phase == "front"]
+    assert front == [n0 + 2, n0 + 1, n0]
+    below = [s for s in solves if s.phase == "below"]
+    assert [s.n_parallel for s in below] == list(range(n0 - 1, n0 - 1 - len(below), -1))
+    assert below[-1].best is None and all(s.best is not None for s in below[:-1])
+    assert len(below) >= 2  # this budget leaves NSGA-II a few Np short of the edge
     for s in solves:
         e = s.evaluations
-        assert np.all(e.X[:, -1] == s.n_parallel)
-        F2, G2 = problem.objectives_and_constraints(e.X)  # what it reports is what it evaluated
-        np.testing.assert_array_equal(F2, e.F)
-        np.testing.assert_array_equal(G2, e.G)
-        if s.before is not None:
-            assert s.best <= s.before  # minimised: -accel_norm
+        assert np.all(e.X[:, -1] == s.n_parallel) and s.starts >= 1
+        again = problem.edge_evaluations(e.X)  # what it reports is what it evaluated
+        np.testing.assert_array_equal(again.F, e.F)
+        np.testing.assert_array_equal(again.G, e.G)
+        if s.best is not None:
+            assert s.best == e.F[e.feasible, 1].min()
+
+
+def test_polish_finds_a_feasible_design_from_an_infeasible_start_and_improves_it(gz):
+    """Full acceleration wherever the limits allow breaks the SoC limit of a pack that
+    NSGA-II flies; the solve first restores feasibility, then flies at least that
+    feasible design's ||a||_2."""
+    state = explore.State(explore.make_algorithm(small(gz, population=30, generations=10,
+                                                       edge_packs=0)), {})
+    explore.explore(state)
+    problem = state.algorithm.problem
+    _, X, F, G = state.arrays()
+    ok = np.all(G <= 0, axis=1)
+    x0 = np.append(np.ones(problem.edge_space.n_var - 1), X[ok, -1].min() + 1)
+    assert not problem.edge_evaluations(x0[None]).feasible[0]
+    e, nit = polish(problem.edge_evaluations, x0, 1, 20)
+    assert nit > 0 and e.feasible.any()
+    first = np.flatnonzero(e.feasible)[0]
+    assert e.F[e.feasible, 1].min() <= e.F[first, 1]  # minimised: -accel_norm
+    # feasible (G <= 0) exactly where every margin the solve keeps is >= 0
+    margins = problem.edge_evaluations(e.X).M
+    np.testing.assert_array_equal(e.feasible, margins.min(axis=1) >= 0.0)
 
 
 def test_edge_designs_join_the_front_and_resimulate(gz, tmp_path):
     run = explore.run_explorer(small(gz, population=30, generations=10), tmp_path / "run")
     edge = run.info["edge"]
-    assert edge and {e["phase"] for e in edge} <= {"down", "up"}
+    assert edge and {e["phase"] for e in edge} <= {"front", "below"}
     ev = run.evaluations
     assert set(ev.stage) == {"nsga2", "edge"}
     assert ev.generation[ev.stage == "edge"].min() == 10 + 1  # after NSGA-II's last, 10
@@ -86,12 +106,10 @@ def test_ctrl_c_in_the_edge_stage_resumes_to_the_same_front(gz, tmp_path):
                                     zip(reference.info["edge"], resumed.info["edge"])]
 
 
-def test_edge_budget_follows_the_search_budget_unless_given(gz):
-    assert gz.search.edge_budget == (50, 33)  # population 300 / 6, 400 generations / 12
-    assert small(gz).search.edge_budget == (10, 5)  # at least 10 and 5
-    assert small(gz, edge_population=7, edge_generations=0).search.edge_budget == (7, 0)
-
-
 def test_edge_settings_are_validated():
     with pytest.raises(hlevo.ConfigError, match="edge_packs: -1 is outside"):
         hlevo.load_experiment(EXPERIMENTS["geneva_zurich"], {"search.edge_packs": -1})
+    with pytest.raises(hlevo.ConfigError, match="edge_knots.M9: not a propelled zone"):
+        hlevo.load_experiment(EXPERIMENTS["geneva_zurich"], {"search.edge_knots": {"M9": 3}})
+    with pytest.raises(hlevo.ConfigError, match="edge_knots.M2: needs at least 1 knot"):
+        hlevo.load_experiment(EXPERIMENTS["geneva_zurich"], {"search.edge_knots": {"M2": 0}})

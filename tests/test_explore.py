@@ -25,8 +25,11 @@ def test_population_is_evaluated_in_one_kernel_call(gz, monkeypatch):
     algorithm = explore.make_algorithm(small(gz))
     state = explore.State(algorithm, {})
     assert explore.explore(state)
-    assert calls[:8] == [24] * 8 and sum(calls) == state.n_eval  # NSGA-II, then the edge
-    assert len(calls) > 8 and max(calls[8:]) <= len(state.X[8]) <= state.n_eval
+    assert calls[:8] == [24] * 8  # NSGA-II's generations
+    # the edge stage's solves: a design, or the difference steps of all its genes at once
+    n_genes = state.algorithm.problem.edge_space.n_var - 1
+    assert len(calls) > 8 and set(calls[8:]) == {1, n_genes}
+    assert calls.count(1) == len(state.edge_evaluations.X) == state.n_eval - 8 * 24
     gen, X, F, G = state.arrays()
     assert np.all(X[:, -1] == np.round(X[:, -1]))  # whole Np throughout
     assert np.all((X[:, -1] >= 1) & (X[:, -1] <= gz.pack.n_parallel_max))
