@@ -468,7 +468,7 @@ class Search(FromDict):
     checkpoint_every: int = num(0, 1e6, default=10)
     edge_packs: int = num(0, 1e4, lo_open=False, default=3)
     edge_knots: dict[str, int] = field(default_factory=dict)
-    edge_iterations: int = num(0, 1e5, lo_open=False, default=100)
+    edge_iterations: int = num(0, 1e5, lo_open=False, default=300)
 
     def _check(self, err):
         if self.profile not in ("spline", "arcs"):

@@ -79,9 +79,8 @@ def weighted_sum_picks(front: pd.DataFrame, weights) -> pd.DataFrame:
     accel = feasible["accel_norm"].to_numpy(dtype=float)
     rows = [feasible.index[_argmin(cells - w * accel, cells)] for w in weights]
     picked = front.loc[rows].drop(columns="w", errors="ignore").reset_index(drop=True)
-    picked.insert(0, "front_row", rows)
-    picked.insert(0, "w", np.asarray(weights, dtype=float))
-    return picked
+    head = pd.DataFrame({"w": np.asarray(weights, dtype=float), "front_row": rows})
+    return pd.concat([head, picked], axis=1)
 
 
 def pick_designs(front: pd.DataFrame, weights=None) -> list[Pick]:

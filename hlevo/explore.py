@@ -262,18 +262,18 @@ def evaluations_frame(state: State) -> pd.DataFrame:
     edge = state.edge_evaluations or Evaluations(np.empty((0, problem.edge_space.n_var)),
                                                  F[:0], G[:0])
     parts = []
-    for stage, names, X, F, G, g in (
-            ("nsga2", problem.space.names, X, F, G, gen),
+    for stage, names, e, g in (
+            ("nsga2", problem.space.names, Evaluations(X, F, G), gen),
             # the edge stage's designs carry the generation after NSGA-II's last
-            ("edge", problem.edge_space.names, edge.X, edge.F, edge.G,
+            ("edge", problem.edge_space.names, edge,
              np.full(len(edge.X), experiment.search.generations + 1))):
-        frame = pd.DataFrame(X, columns=names)
+        frame = pd.DataFrame(e.X, columns=names)
         frame.insert(0, "generation", g)
         frame.insert(1, "stage", stage)
         for k, column in enumerate(experiment.objectives.columns):
-            frame[column] = F[:, k]
+            frame[column] = e.F[:, k]
         for k, name in enumerate(CONSTRAINTS):
-            frame[f"g:{name}"] = G[:, k]
+            frame[f"g:{name}"] = e.G[:, k]
         parts.append(frame)
     genes = [n for n in problem.space.names + problem.edge_space.names if n != "n_parallel"]
     columns = ["generation", "stage", *genes, "n_parallel", *experiment.objectives.columns,

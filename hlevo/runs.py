@@ -12,7 +12,7 @@ constraints its designs violate, by how much at the least-violating one, what to
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from functools import cached_property
 from pathlib import Path
 from typing import ClassVar
@@ -249,9 +249,10 @@ class Run:
                             + ("; see its diagnosis (run.diagnosis, diagnosis.md)"
                                if self.diagnosis is not None else ""))
         picks = pick_designs(self.front)
-        table = self.front.loc[[p.row for p in picks]].reset_index(drop=True)
-        table.insert(0, "front_row", [p.row for p in picks])
-        table.insert(0, "criterion", [p.criterion for p in picks])
+        head = pd.DataFrame({"criterion": [p.criterion for p in picks],
+                             "front_row": [p.row for p in picks]})
+        table = pd.concat([head, self.front.loc[[p.row for p in picks]].reset_index(drop=True)],
+                          axis=1)
         table.index = pd.Index([p.name for p in picks], name="pick")
         return table
 
@@ -435,5 +436,6 @@ def load_run(path: str | Path) -> Run:
         accel = np.array([run.accel(i) for i in range(len(front))])
         fresh = evaluate(experiment, accel, front["n_parallel"].to_numpy(),
                          front["n_series"].to_numpy()).frame()
-        run.front[missing] = fresh[missing].to_numpy()
+        run = replace(run, front=pd.concat([run.front, fresh[missing].set_index(run.front.index)],
+                                           axis=1))
     return run

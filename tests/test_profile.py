@@ -1,14 +1,25 @@
 """The explorer's design spaces (hlevo.profile), both families: B-splines per zone (a
 partition of unity, mapped inside the zone bounds) and current-limited arcs (on an arc the
 cells deliver the requested share of I_max, or the zone's a_max; off it the capsule is at
-a_min)."""
+a_min); and the edge stage's family of shares of the way to the largest acceleration."""
+
+import dataclasses
 
 import numpy as np
 import pytest
+from conftest import short_route
 
 import hlevo
 from hlevo.model import current_limited_accel
-from hlevo.profile import ArcSpace, SplineSpace, bspline_basis, constant_per_zone, design_space
+from hlevo.profile import (
+    ArcSpace,
+    BlendSpace,
+    SplineSpace,
+    bspline_basis,
+    constant_per_zone,
+    design_space,
+    hat_basis,
+)
 
 
 @pytest.mark.parametrize("n_knots", [1, 2, 3, 4, 7])
@@ -125,3 +136,55 @@ def test_arc_shares_equal_their_definition_with_overlapping_arcs(gz):
             want[:, steps] = np.maximum(want[:, steps], np.where(on, current[:, None], 0.0))
             col += 3
     np.testing.assert_array_equal(space.shares(X), want)
+
+
+# ------------------------------------------------------------ the edge stage's family
+
+
+@pytest.mark.parametrize("n_knots, n_steps", [(1, 7), (2, 7), (4, 50), (8, 210), (50, 50),
+                                              (60, 30)])
+def test_hat_basis_interpolates_between_neighbouring_knots(n_knots, n_steps):
+    basis = hat_basis(n_knots, n_steps)
+    assert basis.shape == (n_steps, min(n_knots, n_steps))
+    np.testing.assert_allclose(basis.sum(axis=1), 1.0)
+    assert np.all(basis >= 0) and np.all((basis > 0).sum(axis=1) <= 2)
+    if n_knots >= n_steps:
+        np.testing.assert_array_equal(basis, np.eye(n_steps))
+    elif n_knots > 1:  # first and last knot at the zone's first and last step
+        assert basis[0, 0] == 1.0 and basis[-1, -1] == 1.0
+
+
+def test_blend_genes_span_the_lower_bound_to_the_largest_acceleration(gz):
+    space = BlendSpace(gz)
+    assert space.knots == {"M1": 50, "M2": 8, "M3": 8}
+    assert space.names[:2] == ["M1_b0", "M1_b1"] and space.names[-1] == "n_parallel"
+    lo, _ = gz.route.accel_bounds_m_s2()
+    zeros = np.append(np.zeros(space.n_var - 1), 20)
+    np.testing.assert_array_equal(space.accel(zeros)[0], lo)
+    full = np.append(np.ones(space.n_var - 1), 20)  # the arcs' full current, everywhere
+    arcs = current_limited_accel(gz, np.ones((1, gz.route.n_propelled)), [20])
+    np.testing.assert_allclose(space.accel(full), arcs, rtol=1e-13)
+    rng = np.random.default_rng(5)
+    X = np.hstack([rng.random((32, space.n_var - 1)), rng.integers(10, 60, (32, 1))])
+    A = space.accel(X)  # alike alone and in a population, inside the bounds
+    for i in (0, 31):
+        np.testing.assert_array_equal(space.accel(X[i])[0], A[i])
+    shares = np.hstack([X[:, g] @ b.T for g, b in zip(space.zone_genes, space.bases)])
+    np.testing.assert_allclose(space.shares(X), shares, rtol=0, atol=1e-15)
+
+
+def test_blend_genes_of_a_design_give_it_back_where_every_zone_has_a_knot_per_step(gz):
+    """NSGA-II's arcs designs, taken into the edge family with a knot per step, decode to
+    themselves; with fewer knots, to a design nearby."""
+    route = short_route()
+    exp = dataclasses.replace(gz, route=route, search=dataclasses.replace(
+        gz.search, edge_knots={z.name: n for z, n in zip(route.propelled_zones,
+                                                          route.zone_steps)}))
+    arcs, blend = ArcSpace(exp), BlendSpace(exp)
+    rng = np.random.default_rng(7)
+    X = np.hstack([rng.random((16, arcs.n_var - 1)), rng.integers(10, 60, (16, 1))])
+    A = arcs.accel(X)
+    genes = blend.genes_of(A, X[:, -1])
+    assert genes.shape == (16, blend.n_var) and np.all((genes[:, :-1] >= 0) & (genes[:, :-1] <= 1))
+    np.testing.assert_array_equal(genes[:, -1], X[:, -1])
+    np.testing.assert_allclose(blend.accel(genes), A, rtol=1e-10, atol=1e-12)

@@ -17,7 +17,7 @@ from hlevo.cli import main
 from hlevo.config import scaled
 from hlevo.dominance import pick_designs
 from hlevo.explore import run_explorer
-from hlevo.profile import constant_per_zone, design_space
+from hlevo.profile import BlendSpace, constant_per_zone, design_space
 from hlevo.quantities import CONSTRAINTS, LIMITS, Limit, margins
 from hlevo.report import (
     TABLE,
@@ -185,8 +185,9 @@ def test_report_numbers_match_simulate(gz, tmp_path):
     run = run_explorer(small(gz, population=40, generations=10), tmp_path / "run")
     table, designs = pick_table(run)
     assert {"O1", "O2", "knee", "weights", "smallest"} <= set(table.pick)
-    space = design_space(run.experiment)  # decode the CSV row independently of Run.simulate
-    for _, row in table.iterrows():
+    for _, row in table.iterrows():  # decode the CSV row independently of Run.simulate
+        edge = run.front.loc[row.front_row, "stage"] == "edge"
+        space = (BlendSpace if edge else design_space)(run.experiment)
         x = run.front.loc[row.front_row, space.names].to_numpy(dtype=float)
         sim = hlevo.simulate(run.experiment, space.accel(x)[0], int(x[-1]))
         for key in TABLE:
@@ -202,7 +203,7 @@ def test_report_numbers_match_simulate(gz, tmp_path):
 def test_run_writes_the_report_unless_told_not_to(gz, tmp_path, capsys):
     path = tmp_path / "exp.yaml"
     path.write_text(gz.source.read_text().replace("population_size: 300", "population_size: 30")
-                    .replace("generations: 400", "generations: 6")
+                    .replace("generations: 400", "generations: 6\n  edge_iterations: 5")
                     .replace("../problems", str(gz.source.parents[1] / "problems")))
     assert main(["run", str(path), "--out", str(tmp_path / "a"), "--quiet", "--no-report"]) == 0
     assert not (tmp_path / "a" / "report.md").exists()
