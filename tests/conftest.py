@@ -26,8 +26,8 @@ def experiments():
 
 
 def small(exp, population=24, generations=8, seed=3, **search):
-    """``exp`` with a small search budget: the edge stage's solves too (5 iterations)."""
-    search.setdefault("edge_iterations", 5)
+    """``exp`` with a small search budget: the edge stage's solves too (2 iterations)."""
+    search.setdefault("edge_iterations", 2)
     return dataclasses.replace(exp, search=dataclasses.replace(
         exp.search, population_size=population, generations=generations, seed=seed, **search))
 

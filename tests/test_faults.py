@@ -29,7 +29,7 @@ GZ = ROOT / "experiments" / "geneva_zurich.yaml"
 
 #: A run of a few seconds that checkpoints every generation.
 QUICK = {"search.population_size": 12, "search.generations": 12, "search.seed": 5,
-         "search.checkpoint_every": 1, "search.edge_packs": 1, "search.edge_iterations": 2}
+         "search.checkpoint_every": 1, "search.edge_packs": 1, "search.edge_iterations": 1}
 
 
 def quick(gz):

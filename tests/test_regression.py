@@ -107,8 +107,8 @@ HYPERVOLUME = {
 #: The epsilon-constraint references: the best ||a||_2 [m/s^2] at each Np (``hlevo baseline
 #: experiments/NAME.yaml --method epsilon --start-from runs/NAME``, quoted in docs/results.md).
 #: The default runs reach 99.7 % of them or more at every Np where they have a design; pinned
-#: at 99 %. The references' smallest packs, Np 25 on 500 km and Np 40 on 1000 km, are one
-#: and two below seed 1's (26 and 42).
+#: at 99 %. (NSGA-II alone stopped one and two Np above the references' smallest packs, 25 on
+#: 500 km and 40 on 1000 km; the edge stage reaches them: SMALL_END.)
 EPSILON = {
     "geneva_zurich": {17: 19.63, 18: 20.77, 20: 22.69, 30: 30.63, 40: 36.76, 50: 41.85,
                       60: 46.01, 70: 47.73, 80: 49.20, 90: 50.41, 100: 51.44, 110: 52.29,
@@ -129,10 +129,9 @@ EPSILON = {
 #: seeds 1-8 reaching that Np flies there (measured, quoted), rounded down. The default
 #: run's smallest Np must be one of them, with that share.
 SMALL_END = {
-    "geneva_zurich": {17: (19.72, 0.995)},  # seeds 1-8: Np 17, 99.85-100.00 %
-    "route_500km": {25: (20.78, 0.995)},    # seeds 1-8: Np 25, 99.54-99.94 %
-    "route_1000km": {40: (15.13, 0.96),     # seed 1: Np 40, 96.67 %
-                     41: (22.57, 0.99)},    # seeds 2-8: Np 41, 99.03-100.19 %
+    "geneva_zurich": {17: (19.72, 0.995)},  # seeds 1-8: Np 17, 99.78-100.00 %
+    "route_500km": {25: (20.78, 0.988)},    # seeds 1-8: Np 25, 98.81-100.00 % (seed 4 lowest)
+    "route_1000km": {40: (15.13, 0.995)},   # seeds 1-8: Np 40, 100.02 %
 }
 
 

@@ -43,7 +43,7 @@ def cluster():
 
 
 def tiny(exp, population=12, generations=3, **search):
-    search.setdefault("edge_iterations", 5)
+    search.setdefault("edge_packs", 0)  # studies and sweeps here, not the edge stage
     return dataclasses.replace(exp, search=dataclasses.replace(
         exp.search, population_size=population, generations=generations, **search))
 
@@ -51,7 +51,7 @@ def tiny(exp, population=12, generations=3, **search):
 def sweep_file(tmp_path, factors, **search):
     data = {"name": "cells", "base": str(ROOT / "experiments" / "geneva_zurich.yaml"),
             "factors": factors, "pick": "O1",
-            "search": {"population_size": 12, "generations": 3, "edge_iterations": 5, **search}}
+            "search": {"population_size": 12, "generations": 3, "edge_packs": 0, **search}}
     path = tmp_path / "sweep.yaml"
     path.write_text(yaml.safe_dump(data))
     return path
@@ -111,7 +111,7 @@ def test_a_rerun_keeps_the_seeds_and_compare_reads_a_study(studies, tmp_path, ca
     data = yaml.safe_load((ROOT / "experiments" / "geneva_zurich.yaml").read_text())
     for part in ("route", "capsule", "cell", "propulsion"):
         data[part] = str((ROOT / "experiments" / data[part]).resolve())
-    data["search"].update(population_size=12, generations=3, edge_iterations=5)
+    data["search"].update(population_size=12, generations=3, edge_packs=0)
     exp_file.write_text(yaml.safe_dump(data))
     assert main(["study", str(exp_file), "--seeds", "1-3", "--out", str(study.path),
                  "--quiet"]) == 0

@@ -16,7 +16,7 @@ def sweep_file(tmp_path, **overrides):
     data["base"] = str(ROOT / "experiments" / "geneva_zurich.yaml")
     data["factors"]["k1+k2"]["values"] = [1.0, 2.0]
     data["factors"]["m0"]["values"] = [1.0, 1.25]
-    data["search"] = {"population_size": 40, "generations": 8, "edge_iterations": 5}
+    data["search"] = {"population_size": 40, "generations": 8, "edge_packs": 0}
     data.update(overrides)
     path = tmp_path / "sweep.yaml"
     path.write_text(yaml.safe_dump(data))
