@@ -119,7 +119,7 @@ class _Solves:
         s = self.done.get(name)
         if s is None:
             s = solve()
-            self._save(name, s)
+            store_solve(self.folder, self.key, name, s)
         else:
             self.reused += 1
         self.log.append(s)
@@ -127,9 +127,6 @@ class _Solves:
         if self.on_solve is not None:
             self.on_solve(len(self.log), self.total, s)
         return s
-
-    def _save(self, name: str, s: Solve) -> None:
-        store_solve(self.folder, self.key, name, s)
 
 
 def store_solve(folder: Path, key: str, name: str, s: Solve) -> None:

@@ -540,22 +540,15 @@ class Experiment(FromDict):
                 err(key, f"{template!r} is not a folder template ({exc}); '{{name}}' is the "
                     "only placeholder")
         names = [z.name for z in self.route.propelled_zones]
-        for key, value in self.search.knots.items():
-            if key not in names:
-                err(f"search.knots.{key}", f"not a propelled zone; allowed: {', '.join(names)}")
-            if value < 1:
-                err(f"search.knots.{key}", f"needs at least 1 knot, got {value}")
-        for key, value in self.search.edge_knots.items():
-            if key not in names:
-                err(f"search.edge_knots.{key}", f"not a propelled zone; allowed: "
-                    f"{', '.join(names)}")
-            if value < 1:
-                err(f"search.edge_knots.{key}", f"needs at least 1 knot, got {value}")
-        for key, value in self.search.arcs.items():
-            if key not in names:
-                err(f"search.arcs.{key}", f"not a propelled zone; allowed: {', '.join(names)}")
-            if value < 0:
-                err(f"search.arcs.{key}", f"needs 0 or more arcs, got {value}")
+        for field_, least, what in (("knots", 1, "at least 1 knot"),
+                                    ("edge_knots", 1, "at least 1 knot"),
+                                    ("arcs", 0, "0 or more arcs")):  # per propelled zone
+            for key, value in getattr(self.search, field_).items():
+                if key not in names:
+                    err(f"search.{field_}.{key}", f"not a propelled zone; allowed: "
+                        f"{', '.join(names)}")
+                if value < least:
+                    err(f"search.{field_}.{key}", f"needs {what}, got {value}")
         if self.thermal is not None:
             for key in ("specific_heat_J_kgK", "t_max_C"):
                 if getattr(self.cell, key) is None:

@@ -100,7 +100,7 @@ class EdgeSolve:
 
     def line(self, label: str, sign: float) -> str:
         """One progress line: ``label`` names the objective, ``sign`` turns F into its value."""
-        head = (f"edge  Np {self.n_parallel:>4}  {self.phase:<4}  "
+        head = (f"edge  Np {self.n_parallel:>4}  {self.phase:<5}  "
                 f"solves {self.starts}  iterations {self.iterations:>4}  {self.seconds:4.1f} s  ")
         if self.best is None:
             return head + "no feasible design"

@@ -130,7 +130,7 @@ class State:
     history: list[dict] = field(default_factory=list)  # per generation
     elapsed_s: float = 0.0
     edge: list[dict] | None = None  # per edge solve (hlevo.edge); None: not run yet
-    edge_evaluations: Evaluations | None = None  # its designs (BlendSpace), F and G
+    edge_evaluations: Evaluations | None = None  # its designs (BlendSpace), F and G; None: none
 
     @property
     def n_eval(self) -> int:
@@ -245,10 +245,8 @@ def run_edge(state: State, stop: Callable[[], bool] = lambda: False,
                              stop, report)
         if solves is None:
             return
-    n_var = problem.edge_space.n_var
-    state.edge_evaluations = Evaluations.join(
-        [Evaluations(np.empty((0, n_var)), np.empty((0, problem.n_obj)),
-                     np.empty((0, problem.n_ieq_constr)))] + [s.evaluations for s in solves])
+    if solves:
+        state.edge_evaluations = Evaluations.join(s.evaluations for s in solves)
     state.edge = [s.as_dict() for s in solves]
     state.elapsed_s += time.perf_counter() - t0
 

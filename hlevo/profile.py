@@ -127,15 +127,10 @@ class _GenesThenNp:
 
 
 @dataclass(frozen=True)
-class SplineSpace(_GenesThenNp):
-    """The spline family's design vector for an experiment: B-spline coefficients per
-    zone, then Np."""
-
-    @property
-    def knots(self) -> dict[str, int]:
-        """Spline coefficients per propelled zone (``search.knots``; 4 where not given)."""
-        given = self.experiment.search.knots
-        return {z.name: given.get(z.name, 4) for z in self.experiment.route.propelled_zones}
+class _KnotsPerZone(_GenesThenNp):
+    """Genes that are a zone's knots, named ``<zone>_<PREFIX><k>``, with a (steps, knots)
+    basis per zone from ``basis(n_knots, n_steps)``: a subclass gives ``PREFIX``, ``basis``
+    and ``knots``."""
 
     @property
     def genes_per_zone(self) -> list[int]:
@@ -143,14 +138,30 @@ class SplineSpace(_GenesThenNp):
 
     @property
     def names(self) -> list[str]:
-        """Names of the decision variables: ``M1_c0 ... n_parallel``."""
-        return [f"{zone}_c{k}" for zone, n in self.knots.items() for k in range(n)] + ["n_parallel"]
+        """Names of the decision variables: ``M1_<PREFIX>0 ... n_parallel``."""
+        return [f"{zone}_{self.PREFIX}{k}" for zone, n in self.knots.items()
+                for k in range(n)] + ["n_parallel"]
 
     @cached_property
     def bases(self) -> list[np.ndarray]:
-        """Per propelled zone, its (steps, coefficients) B-spline basis."""
+        """Per propelled zone, its (steps, knots) basis."""
         steps = self.experiment.route.zone_steps
-        return [bspline_basis(k, n) for k, n in zip(self.knots.values(), steps)]
+        return [self.basis(k, n) for k, n in zip(self.knots.values(), steps)]
+
+
+@dataclass(frozen=True)
+class SplineSpace(_KnotsPerZone):
+    """The spline family's design vector for an experiment: B-spline coefficients per
+    zone (``M1_c0 ...``), then Np."""
+
+    PREFIX = "c"
+    basis = staticmethod(bspline_basis)
+
+    @property
+    def knots(self) -> dict[str, int]:
+        """Spline coefficients per propelled zone (``search.knots``; 4 where not given)."""
+        given = self.experiment.search.knots
+        return {z.name: given.get(z.name, 4) for z in self.experiment.route.propelled_zones}
 
     def accel(self, X) -> np.ndarray:
         """Design vectors (designs, n_var) -> accelerations (designs, propelled steps) [m/s^2]."""
@@ -210,9 +221,13 @@ class ArcSpace(_GenesThenNp):
 
 
 @dataclass(frozen=True)
-class BlendSpace(_GenesThenNp):
-    """The edge stage's design vector: per zone the knots of the share of the way from
-    the zone's lower bound to the largest acceleration the limits allow, then Np."""
+class BlendSpace(_KnotsPerZone):
+    """The edge stage's design vector: per zone the knots (``M1_b0 ...``, interpolated by
+    :func:`hat_basis`) of the share of the way from the zone's lower bound to the largest
+    acceleration the limits allow, then Np."""
+
+    PREFIX = "b"
+    basis = staticmethod(hat_basis)
 
     #: Knots of the first propelled zone, where speed and current change fastest, at most
     #: (one per step where it has fewer steps), and of each other zone.
@@ -227,21 +242,6 @@ class BlendSpace(_GenesThenNp):
         zones, steps = route.propelled_zones, route.zone_steps
         return {z.name: int(min(n, given.get(z.name, self.FIRST if i == 0 else self.OTHER)))
                 for i, (z, n) in enumerate(zip(zones, steps))}
-
-    @property
-    def genes_per_zone(self) -> list[int]:
-        return list(self.knots.values())
-
-    @property
-    def names(self) -> list[str]:
-        """``M1_b0 ... n_parallel``."""
-        return [f"{zone}_b{k}" for zone, n in self.knots.items() for k in range(n)] + ["n_parallel"]
-
-    @cached_property
-    def bases(self) -> list[np.ndarray]:
-        """Per propelled zone, its (steps, knots) interpolation (:func:`hat_basis`)."""
-        return [hat_basis(k, n) for k, n in zip(self.knots.values(),
-                                                self.experiment.route.zone_steps)]
 
     @cached_property
     def _interpolation(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -45,8 +45,8 @@ def test_edge_stage_reaches_smaller_packs_and_reports_what_it_evaluated(gz):
 
 def test_polish_finds_a_feasible_design_from_an_infeasible_start_and_improves_it(gz):
     """Full acceleration wherever the limits allow breaks the SoC limit of a pack that
-    NSGA-II flies; the solve first restores feasibility, then flies at least that
-    feasible design's ||a||_2."""
+    NSGA-II flies; the solve first restores feasibility, then flies more ||a||_2 than
+    the first feasible design it found."""
     state = explore.State(explore.make_algorithm(small(gz, population=30, generations=10,
                                                        edge_packs=0)), {})
     explore.explore(state)
@@ -58,7 +58,7 @@ def test_polish_finds_a_feasible_design_from_an_infeasible_start_and_improves_it
     e, nit = polish(problem.edge_evaluations, x0, 1, 20)
     assert nit > 0 and e.feasible.any()
     first = np.flatnonzero(e.feasible)[0]
-    assert e.F[e.feasible, 1].min() <= e.F[first, 1]  # minimised: -accel_norm
+    assert e.F[e.feasible, 1].min() < e.F[first, 1]  # minimised: -accel_norm
     # feasible (G <= 0) exactly where every margin the solve keeps is >= 0
     margins = problem.edge_evaluations(e.X).M
     np.testing.assert_array_equal(e.feasible, margins.min(axis=1) >= 0.0)
