@@ -469,6 +469,8 @@ class Search(FromDict):
     edge_packs: int = num(0, 1e4, lo_open=False, default=3)
     edge_knots: dict[str, int] = field(default_factory=dict)
     edge_iterations: int = num(0, 1e5, lo_open=False, default=300)
+    edge_samples: int = num(0, 1e7, lo_open=False, default=4000)
+    edge_starts: int = num(0, 1e3, lo_open=False, default=2)
 
     def _check(self, err):
         if self.profile not in ("spline", "arcs"):

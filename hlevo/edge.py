@@ -193,11 +193,15 @@ def _best_at(e: Evaluations, k: int, m: int, count: int) -> np.ndarray:
 def search_edge(evaluator: Evaluator, into_family: Callable[[np.ndarray, int], np.ndarray],
                 archive: Evaluations, k: int, n_parallel_min: int, n_parallel_max: int,
                 packs: int, iterations: int, stop: Callable[[], bool] = lambda: False,
-                on_solve: Callable[[EdgeSolve], None] | None = None) -> list[EdgeSolve] | None:
+                on_solve: Callable[[EdgeSolve], None] | None = None,
+                sample: Callable[[int], Evaluations] | None = None, sampled: int = 0
+                ) -> list[EdgeSolve] | None:
     """The edge stage over NSGA-II's evaluations ``archive``, for objective ``k``
     (minimised, as pymoo minimises). ``evaluator`` takes design vectors of the stage's
     family; ``into_family(X, n)`` turns NSGA-II's design vectors into them at Np ``n``.
-    Returns the solves in order, or None when ``stop()`` said so between two of them."""
+    ``sample(n)``: designs of NSGA-II's family at Np ``n``, evaluated; the ``sampled`` best
+    of them start solves too. Returns the solves in order, or None when ``stop()`` said so
+    between two of them."""
     ok = archive.feasible
     if not ok.any() or packs == 0:
         return []
@@ -211,6 +215,9 @@ def search_edge(evaluator: Evaluator, into_family: Callable[[np.ndarray, int], n
         t0 = time.perf_counter()
         starts = [found[n + 1][None]] if n + 1 in found else []
         nsga = np.vstack([_best_at(archive, k, m, 1) for m in range(n, n + NEAR)])
+        if sample is not None and sampled > 0:
+            drawn = sample(n)
+            nsga = np.vstack([nsga, drawn.X[_rank(drawn, k)[:sampled]]])
         if len(nsga):
             starts.append(into_family(nsga, n))
         if not starts:  # nothing evaluated at or above this pack to start from

@@ -70,6 +70,13 @@ class CapsuleProblem(Problem):
                            constraint_matrix(self.experiment, result.violations),
                            margin_matrix(self.experiment, result.metrics))
 
+    def sample_at(self, n_parallel: int) -> Evaluations:
+        """``search.edge_samples`` designs of NSGA-II's family at Np ``n_parallel``
+        (:meth:`ProfileSampling.at_pack`, seeded by the run's seed and Np), evaluated."""
+        s = self.experiment.search
+        X = ProfileSampling.at_pack(self, s.edge_samples, n_parallel, (s.seed, n_parallel))
+        return Evaluations(X, *self.objectives_and_constraints(X))
+
     def into_edge_space(self, X, n_parallel: int) -> np.ndarray:
         """NSGA-II's design vectors as the edge stage's, at Np ``n_parallel``."""
         X = np.array(self.space.matrix(X))
@@ -95,6 +102,14 @@ class ProfileSampling(Sampling):
         power = np.exp(random_state.uniform(0.0, np.log(20.0), (n_samples, 1)))
         X[:, :-1] **= power
         X[:, -1] = problem.xl[-1] + X[:, -1] * (problem.xu[-1] - problem.xl[-1])
+        return X
+
+    @staticmethod
+    def at_pack(problem, n_samples: int, n_parallel: int, seed) -> np.ndarray:
+        """``n_samples`` designs as above, all with Np ``n_parallel`` (the edge stage's
+        starts), drawn from ``numpy.random.default_rng(seed)``."""
+        X = ProfileSampling()._do(problem, n_samples, np.random.default_rng(seed))
+        X[:, -1] = n_parallel
         return X
 
 
@@ -242,7 +257,7 @@ def run_edge(state: State, stop: Callable[[], bool] = lambda: False,
         solves = search_edge(problem.edge_evaluations, problem.into_edge_space,
                              Evaluations(X, F, G), k, experiment.pack.n_parallel_min,
                              experiment.pack.n_parallel_max, s.edge_packs, s.edge_iterations,
-                             stop, report)
+                             stop, report, problem.sample_at, s.edge_starts)
         if solves is None:
             return
     if solves:

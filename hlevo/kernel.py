@@ -16,6 +16,7 @@ cell can deliver, gives finite values and a positive violation amount.
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -267,8 +268,15 @@ def _largest_accel(lo, hi, share, v, voc, mass, dx, half_rho_s_cd, inv_eta_cells
                    i_max, p_tr_max, f_max, v_cutoff):
     """The largest acceleration in ``[lo, hi]`` whose cell current from speed ``v`` and OCV
     ``voc`` is at most ``share * I_max`` and the cut-off's current, and whose traction power
-    and thrust keep the propulsion's ratings; ``lo`` when even ``lo`` breaks one. Bisection:
-    current, power and thrust grow with the acceleration."""
+    and thrust keep the propulsion's ratings; ``lo`` when even ``lo`` breaks one.
+
+    In the step's end speed ``u = sqrt(v^2 + 2 a dx)`` the thrust is ``k u^2 - q`` and the
+    traction power ``k u^3 - q u``, with ``k = m / (2 dx) + 1/2 rho S Cd`` and
+    ``q = m v^2 / (2 dx)``; both grow with ``u`` (``u >= v``). The thrust's cap gives ``u`` in
+    closed form; the power's is the cubic's largest root, by Newton's method from
+    ``sqrt(q / k) + cbrt(p / k)`` above it (the cubic is convex there: it converges from
+    above, monotonically). The result is checked as :func:`simulate_block` computes it and
+    moved down by a few ulps where rounding put it over."""
     cur = min(min(share, 1.0) * i_max, (voc - v_cutoff) / r_cell) * CURRENT_MARGIN
     # traction at that current, and the propulsion's rating
     p_max = min((voc - r_cell * cur) * cur / inv_eta_cells, p_tr_max * CURRENT_MARGIN)
@@ -277,14 +285,26 @@ def _largest_accel(lo, hi, share, v, voc, mass, dx, half_rho_s_cd, inv_eta_cells
     if p_hi <= p_max and f_hi <= f_cap:
         return hi
     f_lo, p_lo = _demand(lo, v, mass, dx, half_rho_s_cd)
-    if p_lo < p_max and f_lo < f_cap:
-        for _ in range(52):  # to the last bits of [lo, hi]
-            mid = 0.5 * (lo + hi)
-            f_mid, p_mid = _demand(mid, v, mass, dx, half_rho_s_cd)
-            if p_mid <= p_max and f_mid <= f_cap:
-                lo = mid
-            else:
-                hi = mid
+    if not (p_lo < p_max and f_lo < f_cap):
+        return lo
+    k = 0.5 * mass / dx + half_rho_s_cd
+    q = 0.5 * mass * v * v / dx
+    u2 = (f_cap + q) / k  # the thrust's cap (inf without a rating)
+    u = math.sqrt(q / k) + math.pow(p_max / k, 1.0 / 3.0)  # p_max > p_lo >= 0 here
+    for _ in range(60):
+        step = (k * u * u * u - q * u - p_max) / (3.0 * k * u * u - q)
+        u -= step
+        if step <= 1e-15 * u:
+            break
+    u2 = min(u2, u * u)
+    a = min(max((u2 - v * v) / (2.0 * dx), lo), hi)
+    back = 1e-15 * (abs(a) + abs(lo))
+    while a > lo:  # rounding: down by growing steps to the first that passes
+        f_a, p_a = _demand(a, v, mass, dx, half_rho_s_cd)
+        if p_a <= p_max and f_a <= f_cap:
+            return a
+        a = max(lo, a - back)
+        back *= 2.0
     return lo
 
 
@@ -323,7 +343,7 @@ def current_limited(share, a_lo, a_hi, n_cells, mass_kg, dx, half_rho_s_cd, eta,
                     a = _largest_accel(lo, hi, share[b, j], v, voc, mass_kg[b], dx,
                                        half_rho_s_cd, inv_eta_cells, r_cell, i_max, p_tr_max,
                                        f_max, v_cutoff)
-            elif hi > lo:
+            elif hi > lo and (mode == FRACTIONS or share[b, j] > 0.0):
                 top = _largest_accel(lo, hi, 1.0, v, voc, mass_kg[b], dx, half_rho_s_cd,
                                      inv_eta_cells, r_cell, i_max, p_tr_max, f_max, v_cutoff)
                 if mode == FRACTIONS:
@@ -332,7 +352,7 @@ def current_limited(share, a_lo, a_hi, n_cells, mass_kg, dx, half_rho_s_cd, eta,
                 else:
                     a = lo + min(max(share[b, j], 0.0), 1.0) * (top - lo)
             elif mode == FRACTIONS:
-                share[b, j] = 0.0
+                share[b, j] = 0.0  # (BLEND: a share of 0 is the lower bound)
             accel[b, j] = a
             v_new = step_speed_m_s(v, a, dx)
             if v_new < 0.0 or v + v_new <= 0.0:  # never moves: the rest at the lower bound

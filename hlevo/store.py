@@ -67,7 +67,8 @@ _PROBLEM = ("route", "capsule", "cell", "propulsion", "pack", *_SERVICE)
 STAGE_INPUTS = {
     "explorer": (*_PROBLEM, "search.population_size", "search.generations", "search.seed",
                  "search.profile", "search.knots", "search.arcs", "search.objectives",
-                 "search.edge_packs", "search.edge_knots", "search.edge_iterations"),
+                 "search.edge_packs", "search.edge_knots", "search.edge_iterations",
+                 "search.edge_samples", "search.edge_starts"),
     "baseline": (*_PROBLEM, "baseline.weights", "baseline.a_init_m_s2", "baseline.nsnp_init",
                  "baseline.profile", "baseline.max_iter", "search.objectives", "search.knots"),
     "epsilon": (*_PROBLEM, "baseline.a_init_m_s2", "baseline.max_iter", "search.objectives"),

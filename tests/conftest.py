@@ -26,8 +26,10 @@ def experiments():
 
 
 def small(exp, population=24, generations=8, seed=3, **search):
-    """``exp`` with a small search budget: the edge stage's solves too (2 iterations)."""
+    """``exp`` with a small search budget: the edge stage's solves too (2 iterations, 100
+    sampled designs a pack)."""
     search.setdefault("edge_iterations", 2)
+    search.setdefault("edge_samples", 100)
     return dataclasses.replace(exp, search=dataclasses.replace(
         exp.search, population_size=population, generations=generations, seed=seed, **search))
 

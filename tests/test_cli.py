@@ -86,7 +86,8 @@ def tiny(tmp_path_factory):
     out = tmp_path_factory.mktemp("cli") / "run"
     assert main(["run", GZ, "--out", str(out), "--quiet", "--set", "search.population_size=16",
                  "--set", "pack.n_parallel_max=80", "--seed", "5", "--generations", "4",
-                 "--set", "search.edge_iterations=2"]) == 0
+                 "--set", "search.edge_iterations=2",
+                 "--set", "search.edge_samples=100"]) == 0
     return out
 
 
@@ -105,7 +106,7 @@ def test_overrides_are_applied_and_recorded(tiny, gz):
     assert "# --set search.seed=5\n# --set search.generations=4\n" in config
     assert run.info["overrides"] == {"search.population_size": 16, "pack.n_parallel_max": 80,
                                      "search.seed": 5, "search.generations": 4,
-                                     "search.edge_iterations": 2}
+                                     "search.edge_iterations": 2, "search.edge_samples": 100}
     # the reuse key sees the overrides: the experiment without them does not reuse this run
     assert not store.reuse(tiny, gz, "explorer")[0]
     same = hlevo.load_experiment(GZ, run.info["overrides"])
@@ -183,11 +184,13 @@ def test_an_interrupted_run_names_the_command_that_continues_it(tmp_path, capsys
     monkeypatch.setattr(cli, "ProgressPrinter", CtrlCAtGeneration2)
     out = str(tmp_path / "run")
     argv = ["run", GZ, "--out", out, "--set", "search.population_size=16", "--generations", "4",
-            "--set", "search.checkpoint_every=1", "--set", "search.edge_iterations=2"]
+            "--set", "search.checkpoint_every=1", "--set", "search.edge_iterations=2",
+            "--set", "search.edge_samples=100"]
     assert main(argv) == 130
     hint = capsys.readouterr().err.strip().split("continue with: ")[1]
     assert hint == f"hlevo run {GZ} --out {out} --set search.population_size=16 --generations 4 " \
-                   "--set search.checkpoint_every=1 --set search.edge_iterations=2 --resume"
+                   "--set search.checkpoint_every=1 --set search.edge_iterations=2 " \
+                   "--set search.edge_samples=100 --resume"
     assert main(argv) == 2  # not over it without --resume or --force
     assert "replace it with --force" in capsys.readouterr().err
     assert main(argv[:1] + [GZ, "--out", out, "--resume"]) == 2  # the overrides are part of the run

@@ -114,7 +114,8 @@ def test_front_beats_brute_force_over_constant_profiles(gz, tmp_path):
 def test_cli_run_and_its_errors(gz, tmp_path, capsys):
     path = tmp_path / "exp.yaml"
     text = (gz.source.read_text().replace("population_size: 300", "population_size: 16")
-            .replace("generations: 400", "generations: 4\n  edge_iterations: 2")
+            .replace("generations: 400",
+                     "generations: 4\n  edge_iterations: 2\n  edge_samples: 100")
             .replace("../problems", str(gz.source.parents[1] / "problems")))
     path.write_text(text)
     out = tmp_path / "run"

@@ -29,7 +29,8 @@ GZ = ROOT / "experiments" / "geneva_zurich.yaml"
 
 #: A run of a few seconds that checkpoints every generation.
 QUICK = {"search.population_size": 12, "search.generations": 12, "search.seed": 5,
-         "search.checkpoint_every": 1, "search.edge_packs": 1, "search.edge_iterations": 1}
+         "search.checkpoint_every": 1, "search.edge_packs": 1, "search.edge_iterations": 1,
+         "search.edge_samples": 50}
 
 
 def quick(gz):

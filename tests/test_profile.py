@@ -188,3 +188,34 @@ def test_blend_genes_of_a_design_give_it_back_where_every_zone_has_a_knot_per_st
     assert genes.shape == (16, blend.n_var) and np.all((genes[:, :-1] >= 0) & (genes[:, :-1] <= 1))
     np.testing.assert_array_equal(genes[:, -1], X[:, -1])
     np.testing.assert_allclose(blend.accel(genes), A, rtol=1e-10, atol=1e-12)
+
+
+def test_the_largest_acceleration_is_the_last_that_keeps_every_cap():
+    """The step's end speed in closed form (the thrust's cap; Newton on the power's cubic):
+    the acceleration keeps the current's power, the traction rating and the thrust rating,
+    and 1e-12 more (relative to the bounds) breaks one, unless it is the upper bound; from
+    random states, with and without ratings."""
+    from hlevo import kernel
+
+    rng = np.random.default_rng(11)
+    for _ in range(2000):
+        v, voc, mass = rng.uniform(0, 300), rng.uniform(3.3, 4.2), rng.uniform(5e3, 2e4)
+        dx, drag, inv_eta_cells = rng.uniform(5, 200), rng.uniform(0.05, 2), 1 / (0.9 * 6000)
+        lo, hi = rng.uniform(-0.5, 0.5), rng.uniform(0.5, 6)
+        p_rated, f_rated = rng.choice([np.inf, rng.uniform(1e6, 6e6)], 2)
+        share = rng.uniform(0.05, 1)
+        a = kernel._largest_accel(lo, hi, share, v, voc, mass, dx, drag, inv_eta_cells,
+                                  0.004, 150.0, p_rated, f_rated, 3.0)
+        cur = min(share * 150.0, (voc - 3.0) / 0.004) * kernel.CURRENT_MARGIN
+        p_max = min((voc - 0.004 * cur) * cur / inv_eta_cells, p_rated * kernel.CURRENT_MARGIN)
+        f_max = f_rated * kernel.CURRENT_MARGIN
+
+        def keeps(x):
+            f, p = kernel._demand(x, v, mass, dx, drag)
+            return p <= p_max and f <= f_max
+
+        assert lo <= a <= hi
+        if a > lo or keeps(lo):
+            assert keeps(a)
+        if a < hi:
+            assert not keeps(a + 1e-12 * (hi - lo))

@@ -203,7 +203,8 @@ def test_report_numbers_match_simulate(gz, tmp_path):
 def test_run_writes_the_report_unless_told_not_to(gz, tmp_path, capsys):
     path = tmp_path / "exp.yaml"
     path.write_text(gz.source.read_text().replace("population_size: 300", "population_size: 30")
-                    .replace("generations: 400", "generations: 6\n  edge_iterations: 2")
+                    .replace("generations: 400",
+                             "generations: 6\n  edge_iterations: 2\n  edge_samples: 100")
                     .replace("../problems", str(gz.source.parents[1] / "problems")))
     assert main(["run", str(path), "--out", str(tmp_path / "a"), "--quiet", "--no-report"]) == 0
     assert not (tmp_path / "a" / "report.md").exists()
