@@ -111,7 +111,7 @@ def _print_picks(report: Path) -> None:
               f"T_avg {row['travel_time_avg_s'] / 60:5.2f} min  O1 {row['O1_MW_per_min']:.4f}"
               f"  O2 {row['O2_Wh_per_km_pax_min']:.4f}   ({row['criterion']})")
     figures = sorted(p.name for p in report.parent.glob("*.png") if p.stem not in RUN_FIGURES)
-    print(f"wrote {report}, picks.csv and the figures {', '.join(figures)}")
+    print(f"wrote {report}, report.html, picks.csv and the figures {', '.join(figures)}")
 
 
 def _cmd_report(args) -> int | None:
@@ -174,7 +174,7 @@ def _cmd_compare(args) -> int | None:
     compare_runs(args.runs, args.out)
     out = Path(args.out)
     print((out / "compare.md").read_text(encoding="utf-8"), end="")  # table, coverage, conclusion
-    _wrote(out, ("compare.csv", "compare.md"), ("compare",))
+    _wrote(out, ("compare.csv", "compare.md", "compare.html"), ("compare",))
 
 
 def _cmd_sweep(args) -> int | None:
@@ -190,7 +190,8 @@ def _cmd_study(args) -> int | None:
     study = run_study(args.exp, args.seeds, args.out, reference=args.reference,
                       scheduler=args.scheduler, jobs=args.jobs, on_progress=args.on_progress)
     print((study.path / "study.md").read_text(encoding="utf-8"), end="")
-    _wrote(study.path, ["study.md", *study.info.get("files", {}), "study.json"], ("attainment",))
+    _wrote(study.path, ["study.md", "study.html", *study.info.get("files", {}), "study.json"],
+           ("attainment",))
 
 
 def _cmd_reproduce(args) -> int | None:

@@ -9,7 +9,7 @@ import pandas as pd
 from moocore import epsilon_additive
 from pymoo.indicators.igd_plus import IGDPlus
 
-from . import plots
+from . import html, plots
 from .dominance import front_indices
 from .runs import load_run
 from .schema import ConfigError
@@ -161,7 +161,8 @@ def compare_runs(paths: list[str | Path], out: str | Path, marks: dict | None = 
     Objectives are normalised in the fixed box of the first run's experiment (the
     explorer's hypervolume box, reference point at its worst corner), for every indicator.
     Writes ``compare.csv``, ``compare.md`` (the table, the pairwise coverage and the
-    :func:`conclusion` in words) and ``compare.png/.svg`` into ``out``; ``marks`` are
+    :func:`conclusion` in words), ``compare.png/.svg`` and ``compare.html`` (the fronts
+    overlaid in a browser, :func:`hlevo.html.compare_page`) into ``out``; ``marks`` are
     vertical lines on the figure (see :func:`hlevo.plots.compare_figure`).
     """
     runs = {str(p): load_front(p) for p in paths}
@@ -214,4 +215,5 @@ dominates.
 """)
     plots.save(plots.compare_figure({Path(k).name: r for k, r in runs.items()}, exp, marks), out,
                "compare")
+    write_atomic(out / "compare.html", html.compare_page(runs, rows_of, exp, table))
     return table

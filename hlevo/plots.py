@@ -18,8 +18,9 @@ from .quantities import DISPLAY, display_value  # noqa: E402
 from .store import write_atomic  # noqa: E402
 
 __all__ = ["attainment_figure", "axis_label", "by_weight_figure", "compare_figure",
-           "epsilon_figure", "front_metrics_figure", "hypervolume_figure", "pareto_figure",
-           "place_labels", "profiles_figure", "save", "sweep_figure", "weighted_sum_figure"]
+           "epsilon_figure", "front_metrics_figure", "hypervolume_figure", "panel_scale",
+           "pareto_figure", "place_labels", "profiles_figure", "save", "sweep_figure",
+           "weighted_sum_figure", "zoom_km"]
 
 STYLE = {
     "figure.figsize": (7.0, 4.4), "figure.dpi": 110, "savefig.dpi": 160,
@@ -194,7 +195,7 @@ PROFILE_PANELS = (
 LIMIT_STYLE = dict(color="#c00000", lw=0.9, ls="--", zorder=1)
 
 
-def _zoom_km(experiment: Experiment) -> float:
+def zoom_km(experiment: Experiment) -> float:
     """End of the short zones before the route's longest zone [km]: the zoom panels' range."""
     zones = experiment.route.zones
     starts = [0.0] + [z.end_km for z in zones[:-1]]
@@ -210,12 +211,13 @@ def _zone_limits(experiment: Experiment, ax, x0: float, x1: float, scale) -> Non
         lo, hi = max(start, x0), min(z.end_km, x1)
         if lo < hi:
             for a in (z.a_min_g, z.a_max_g):
-                ax.plot([lo, hi], [a * g * _scale(experiment, scale)] * 2, **LIMIT_STYLE,
+                ax.plot([lo, hi], [a * g * panel_scale(experiment, scale)] * 2, **LIMIT_STYLE,
                         label="limits" if k == 0 and a == z.a_max_g else None)
         start = z.end_km
 
 
-def _scale(experiment: Experiment, scale) -> float:
+def panel_scale(experiment: Experiment, scale) -> float:
+    """A :data:`PROFILE_PANELS` scale as a factor on the SI column (``"g"``: 1 / gravity)."""
     return 1 / experiment.route.gravity_m_s2 if scale == "g" else scale
 
 
@@ -234,7 +236,7 @@ def profiles_figure(experiment: Experiment, simulations: dict, title: str | None
     panels = [p for p in PROFILE_PANELS
               if p[0] != "cell_temperature_C" or experiment.thermal is not None]
     route = experiment.route
-    zoom, length = _zoom_km(experiment), route.length_km
+    zoom, length = zoom_km(experiment), route.length_km
     starts = [0.0] + [z.end_km for z in route.zones[:-1]]
     with plt.rc_context(STYLE):
         fig, axes = plt.subplots(len(panels), 2, figsize=(10.0, 2.1 * len(panels)),
@@ -244,12 +246,12 @@ def profiles_figure(experiment: Experiment, simulations: dict, title: str | None
             prof = sim.profile  # starts at rest (hlevo.simulate)
             x = prof["position_m"] / 1000
             for row, (col, _, scale, _, _) in zip(axes, panels):
-                y = prof[col] * _scale(experiment, scale)
+                y = prof[col] * panel_scale(experiment, scale)
                 for ax in row:
                     ax.plot(x, y, color=color, lw=1.2, label=label,
                             drawstyle="steps-pre" if col == "accel_m_s2" else "default")
                     if f"eol_{col}" in prof:  # the end-of-life cell's
-                        ax.plot(x, prof[f"eol_{col}"] * _scale(experiment, scale),
+                        ax.plot(x, prof[f"eol_{col}"] * panel_scale(experiment, scale),
                                 color=color, lw=0.8, ls="--")
         for row, (col, name, scale, unit, metric) in zip(axes, panels):
             row[0].set_ylabel(f"{name} [{unit}]")
@@ -259,9 +261,9 @@ def profiles_figure(experiment: Experiment, simulations: dict, title: str | None
                 for lim in LIMITS:
                     bound = lim.limit(experiment) if lim.metric == metric else None
                     if bound is not None:
-                        ax.axhline(bound * _scale(experiment, scale), **LIMIT_STYLE)
+                        ax.axhline(bound * panel_scale(experiment, scale), **LIMIT_STYLE)
                         if ax is row[1]:
-                            ax.annotate(lim.name, (1.0, bound * _scale(experiment, scale)),
+                            ax.annotate(lim.name, (1.0, bound * panel_scale(experiment, scale)),
                                         xycoords=("axes fraction", "data"), xytext=(3, 0),
                                         textcoords="offset points", va="center", fontsize=8,
                                         color=LIMIT_STYLE["color"], annotation_clip=False)

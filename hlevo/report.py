@@ -21,7 +21,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from . import plots
+from . import html, plots
 from .config import Experiment
 from .dominance import Pick, pick_designs
 from .model import Simulation, simulate
@@ -30,8 +30,9 @@ from .quantities import DISPLAY, LIMITS, Margin, display_of, format_value, margi
 from .runs import Run, load_run
 from .store import write_atomic, write_frame_csv
 
-__all__ = ["AT_LIMIT", "KEY_FIGURES", "TABLE", "Design", "binding_along_front", "design_figures",
-           "one_string_fewer", "pick_table", "review_designs", "write_report"]
+__all__ = ["AT_LIMIT", "KEY_FIGURES", "TABLE", "Design", "binding_along_front", "binding_text",
+           "design_figures", "front_designs", "one_string_fewer", "pick_table", "review_designs",
+           "write_report"]
 
 #: The metrics of each chosen design in picks.csv, in column order.
 TABLE = ("n_cells", "n_parallel", "bess_mass_kg", "mass_kg", "peak_traction_power_W",
@@ -86,18 +87,33 @@ class Design:
         return reached or tuple(ordered[:1])
 
 
-def binding_along_front(run: Run) -> pd.DataFrame:
-    """Which limits bind where along the front: consecutive front designs (by Np) whose
-    binding limits (:attr:`Design.binding`, with the cell that binds each: new or end of
-    life) are the same, as one row ``Np from``, ``Np to``, ``designs``, ``binding``."""
-    exp, rows = run.experiment, []
-    for i in run.front.sort_values("n_parallel").index:
+def front_designs(run: Run) -> list[Design]:
+    """Every front design, simulated afresh, with its figures and margins (no picks), in
+    the order of the front's rows."""
+    exp, designs = run.experiment, []
+    for i in run.front.index:
         sim = run.simulate(int(i))
         figures = design_figures(exp, sim)
-        d = Design((), int(i), sim, figures, tuple(margins(exp, figures)))
-        text = ", ".join(m.limit.name + (" (end of life)" if m.scenario == "end of life" else "")
-                         for m in sorted(d.binding, key=lambda m: LIMITS.index(m.limit)))
-        n = int(figures["n_parallel"])
+        designs.append(Design((), int(i), sim, figures, tuple(margins(exp, figures))))
+    return designs
+
+
+def binding_text(design: Design) -> str:
+    """The design's binding limits, in the order of :data:`LIMITS`, each with the cell that
+    binds it where that is the end-of-life one: ``"I_max, SoC_min (end of life)"``."""
+    return ", ".join(m.limit.name + (" (end of life)" if m.scenario == "end of life" else "")
+                     for m in sorted(design.binding, key=lambda m: LIMITS.index(m.limit)))
+
+
+def binding_along_front(run: Run, designs: list[Design] | None = None) -> pd.DataFrame:
+    """Which limits bind where along the front: consecutive front designs (by Np) whose
+    binding limits (:func:`binding_text`) are the same, as one row ``Np from``, ``Np to``,
+    ``designs``, ``binding``. ``designs``: those of :func:`front_designs` when at hand."""
+    designs = front_designs(run) if designs is None else designs
+    by_row, rows = {d.row: d for d in designs}, []
+    for i in run.front.sort_values("n_parallel").index:
+        d = by_row[int(i)]
+        text, n = binding_text(d), int(d.figures["n_parallel"])
         if rows and rows[-1]["binding"] == text:
             rows[-1] |= {"Np to": n, "designs": rows[-1]["designs"] + 1}
         else:
@@ -305,8 +321,9 @@ def _sizing(run: Run, designs: list[Design]) -> str:
 
 
 def write_report(path: str | Path, weights=None) -> Path:
-    """Write ``report.md``, ``picks.csv`` and the figures (PNG and SVG) into the run folder
-    ``path``; an explorer run's ``pareto.png`` is redrawn with the chosen designs marked."""
+    """Write ``report.md``, ``picks.csv``, the figures (PNG and SVG) and ``report.html``
+    (:func:`hlevo.html.write_report_html`) into the run folder ``path``; an explorer run's
+    ``pareto.png`` is redrawn with the chosen designs marked."""
     run = load_run(path)
     exp, front = run.experiment, run.front
     designs = review_designs(run, weights)
@@ -318,15 +335,18 @@ def write_report(path: str | Path, weights=None) -> Path:
                    "pareto")
     plots.save(plots.profiles_figure(exp, sims), run.path, "profiles")
     plots.save(plots.front_metrics_figure(exp, front, marks), run.path, "front_metrics")
+    along = front_designs(run)
+    bound = binding_along_front(run, along)
     out = run.path / "report.md"
-    write_atomic(out, _report_text(run, designs))
+    write_atomic(out, _report_text(run, designs, bound))
     write_frame_csv(run.path / "picks.csv", table)
+    html.write_report_html(run, designs, along, table, bound)
     return out
 
 
-def _report_text(run: Run, designs: list[Design]) -> str:
+def _report_text(run: Run, designs: list[Design], along: pd.DataFrame) -> str:
     """report.md: the run, what it is sized for, the chosen designs, their figures and
-    margins, and what binds along the front."""
+    margins, and what binds along the front (``along``: :func:`binding_along_front`)."""
     exp, info, route = run.experiment, run.info, run.experiment.route
     n_front = len(run.nondominated)
     limits = ", ".join(_limit_label(run, m) for m in designs[0].margins)
@@ -382,7 +402,7 @@ violated). The binding limit is the one with the smallest margin; limits within
 Every front design, simulated afresh, grouped where the same limits bind (within
 {100 * AT_LIMIT:g} %, or the closest one):
 
-{binding_along_front(run).to_markdown(index=False)}
+{along.to_markdown(index=False)}
 
 Every number above comes from a fresh simulation of the design
 (`hlevo.load_run(...).simulate(row)`); `picks.csv` has them per pick, in SI units.

@@ -130,7 +130,7 @@ def make_folder(folder: Path, option: str = "--out") -> Path:
 
 #: What a run writes into its folder (figures aside): :func:`clear_run_folder` removes these.
 RUN_FILES = ("front.csv", "evaluations.parquet", "solves.csv", "accelerations.npy", "config.yaml",
-             "run.json", CHECKPOINT, "diagnosis.md", "report.md", "picks.csv")
+             "run.json", CHECKPOINT, "diagnosis.md", "report.md", "report.html", "picks.csv")
 
 
 #: The lock file of a folder being written (:func:`folder_lock`).

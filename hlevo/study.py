@@ -10,7 +10,8 @@ explorer once per seed (:mod:`hlevo.jobs`: locally or on a Dask cluster) into
   surface whose hypervolume equals the seeds' mean; in ``attainment.csv`` and a figure;
 - where the surfaces differ along the first objective (``attainment_gap.csv``);
 - each seed's hypervolume, and its O1, O2 and knee picks (``seeds.csv``, ``picks.csv``);
-- ``study.md``: the tables above with their spread; ``study.json``: what was run.
+- ``study.md``: the tables above with their spread; ``study.html``: the surfaces and each
+  seed's front in a browser (:func:`hlevo.html.study_page`); ``study.json``: what was run.
 
 A study folder is read back with :func:`load_study`; ``hlevo compare`` takes one in place
 of a run and compares its median attainment surface (:func:`median_run`).
@@ -26,7 +27,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import plots
+from . import html, plots
 from .config import Experiment, changed
 from .dominance import pick_designs
 from .jobs import JobProgress, Task, run_tasks
@@ -347,6 +348,9 @@ def summarise(folder: str | Path, experiment: Experiment, seeds: Sequence[int],
     plots.save(plots.attainment_figure(exp, {seed: run.front for seed, run in runs.items()},
                                        {k: v[1] for k, v in surfaces.items()}, gap),
                folder, "attainment")
+    write_atomic(folder / "study.html",
+                 html.study_page(exp, {seed: run.front for seed, run in runs.items()},
+                                 {k: v[1] for k, v in surfaces.items()}))
     write_atomic(folder / "study.md", _markdown(exp, info, seed_table, picks, surfaces, gap, edge))
     write_atomic(folder / "study.json", json.dumps(info, indent=2) + "\n")
     return load_study(folder)

@@ -201,7 +201,8 @@ def test_an_interrupted_run_names_the_command_that_continues_it(tmp_path, capsys
     assert wrote == [  # the files run.json records, then config and run.json; then the report's
         f"wrote {out}/: front.csv, evaluations.parquet, config.yaml, run.json, pareto.png, "
         "hypervolume.png",
-        f"wrote {out}/report.md, picks.csv and the figures front_metrics.png, profiles.png"]
+        f"wrote {out}/report.md, report.html, picks.csv and the figures front_metrics.png, "
+        "profiles.png"]
 
 
 def test_evaluate_prints_the_soc_violation_in_percent(capsys):

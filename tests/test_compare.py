@@ -36,7 +36,7 @@ def test_compare_table_and_overlay(gz, tmp_path, capsys):
         feasible[gz.objectives.columns].to_numpy()) + 1e-12
     assert np.all((table["C(this, others)"] >= 0) & (table["C(this, others)"] <= 1))
     assert np.all(table["IGD+"] >= 0) and np.all(table["eps+"] >= 0)
-    for name in ("compare.csv", "compare.md", "compare.png", "compare.svg"):
+    for name in ("compare.csv", "compare.md", "compare.png", "compare.svg", "compare.html"):
         assert (tmp_path / "cmp" / name).stat().st_size > 0
     assert main(["compare", str(tmp_path / "nsga"), str(tmp_path / "base"), "--out",
                  str(tmp_path / "cmp2")]) == 0

@@ -216,6 +216,7 @@ def test_run_writes_the_report_unless_told_not_to(gz, tmp_path, capsys):
     for name in ("pareto", "profiles", "front_metrics"):
         for ext in ("png", "svg"):
             assert (tmp_path / "b" / f"{name}.{ext}").stat().st_size > 1000
+    assert (tmp_path / "b" / "report.html").stat().st_size > 10**6  # plotly.js inside
     capsys.readouterr()
     assert main(["report", str(tmp_path / "b"), "--weights", "0.2,0.8"]) == 0
     assert "pseudo-weights (0.2, 0.8)" in capsys.readouterr().out

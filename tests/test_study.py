@@ -101,7 +101,7 @@ def test_attainment_surfaces_bound_every_front(studies, gz):
     assert hv[0] <= seeds.hypervolume.min() and seeds.hypervolume.max() <= hv[2]
     text = (study.path / "study.md").read_text()
     assert "## Where the seeds disagree" in text and "attainment.png" in text
-    assert (study.path / "attainment.png").exists()
+    assert (study.path / "attainment.png").exists() and (study.path / "study.html").exists()
 
 
 def test_a_rerun_keeps_the_seeds_and_compare_reads_a_study(studies, tmp_path, capsys):
