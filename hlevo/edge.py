@@ -12,9 +12,12 @@ by a gradient method over a profile family that holds those shapes,
    them down to its smallest;
 2. **below**: then `Np − 1`, `Np − 2`, … below it, until one ends without a feasible design.
 
-Each pack size is solved from up to three starts: the stage's design of the pack above it
-(which breaks a limit at the smaller pack, and shows the solve where the limits bind), and
-NSGA-II's best designs at `Np` and `Np + 1`, taken into the family at `Np`
+Each pack size is solved from up to five starts: the stage's design of the pack above it
+(which breaks a limit at the smaller pack, and shows the solve where the limits bind),
+NSGA-II's best designs at `Np` and `Np + 1`, and the ``search.edge_starts`` best of
+``search.edge_samples`` designs of NSGA-II's family drawn at `Np` (NSGA-II's designs near
+the front's end share one basin of the problem, whose local optimum at the smallest packs
+may not be the best), all taken into the family at `Np`
 (:meth:`~hlevo.profile.BlendSpace.genes_of`). Each solve is SciPy's SLSQP: maximise the
 performance objective (the second; the first is the pack size) subject to every margin of
 :func:`hlevo.quantities.margin_matrix` being at least :data:`MARGIN_TOL`, in at most

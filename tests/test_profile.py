@@ -210,7 +210,7 @@ def test_the_largest_acceleration_is_the_last_that_keeps_every_cap():
         p_max = min((voc - 0.004 * cur) * cur / inv_eta_cells, p_rated * kernel.CURRENT_MARGIN)
         f_max = f_rated * kernel.CURRENT_MARGIN
 
-        def keeps(x):
+        def keeps(x, v=v, mass=mass, dx=dx, drag=drag, p_max=p_max, f_max=f_max):
             f, p = kernel._demand(x, v, mass, dx, drag)
             return p <= p_max and f <= f_max
 
