@@ -333,7 +333,8 @@ def write_results(folder: Path, state: State, complete: bool) -> None:
                            + diagnosis.text())
         files += ("diagnosis.md",)
         for stale in folder.glob("*.*"):  # an earlier run's figures and report here
-            if stale.suffix in (".png", ".svg") or stale.name in ("report.md", "picks.csv"):
+            if stale.suffix in (".png", ".svg") or stale.name in ("report.md", "report.html",
+                                                                  "picks.csv"):
                 stale.unlink()
     else:
         (folder / "diagnosis.md").unlink(missing_ok=True)
