@@ -231,7 +231,7 @@ class BlendSpace(_KnotsPerZone):
 
     #: Knots of the first propelled zone, where speed and current change fastest, at most
     #: (one per step where it has fewer steps), and of each other zone.
-    FIRST, OTHER = 50, 8
+    FIRST, OTHER = 50, 16
 
     @property
     def knots(self) -> dict[str, int]:

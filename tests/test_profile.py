@@ -156,7 +156,7 @@ def test_hat_basis_interpolates_between_neighbouring_knots(n_knots, n_steps):
 
 def test_blend_genes_span_the_lower_bound_to_the_largest_acceleration(gz):
     space = BlendSpace(gz)
-    assert space.knots == {"M1": 50, "M2": 8, "M3": 8}
+    assert space.knots == {"M1": 50, "M2": 16, "M3": 16}
     assert space.names[:2] == ["M1_b0", "M1_b1"] and space.names[-1] == "n_parallel"
     lo, _ = gz.route.accel_bounds_m_s2()
     zeros = np.append(np.zeros(space.n_var - 1), 20)
