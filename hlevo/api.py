@@ -25,8 +25,10 @@ def run(experiment: Experiment | str | Path, out: str | Path | None = None, *,
       finished run there is replaced (:func:`hlevo.explore.explorer_run`, whose default also
       reuses and resumes, is what ``hlevo reproduce`` and the Dask jobs call).
     force : replace the run in ``out`` (interrupted or finished): its files are removed first.
-    report : write ``report.md``, ``picks.csv`` and their figures when the run is complete
-      and found a feasible design.
+    report : write ``report.md``, ``summary.md``, ``picks.csv``, ``report.html`` and their
+      figures when the run is complete and found a feasible design; a run with ``--set``
+      overrides is compared with its base run where the experiment's own output folder
+      holds one (:func:`hlevo.report.default_base`).
     weights : preference per objective for the report's pseudo-weights pick (default: equal).
     on_progress : called with a :class:`hlevo.explore.Progress` after every generation.
 

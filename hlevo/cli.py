@@ -111,7 +111,8 @@ def _print_picks(report: Path) -> None:
               f"T_avg {row['travel_time_avg_s'] / 60:5.2f} min  O1 {row['O1_MW_per_min']:.4f}"
               f"  O2 {row['O2_Wh_per_km_pax_min']:.4f}   ({row['criterion']})")
     figures = sorted(p.name for p in report.parent.glob("*.png") if p.stem not in RUN_FIGURES)
-    print(f"wrote {report}, report.html, picks.csv and the figures {', '.join(figures)}")
+    print(f"wrote {report}, summary.md, report.html, picks.csv and the figures "
+          f"{', '.join(figures)}")
 
 
 def _cmd_report(args) -> int | None:
@@ -120,7 +121,7 @@ def _cmd_report(args) -> int | None:
     if diagnosis is not None:  # nothing to report on: say why instead
         print(diagnosis.text(), end="")
         return NO_FEASIBLE_DESIGN
-    _print_picks(write_report(args.run, args.weights))
+    _print_picks(write_report(args.run, args.weights, args.base))
 
 
 def _cmd_export(args) -> int | None:
@@ -227,7 +228,10 @@ _COMMANDS = {
         "--no-report": dict(**_FLAG, help="skip the design-review report")}),
     "report": (_cmd_report, "the design-review report of a run folder", [], {
         "run": dict(help="run folder written by hlevo run"),
-        "--weights": dict(type=numbers, metavar="W1,W2", help="for the pseudo-weights pick")}),
+        "--weights": dict(type=numbers, metavar="W1,W2", help="for the pseudo-weights pick"),
+        "--base": dict(metavar="BASE_RUN", help="the run a what-if is compared with (default: "
+                       "for a run with --set, the experiment's own output folder, where it "
+                       "holds a finished run)")}),
     "export": (_cmd_export, "one design's per-step profile as CSV", [], {
         "run": dict(help="run folder (hlevo run or hlevo baseline)"),
         "--design": dict(required=True, metavar="NAME", help="a pick (O1, knee, ...) or a row"),

@@ -11,6 +11,7 @@ from pymoo.indicators.igd_plus import IGDPlus
 
 from . import html, plots
 from .dominance import front_indices
+from .quantities import DOMINANCE_TOL
 from .runs import load_run
 from .schema import ConfigError
 from .store import write_atomic, write_frame_csv
@@ -37,12 +38,6 @@ def _front_rows(run) -> pd.DataFrame:
 
 def _front(run) -> np.ndarray:
     return _front_rows(run)[run.experiment.objectives.columns].to_numpy(dtype=float)
-
-
-#: Differences smaller than this share of each objective's range (the hypervolume box) are
-#: equal for the conclusion's "dominated": a front that matches another to rounding, or a
-#: median surface that passes through the very designs of its seeds, is not "dominated".
-DOMINANCE_TOL = 1e-6
 
 
 def _covered(A: np.ndarray, B: np.ndarray, tol: float = 0.0) -> tuple[np.ndarray, np.ndarray]:

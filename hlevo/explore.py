@@ -334,7 +334,7 @@ def write_results(folder: Path, state: State, complete: bool) -> None:
         files += ("diagnosis.md",)
         for stale in folder.glob("*.*"):  # an earlier run's figures and report here
             if stale.suffix in (".png", ".svg") or stale.name in ("report.md", "report.html",
-                                                                  "picks.csv"):
+                                                                  "picks.csv", "summary.md"):
                 stale.unlink()
     else:
         (folder / "diagnosis.md").unlink(missing_ok=True)

@@ -42,7 +42,8 @@ if TYPE_CHECKING:  # pragma: no cover
 
 __all__ = ["DIGITS", "PROFILE_POINTS", "Y_OPTIONS", "compare_page", "energy_breakdown",
            "front_figure", "inputs_table", "page", "profile_data", "profile_rows",
-           "report_page", "rounded", "study_page", "unit_html", "write_report_html",
+           "report_page", "review_title", "rounded", "study_page", "unit_html",
+           "write_report_html",
            "yaml_sources"]
 
 #: Significant digits of the embedded profiles.
@@ -169,11 +170,11 @@ def _table(header: Sequence[str], rows: Sequence[Sequence[str]], left: int = 1,
     return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
 
 
-def _title(run: Run) -> str:
-    """``Design review: NAME``, with the ``--set`` overrides of the run."""
+def review_title(run: Run, what: str = "Design review") -> str:
+    """``Design review: NAME`` (or ``what: NAME``), with the ``--set`` overrides of the run."""
     overrides = run.info.get("overrides") or {}
     sets = ", ".join(f"--set {k}={json.dumps(v)}" for k, v in overrides.items())
-    return f"Design review: {run.experiment.name}" + (f" ({sets})" if sets else "")
+    return f"{what}: {run.experiment.name}" + (f" ({sets})" if sets else "")
 
 
 # ----------------------------------------------------------------------------- profiles
@@ -669,7 +670,8 @@ def _picks_html(run: Run, table: pd.DataFrame) -> str:
     per pick; a click on a row shows its design."""
     exp = run.experiment
     metrics = {"n_cells": "cells", **dict(Y_OPTIONS), "energy_Wh_per_pax_km": "energy",
-               "O1_MW_per_min": "O1", "O2_Wh_per_km_pax_min": "O2"}
+               "O1_MW_per_min": "O1", "O2_Wh_per_km_pax_min": "O2",
+               "peak_pack_current_A": "peak pack current", "time_at_i_max_s": "time at I_max"}
     limits = [c for c in table.columns if c.startswith("margin:")]
     header = (["pick", "criterion", "Np"]
               + [label + (f" [{unit_html(k)}]" if unit_html(k) else "")
@@ -753,19 +755,20 @@ show(DATA.first);
 
 
 def report_page(run: Run, designs: list[Design], along: list[Design], table: pd.DataFrame,
-                bound: pd.DataFrame) -> str:
+                bound: pd.DataFrame, base: tuple | None = None) -> str:
     """``report.html`` of a run: ``designs`` the distinct chosen designs
     (:func:`hlevo.report.review_designs`), ``along`` every front design
     (:func:`hlevo.report.front_designs`), ``table`` the picks
     (:func:`hlevo.report.pick_table`), ``bound`` what binds along the front
-    (:func:`hlevo.report.binding_along_front`)."""
+    (:func:`hlevo.report.binding_along_front`); ``base`` the differences of a what-if
+    from its base run (:func:`hlevo.report.base_text`: a sentence, header, rows)."""
     exp, info, route = run.experiment, run.info, run.experiment.route
     labels = {d.row: d.label for d in designs}
     layout, panels = _profile_layout(exp)
     data = {"front": front_figure(run, along, designs), "profile_layout": layout,
             "panels": panels, "first": designs[0].row,
             "designs": {d.row: _design_data(run, d, labels) for d in along}}
-    title = _title(run)
+    title = review_title(run)
     seed = info.get("seed")
     cell_note = (' <span class="badge">proxy</span>the cell\'s OCV curve is a proxy, not its '
                  "own (see the inputs)" if exp.cell.ocv_proxy else "")
@@ -807,12 +810,23 @@ passenger-km.</p>
 the limit (negative: violated; the SoC's as a share of the usable window). Click a row to
 show its design.</p>
 {_picks_html(run, table)}
-<h3>What binds along the front</h3>
+{_base_html(base)}<h3>What binds along the front</h3>
 {_binding_html(bound)}
 <h2>Inputs</h2>
 {inputs_table(run)}
 """
     return page(title, body, data, _REPORT_JS)
+
+
+def _base_html(base: tuple | None) -> str:
+    """The table of differences from the base run, or nothing."""
+    if base is None:
+        return ""
+    head, header, rows = base
+    cells = [[escape(c).replace("-&gt;", "→") for c in r] for r in rows]
+    return (f'<h3>Against the base run</h3><p class="note">'
+            f'{escape(head.replace("`", "")).replace("-&gt;", "→")}</p>'
+            + _table([escape(_label_html(h)).replace("^2", "²") for h in header], cells) + "\n")
 
 
 def _profile_step(experiment: Experiment, profile: pd.DataFrame) -> int:
@@ -822,10 +836,11 @@ def _profile_step(experiment: Experiment, profile: pd.DataFrame) -> int:
 
 
 def write_report_html(run: Run, designs: list[Design], along: list[Design],
-                      table: pd.DataFrame, bound: pd.DataFrame) -> Path:
+                      table: pd.DataFrame, bound: pd.DataFrame, base: tuple | None = None
+                      ) -> Path:
     """Write ``report.html`` (:func:`report_page`) into the run folder."""
     out = run.path / "report.html"
-    write_atomic(out, report_page(run, designs, along, table, bound))
+    write_atomic(out, report_page(run, designs, along, table, bound, base))
     return out
 
 

@@ -11,16 +11,17 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
+from matplotlib.colors import BoundaryNorm, Normalize  # noqa: E402
 from matplotlib.text import Text  # noqa: E402
 
 from .config import Experiment  # noqa: E402
-from .quantities import DISPLAY, display_value  # noqa: E402
+from .quantities import DISPLAY, DOMINANCE_TOL, display_value  # noqa: E402
 from .store import write_atomic  # noqa: E402
 
-__all__ = ["attainment_figure", "axis_label", "by_weight_figure", "compare_figure",
-           "epsilon_figure", "front_metrics_figure", "hypervolume_figure", "panel_scale",
-           "pareto_figure", "place_labels", "profiles_figure", "save", "sweep_figure",
-           "weighted_sum_figure", "zoom_km"]
+__all__ = ["attainment_figure", "axis_label", "braking_pack_power", "by_weight_figure",
+           "compare_figure", "epsilon_figure", "front_metrics_figure", "hypervolume_figure",
+           "panel_scale", "pareto_figure", "place_labels", "profiles_figure", "save",
+           "summary_figure", "sweep_figure", "t_avg_colours", "weighted_sum_figure", "zoom_km"]
 
 STYLE = {
     "figure.figsize": (7.0, 4.4), "figure.dpi": 110, "savefig.dpi": 160,
@@ -120,52 +121,136 @@ def place_labels(ax, xs, ys, texts, colors=None, avoid=(), fontsize=8):
     return placed
 
 
+def t_avg_colours(values) -> tuple:
+    """The colour scale of the front's T_avg [min]: linear over its range, or, where more
+    than half the designs sit in a tenth of that range (a front whose large packs all fly
+    near the fastest time), one colour per tenth of the designs (bins at the deciles of
+    its values), so that the colours spread over the front. Returns ``(norm, label)``."""
+    values = np.asarray(values, dtype=float)
+    label = axis_label("travel_time_avg_s")
+    lo, hi = (float(values.min()), float(values.max())) if len(values) else (0.0, 1.0)
+    if hi <= lo or len(values) < 10:
+        return Normalize(lo, hi if hi > lo else lo + 1), label
+    counts, _ = np.histogram(values, bins=10, range=(lo, hi))
+    if counts.max() <= len(values) / 2:
+        return Normalize(lo, hi), label
+    edges = np.unique(np.quantile(values, np.linspace(0, 1, 11)))
+    return (BoundaryNorm(edges, plt.get_cmap(CMAP).N),
+            label + "\n(a colour per tenth of the front's designs)")
+
+
+def _draw_front(fig, ax, experiment: Experiment, front: pd.DataFrame, picks: dict):
+    """The front of the first two objectives (connected, coloured by T_avg with its colour
+    bar: :func:`t_avg_colours`) and the ``picks`` (label -> front row) marked, each with its
+    own colour and marker; axes labelled. Returns the front's points (x, y) [designer units]."""
+    ox, oy = experiment.objectives.items[:2]
+    xk, yk = ox.metric, oy.metric
+    x = display_value(experiment, xk, front[xk]) if len(front) else np.empty(0)
+    y = display_value(experiment, yk, front[yk]) if len(front) else np.empty(0)
+    if len(front):
+        ax.plot(x, y, color=FRONT_COLOR, lw=1, zorder=2)
+        t_avg = front["travel_time_avg_s"] / 60
+        norm, label = t_avg_colours(t_avg)
+        sc = ax.scatter(x, y, c=t_avg, cmap=CMAP, norm=norm, s=28, edgecolor=FRONT_COLOR,
+                        linewidth=0.8, zorder=3, label=f"Pareto front ({len(front)} designs)")
+        bar = fig.colorbar(sc, ax=ax, label=label)
+        if isinstance(norm, BoundaryNorm):  # the bins' edges, to as many digits as tell them apart
+            edges = norm.boundaries
+            digits = next((d for d in (2, 3, 4) if len({f"{b:.{d}f}" for b in edges})
+                           == len(edges)), 5)
+            bar.set_ticks(edges)
+            bar.set_ticklabels([f"{b:.{digits}f}" for b in edges])
+    ax.set_xlabel(axis_label(xk))
+    ax.set_ylabel(axis_label(yk))
+    if xk == "n_cells":  # Ns is fixed: a second axis in Np
+        ns = experiment.n_series
+        top = ax.secondary_xaxis("top", functions=(lambda n: n / ns, lambda p: p * ns))
+        top.set_xlabel(f"cells in parallel Np (Ns = {ns})")
+    for row, color, marker in zip(picks.values(), PICK_COLORS, PICK_MARKERS):
+        ax.plot(display_value(experiment, xk, front.loc[row, xk]),
+                display_value(experiment, yk, front.loc[row, yk]), marker, ms=9, mfc="none",
+                mec=color, mew=2, zorder=4)
+    return x, y
+
+
+def _label_picks(ax, experiment: Experiment, front: pd.DataFrame, picks: dict, x, y) -> None:
+    """Label the marked ``picks`` with their name and Np (after the legend is placed)."""
+    if not picks or not len(front):
+        return
+    xk, yk = (o.metric for o in experiment.objectives.items[:2])
+    rows = list(picks.values())
+    place_labels(ax, display_value(experiment, xk, front.loc[rows, xk]).to_numpy(),
+                 display_value(experiment, yk, front.loc[rows, yk]).to_numpy(),
+                 [f"{label} (Np {int(front.loc[row, 'n_parallel'])})"
+                  for label, row in picks.items()],
+                 list(PICK_COLORS[:len(picks)]), avoid=zip(x, y))
+
+
 def pareto_figure(experiment: Experiment, evaluations: pd.DataFrame, front: pd.DataFrame,
                   title: str | None = None, picks: dict | None = None):
     """Front of the first two objectives, coloured by average travel time.
 
     Every evaluated feasible design is a grey dot; the front's designs are connected and
-    coloured by T_avg. Axes show the objectives' metrics in designer units. ``picks`` maps
-    a label to a front row: those designs are marked and labelled.
+    coloured by T_avg (:func:`t_avg_colours`). Axes show the objectives' metrics in designer
+    units. ``picks`` maps a label to a front row: those designs are marked and labelled.
     """
     ox, oy = experiment.objectives.items[:2]
-    xk, yk = ox.metric, oy.metric
+    picks = picks or {}
     with plt.rc_context(STYLE):
         fig, ax = plt.subplots()
         feasible = evaluations[(evaluations.filter(like="g:") <= 0).all(axis=1)]
-        ax.scatter(display_value(experiment, xk, ox.sign * feasible[ox.column]),
-                   display_value(experiment, yk, oy.sign * feasible[oy.column]),
-                   s=4, color="0.75", lw=0, label=f"feasible designs evaluated ({len(feasible):,})",
-                   rasterized=True)
-        if len(front):
-            x = display_value(experiment, xk, front[xk])
-            y = display_value(experiment, yk, front[yk])
-            ax.plot(x, y, color=FRONT_COLOR, lw=1, zorder=2)
-            sc = ax.scatter(x, y, c=front["travel_time_avg_s"] / 60, cmap=CMAP, s=28,
-                            edgecolor=FRONT_COLOR, linewidth=0.8, zorder=3,
-                            label=f"Pareto front ({len(front)} designs)")
-            fig.colorbar(sc, ax=ax, label=axis_label("travel_time_avg_s"))
-        ax.set_xlabel(axis_label(xk))
-        ax.set_ylabel(axis_label(yk))
-        if xk == "n_cells":  # Ns is fixed: a second axis in Np
-            ns = experiment.n_series
-            top = ax.secondary_xaxis("top", functions=(lambda n: n / ns, lambda p: p * ns))
-            top.set_xlabel(f"cells in parallel Np (Ns = {ns})")
+        ax.scatter(display_value(experiment, ox.metric, ox.sign * feasible[ox.column]),
+                   display_value(experiment, oy.metric, oy.sign * feasible[oy.column]),
+                   s=4, color="0.75", lw=0, rasterized=True,
+                   label=f"feasible designs evaluated: {len(feasible):,} of "
+                         f"{len(evaluations):,}")
+        x, y = _draw_front(fig, ax, experiment, front, picks)
         ax.set_title(title or f"{experiment.route.name} ({experiment.route.length_km:g} km): "
                      "Pareto front")
-        picks = picks or {}
-        for row, color, marker in zip(picks.values(), PICK_COLORS, PICK_MARKERS):
-            ax.plot(display_value(experiment, xk, front.loc[row, xk]),
-                    display_value(experiment, yk, front.loc[row, yk]), marker, ms=9, mfc="none",
-                    mec=color, mew=2, zorder=4)
         ax.legend(loc="lower right")
-        if picks and len(front):
-            rows = list(picks.values())
-            place_labels(ax, display_value(experiment, xk, front.loc[rows, xk]).to_numpy(),
-                         display_value(experiment, yk, front.loc[rows, yk]).to_numpy(),
-                         [f"{label} (Np {int(front.loc[row, 'n_parallel'])})"
-                          for label, row in picks.items()],
-                         list(PICK_COLORS[:len(picks)]), avoid=zip(x, y))
+        _label_picks(ax, experiment, front, picks, x, y)
+    return fig
+
+
+#: The summary page: a 16:9 slide [in], and the width of its text block [characters].
+SUMMARY_SIZE = (13.33, 7.5)
+SUMMARY_WRAP = 64
+
+
+def summary_figure(experiment: Experiment, front: pd.DataFrame, picks: dict, title: str,
+                   sections: list[tuple[str, list[str]]]):
+    """One page for a slide: the front with the ``picks`` (label -> front row) marked on
+    the left, the ``sections`` (heading, lines: :func:`hlevo.report.summary_sections`) as a
+    text block on the right, wrapped to :data:`SUMMARY_WRAP` characters; the font shrinks
+    until the block fits the page."""
+    import textwrap
+
+    with plt.rc_context(STYLE):
+        fig = plt.figure(figsize=SUMMARY_SIZE)
+        head = textwrap.wrap(title, 2 * SUMMARY_WRAP)  # a what-if's overrides: more lines
+        fig.text(0.02, 0.97, "\n".join(head), fontsize=13, fontweight="bold", va="top",
+                 linespacing=1.25)
+        low = 0.035 * (len(head) - 1)  # what the title's further lines take from the page
+        ax = fig.add_axes((0.05, 0.1, 0.46, 0.74 - low))
+        x, y = _draw_front(fig, ax, experiment, front, picks)
+        ax.legend(loc="lower right", fontsize=8)
+        _label_picks(ax, experiment, front, picks, x, y)
+        blocks = [(heading, [textwrap.fill(line.replace("||a||_2", "‖a‖₂").replace("^2", "²"),
+                                           SUMMARY_WRAP) for line in lines])
+                  for heading, lines in sections]
+        n_lines = sum(1 + sum(t.count("\n") + 1 for t in lines) + 0.5 for _, lines in blocks)
+        size = 12.0
+        while size > 7 and n_lines * size * 1.32 / 72 > (0.86 - low) * SUMMARY_SIZE[1]:
+            size -= 0.5
+        step = size * 1.32 / 72 / SUMMARY_SIZE[1]  # one line [figure fraction]
+        top = 0.9 - low
+        for heading, lines in blocks:
+            fig.text(0.565, top, heading, fontsize=size + 0.5, fontweight="bold", va="top")
+            top -= step * 1.1
+            for text in lines:
+                fig.text(0.565, top, text, fontsize=size, va="top", linespacing=1.2)
+                top -= step * (text.count("\n") + 1)
+            top -= step * 0.5
     return fig
 
 
@@ -187,12 +272,26 @@ def hypervolume_figure(history: pd.DataFrame, title: str = "Convergence"):
 PROFILE_PANELS = (
     ("accel_m_s2", "acceleration", "g", "g", None),
     ("speed_m_s", "speed", 3.6, "km/h", "peak_speed_m_s"),
-    ("traction_power_W", "traction power", 1e-6, "MW", "peak_traction_power_W"),
+    ("traction_power_W", "traction / braking power", 1e-6, "MW", "peak_traction_power_W"),
     ("cell_current_A", "cell current", 1.0, "A", "peak_cell_current_A"),
     ("soc", "state of charge", 100.0, "%", "soc_end_cruise"),
     ("cell_temperature_C", "cell temperature", 1.0, "degC", "peak_cell_temperature_C"),
 )
 LIMIT_STYLE = dict(color="#c00000", lw=0.9, ls="--", zorder=1)
+#: The pack's power while braking, drawn on the traction panel.
+PACK_STYLE = dict(lw=1.0, ls="-.")
+
+
+def braking_pack_power(experiment: Experiment, sim) -> pd.DataFrame:
+    """A simulation's braking steps: position [m], the traction power (there the mechanical
+    power the capsule sheds, negative) and the pack's electrical power ``n_cells V I`` at its
+    terminals (negative: the part regenerated into the pack), both [W], of the new cell."""
+    prof = sim.profile
+    rows = prof.iloc[experiment.route.n_propelled + 1:]  # row 0 is the rest before step 1
+    return pd.DataFrame({"position_m": rows["position_m"],
+                         "traction_power_W": rows["traction_power_W"],
+                         "pack_power_W": sim.metrics["n_cells"] * rows["cell_voltage_V"]
+                         * rows["cell_current_A"]})
 
 
 def zoom_km(experiment: Experiment) -> float:
@@ -221,6 +320,20 @@ def panel_scale(experiment: Experiment, scale) -> float:
     return 1 / experiment.route.gravity_m_s2 if scale == "g" else scale
 
 
+def _braking_note(experiment: Experiment, ax, simulations) -> None:
+    """On the traction panel, left of the braking zone: what its two lines are, and the
+    most power any design's pack takes back."""
+    brakes = [braking_pack_power(experiment, sim) for sim in simulations]
+    regen = max(float(-b["pack_power_W"].min()) for b in brakes) if brakes else 0.0
+    shed = max(float(-b["traction_power_W"].min()) for b in brakes) if brakes else 0.0
+    start = experiment.route.n_propelled * experiment.route.dx_m / 1000
+    ax.annotate(f"braking: solid, the mechanical power shed (up to {shed / 1e6:.1f} MW);\n"
+                f"dash-dot, the pack's power: it takes back at most {regen / 1e6:.2f} MW",
+                (start, -0.55 * shed / 1e6), xytext=(-6, 0), textcoords="offset points",
+                ha="right", va="center", fontsize=7.5, color="0.25",
+                bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="none", alpha=0.85))
+
+
 def profiles_figure(experiment: Experiment, simulations: dict, title: str | None = None):
     """Acceleration, speed, traction power, cell current and SoC along the route (paper
     Fig. 5-7), and the cell temperature where the experiment models it, the start at rest
@@ -228,7 +341,9 @@ def profiles_figure(experiment: Experiment, simulations: dict, title: str | None
 
     ``simulations`` maps a legend label to a :class:`hlevo.Simulation`. Limits of
     :data:`hlevo.quantities.LIMITS` are red dashed lines, zone ends dotted and named;
-    negative current is regenerative charging in the braking zone. With an end-of-life
+    negative current is regenerative charging in the braking zone. There the traction power
+    is the mechanical power the capsule sheds; the pack's electrical power (``n_cells V I``,
+    :func:`braking_pack_power`), the part of it regenerated, is dash-dotted. With an end-of-life
     cell (``ageing``) its current, SoC and temperature are the thin dashed lines.
     """
     from .quantities import LIMITS
@@ -253,6 +368,10 @@ def profiles_figure(experiment: Experiment, simulations: dict, title: str | None
                     if f"eol_{col}" in prof:  # the end-of-life cell's
                         ax.plot(x, prof[f"eol_{col}"] * panel_scale(experiment, scale),
                                 color=color, lw=0.8, ls="--")
+                    if col == "traction_power_W":
+                        brake = braking_pack_power(experiment, sim)
+                        ax.plot(brake["position_m"] / 1000, brake["pack_power_W"] * scale,
+                                color=color, **PACK_STYLE)
         for row, (col, name, scale, unit, metric) in zip(axes, panels):
             row[0].set_ylabel(f"{name} [{unit}]")
             for ax, (x0, x1) in zip(row, ((0.0, zoom), (0.0, length))):
@@ -276,6 +395,8 @@ def profiles_figure(experiment: Experiment, simulations: dict, title: str | None
                                     color=LIMIT_STYLE["color"], annotation_clip=False)
                 for z in route.zones[:-1]:
                     ax.axvline(z.end_km, color="0.45", lw=0.8, ls=":")
+                if col == "traction_power_W" and ax is row[1] and simulations:
+                    _braking_note(experiment, ax, simulations.values())
         for ax, (x0, x1) in zip(axes[0], ((0.0, zoom), (0.0, length))):
             for z, s in zip(route.zones, starts):
                 if s >= x1 or (z.end_km - s) < 0.06 * (x1 - x0):
@@ -292,6 +413,8 @@ def profiles_figure(experiment: Experiment, simulations: dict, title: str | None
         if any("eol_soc" in sim.profile for sim in simulations.values()):
             handles.append(plt.Line2D([], [], color="0.3", lw=0.8, ls="--"))
             labels.append("end-of-life cell")
+        handles.append(plt.Line2D([], [], color="0.3", **PACK_STYLE))
+        labels.append("braking: pack power n_cells V I (regenerated)")
         lim_h = [h for h, lab in zip(*axes[0, 0].get_legend_handles_labels()) if lab == "limits"]
         fig.legend(handles + lim_h[:1], labels + ["limits"][:len(lim_h)], loc="upper center",
                    ncol=len(handles) + 1, fontsize=8, bbox_to_anchor=(0.5, 1.0))
@@ -364,16 +487,44 @@ def _w_text(ws) -> str:
     return "w = " + ", ".join(f"1e{e}" for e in exps)
 
 
+#: Labelled points closer than this on the page [points] share one label: their markers
+#: overlap, so one label per design would crowd the labels of its neighbours.
+MERGE_PT = 9.0
+
+
+def _clusters(ax, x, y, within: float = MERGE_PT) -> list[list[int]]:
+    """Indices of the points ``(x, y)`` [data] grouped where they lie within ``within``
+    points of another of the group on the page (single linkage); freezes the axis limits."""
+    ax.set_xlim(ax.get_xlim())
+    ax.set_ylim(ax.get_ylim())
+    xy = ax.transData.transform(np.column_stack([x, y]).astype(float)) * 72 / ax.figure.dpi
+    group = list(range(len(xy)))
+
+    def root(i):
+        while group[i] != i:
+            i = group[i]
+        return i
+
+    for i in range(len(xy)):
+        for j in range(i + 1, len(xy)):
+            if np.hypot(*(xy[i] - xy[j])) <= within:
+                group[root(j)] = root(i)
+    out: dict = {}
+    for i in range(len(xy)):
+        out.setdefault(root(i), []).append(i)
+    return list(out.values())
+
+
 def _label_w(ax, x, y, w, avoid=()):
-    """Label points by weight, without collisions; coincident points (same design) share
-    one label."""
-    groups: dict = {}
-    for xi, yi, wi in zip(x, y, w):
-        groups.setdefault((round(float(xi), -2), round(float(yi), 1)), []).append((xi, yi, wi))
-    pts = [(g[0][0], g[0][1], _w_text([wi for *_, wi in g])) for g in groups.values()]
-    if pts:
-        xs, ys, texts = zip(*pts)
-        place_labels(ax, np.array(xs), np.array(ys), list(texts), avoid=avoid, fontsize=7)
+    """Label points by weight, without collisions; points whose markers overlap on the page
+    (:data:`MERGE_PT`: the same design, or nearly) share one label at their middle."""
+    x, y, w = (np.asarray(v, dtype=float) for v in (x, y, w))
+    if not len(x):
+        return
+    groups = _clusters(ax, x, y)
+    place_labels(ax, np.array([x[g].mean() for g in groups]),
+                 np.array([y[g].mean() for g in groups]),
+                 [_w_text(w[g]) for g in groups], avoid=avoid, fontsize=7)
 
 
 def weighted_sum_figure(experiment: Experiment, front: pd.DataFrame):
@@ -479,12 +630,35 @@ def attainment_figure(experiment: Experiment, fronts: dict, surfaces: dict,
         ax.set_title(f"{experiment.route.name}: attainment over {len(fronts)} seeds")
         ax.legend(loc="lower right")
         if gap is not None:
-            low.plot(gap[o1.metric], gap["gap_percent"], ".-", color="#d62728", ms=3, lw=0.8)
-            low.set_yscale("log")
-            low.set_ylabel("best - worst [%]")
+            _gap_panel(low, gap, o1.metric, o2.metric)
             ax = low
         ax.set_xlabel(axis_label(o1.metric))
     return fig
+
+
+def _gap_panel(ax, gap: pd.DataFrame, x: str, y: str) -> None:
+    """The best surface's lead over the worst [% of the best] on a log scale floored at the
+    tolerance below which they are equal (``tolerance_percent``, a dashed line): an ``equal``
+    gap is an open marker on that floor, not noise drawn as data."""
+    if "tolerance_percent" not in gap:  # a table from before the tolerance
+        gap = gap.assign(tolerance_percent=np.nan, equal=False)
+    floor = gap["tolerance_percent"]
+    shown = np.where(gap["equal"].astype(bool), floor, gap["gap_percent"])
+    equal = gap["equal"].astype(bool).to_numpy()
+    ax.plot(gap[x], shown, "-", color="#d62728", lw=0.8)
+    ax.plot(gap[x][~equal], shown[~equal], ".", color="#d62728", ms=3)
+    if floor.notna().any():
+        name = DISPLAY[y].label.replace("||a||_2", r"$\|a\|_2$")
+        ax.plot(gap[x], floor, "--", color="0.45", lw=0.9,
+                label=f"tolerance: {DOMINANCE_TOL:g} of the {name} range")
+        ax.plot(gap[x][equal], shown[equal], "o", ms=3.5, mfc="white", mec="0.3", mew=0.8,
+                label=f"equal, within it ({int(equal.sum())} of {len(gap)})")
+        ax.legend(loc="lower right", bbox_to_anchor=(1.0, 0.98), ncol=2, fontsize=7,
+                  frameon=False, borderaxespad=0.1)
+        top = np.nanmax(np.append(shown, floor.max()))
+        ax.set_ylim(0.5 * float(floor.min()), 3 * float(top))
+    ax.set_yscale("log")
+    ax.set_ylabel("best - worst [%]")
 
 
 def sweep_figure(experiment: Experiment, table: pd.DataFrame, factors: list[str], metric: str,

@@ -30,9 +30,10 @@ from .schema import UserError
 if TYPE_CHECKING:  # pragma: no cover
     from .config import Experiment
 
-__all__ = ["CELL_STATE", "CONSTRAINTS", "DISPLAY", "FIGURES", "LIMITS", "OBJECTIVE_METRICS",
-           "Constraint", "Limit", "Margin", "Objective", "Objectives", "constraint_matrix",
-           "display_of", "display_value", "format_value", "margin_matrix", "margins"]
+__all__ = ["CELL_STATE", "CONSTRAINTS", "DISPLAY", "DOMINANCE_TOL", "FIGURES", "LIMITS",
+           "OBJECTIVE_METRICS", "Constraint", "Limit", "Margin", "Objective", "Objectives",
+           "constraint_matrix", "display_of", "display_value", "format_value", "margin_matrix",
+           "margins"]
 
 
 @dataclass(frozen=True)
@@ -83,6 +84,8 @@ FIGURES: dict[str, Display] = {
     "pack_voltage_V": Display("pack voltage at SoC_max", 1, "V", "{:,.0f}"),
     "peak_c_rate": Display("peak C-rate", 1, "C", "{:.1f}"),
     "peak_cell_power_share": Display("peak cell power / its maximum", 100, "%", "{:.1f}"),
+    "peak_pack_current_A": Display("peak pack current (cell x Np)", 1, "A", "{:,.0f}"),
+    "time_at_i_max_s": Display("time at I_max (>= 99.9 %)", 1, "s", "{:.1f}"),
 }
 
 
@@ -166,6 +169,14 @@ class Objective:
     def goal(self) -> str:
         """``"min n_cells"`` or ``"max accel_norm"``."""
         return f"{'max' if self.maximise else 'min'} {self.metric}"
+
+
+#: Differences smaller than this share of each objective's range (the hypervolume box of
+#: :class:`Objectives`) are equal: for the comparison's "dominated"
+#: (:func:`hlevo.compare.conclusion`: a front that matches another to rounding, or a median
+#: surface that passes through the very designs of its seeds, is not "dominated") and for a
+#: seed study's gaps between its attainment surfaces (:mod:`hlevo.study`).
+DOMINANCE_TOL = 1e-6
 
 
 @dataclass(frozen=True)

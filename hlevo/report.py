@@ -10,29 +10,46 @@ metrics of :func:`hlevo.simulate`, the report derives from each design's simulat
 * ``peak_c_rate``: peak cell current / capacity [1/h];
 * ``peak_cell_power_share``: the largest cell power over the trip as a share of the
   cell's maximum ``V_oc^2 / (4 R)`` at that step's OCV;
+* ``peak_pack_current_A``: the peak cell current times ``Np`` (the cells in parallel share
+  the pack's current), of the new or, where higher, the end-of-life cell;
+* ``time_at_i_max_s``: the seconds of the trip in which the cell current is at least
+  :data:`AT_I_MAX` of the I_max it is limited to (:func:`seconds_at_i_max`);
 
 and its margin to every limit of :data:`hlevo.quantities.LIMITS`, naming the binding one.
 """
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from . import html, plots
-from .config import Experiment
+from .config import Experiment, load_experiment
 from .dominance import Pick, pick_designs
 from .model import Simulation, simulate
 from .physics import cell_power_share, open_circuit_energy_Wh
-from .quantities import DISPLAY, LIMITS, Margin, display_of, format_value, margins
+from .quantities import (
+    DISPLAY,
+    LIMITS,
+    Margin,
+    display_of,
+    display_value,
+    format_value,
+    margins,
+)
 from .runs import Run, load_run
+from .schema import ConfigError, UserError
 from .store import write_atomic, write_frame_csv
 
-__all__ = ["AT_LIMIT", "KEY_FIGURES", "TABLE", "Design", "binding_along_front", "binding_text",
-           "design_figures", "front_designs", "one_string_fewer", "pick_table", "review_designs",
-           "write_report"]
+__all__ = ["AT_I_MAX", "AT_LIMIT", "BASE_METRICS", "FLAT_T_AVG", "KEY_FIGURES", "TABLE", "Base",
+           "Design", "accel_norm_note", "base_differences", "base_text", "binding_along_front",
+           "binding_text", "braking_text", "default_base", "design_figures", "front_designs",
+           "large_pack_end", "load_base", "one_string_fewer", "pick_table", "review_designs",
+           "seconds_at_i_max", "summary_sections", "summary_text", "write_report"]
 
 #: The metrics of each chosen design in picks.csv, in column order.
 TABLE = ("n_cells", "n_parallel", "bess_mass_kg", "mass_kg", "peak_traction_power_W",
@@ -42,7 +59,10 @@ TABLE = ("n_cells", "n_parallel", "bess_mass_kg", "mass_kg", "peak_traction_powe
 KEY_FIGURES = ("n_cells", "bess_mass_kg", "mass_kg", "pack_energy_Wh", "usable_energy_Wh",
                "pack_voltage_V", "peak_traction_power_W", "peak_c_rate", "accel_norm",
                "peak_accel_m_s2", "travel_time_avg_s", "travel_time_s", "energy_Wh_per_pax_km",
-               "soc_final", "O1_MW_per_min", "O2_Wh_per_km_pax_min")
+               "soc_final", "O1_MW_per_min", "O2_Wh_per_km_pax_min", "peak_pack_current_A",
+               "time_at_i_max_s")
+#: A cell current at or above this share of its limit counts as at I_max.
+AT_I_MAX = 0.999
 #: A relative margin at or below this counts as at the limit (several limits may bind).
 AT_LIMIT = 1e-3
 
@@ -56,10 +76,23 @@ def design_figures(experiment: Experiment, sim: Simulation) -> dict:
                                     cell.soc_max)
     share = cell_power_share(sim.profile["cell_voltage_V"], sim.profile["cell_current_A"],
                              cell.r_cell_ohm)
+    peak = np.nanmax([m["peak_cell_current_A"], m.get("eol_peak_cell_current_A", np.nan)])
     return {**m, "pack_energy_Wh": n_cells * per_cell, "usable_energy_Wh": n_cells * usable,
             "pack_voltage_V": m["n_series"] * float(cell.ocv_at(cell.soc_max)),
             "peak_c_rate": m["peak_cell_current_A"] / cell.capacity_Ah,
-            "peak_cell_power_share": float(share.max()) if len(share) else 0.0}
+            "peak_cell_power_share": float(share.max()) if len(share) else 0.0,
+            "peak_pack_current_A": peak * m["n_parallel"],
+            "time_at_i_max_s": seconds_at_i_max(experiment, sim.profile)}
+
+
+def seconds_at_i_max(experiment: Experiment, profile: pd.DataFrame) -> float:
+    """The seconds of a profile (``Simulation.profile``) in which the step's cell current
+    is at least :data:`AT_I_MAX` of the I_max limit (``Experiment.current_limit_A``), of the
+    new cell or the end-of-life one, whichever is longer."""
+    dt = np.diff(profile["time_s"].to_numpy())
+    bound = AT_I_MAX * experiment.current_limit_A
+    return max(float(dt[profile[col].to_numpy()[1:] >= bound].sum())
+               for col in ("cell_current_A", "eol_cell_current_A") if col in profile)
 
 
 @dataclass(frozen=True)
@@ -320,12 +353,284 @@ def _sizing(run: Run, designs: list[Design]) -> str:
     return head + f" violates {_md(worst)}."
 
 
-def write_report(path: str | Path, weights=None) -> Path:
-    """Write ``report.md``, ``picks.csv``, the figures (PNG and SVG) and ``report.html``
+# ----------------------------------------------------------------------------- a what-if's base
+
+
+#: The metrics of the table of differences from a base run, per pick.
+BASE_METRICS = ("n_parallel", "n_cells", "accel_norm", "travel_time_avg_s",
+                "peak_traction_power_W")
+
+
+@dataclass(frozen=True)
+class Base:
+    """The run a what-if is compared with: the run, how it was chosen (``how``: "given" with
+    ``--base``, or "found": the experiment's default output folder), the overrides of the
+    what-if that the base does not have (``changed``: dotted key -> value) and those of the
+    base that the what-if does not have (``dropped``: dotted keys)."""
+
+    run: Run
+    how: str
+    changed: dict
+    dropped: tuple = ()
+
+
+def default_base(run: Run) -> Path | None:
+    """The base of a what-if: the folder that the run's experiment file, without the run's
+    ``--set`` overrides, names as its ``output``, where that folder holds a finished run of
+    the same experiment name with a feasible front, other than ``run`` itself. None for a
+    run without overrides, or where there is no such folder."""
+    source = run.info.get("experiment")
+    if not run.info.get("overrides") or not source or not Path(source).is_file():
+        return None
+    try:
+        folder = load_experiment(source).output_dir
+        base = load_run(folder)
+    except UserError:  # the file no longer loads, or no run folder there
+        return None
+    same = folder.resolve() == run.path.resolve()
+    if (same or base.info.get("status") != "complete" or not len(base.front)
+            or base.experiment.name != run.experiment.name):
+        return None
+    return folder
+
+
+def load_base(run: Run, base: str | Path | None | bool) -> Base | None:
+    """The base of ``run``'s report: ``base`` a run folder (``--base``), None to look for
+    the default one (:func:`default_base`), False for none."""
+    how = "given"
+    if base is None:
+        base, how = default_base(run), "found"
+    if not base:
+        return None
+    other = load_run(base)
+    if Path(base).resolve() == run.path.resolve():
+        raise ConfigError(base, "--base", "is the run itself; give the run to compare with")
+    if not len(other.front):
+        raise ConfigError(base, "--base", "has no feasible design to compare with")
+    ours, theirs = run.info.get("overrides") or {}, other.info.get("overrides") or {}
+    changed = {k: v for k, v in ours.items() if theirs.get(k, object()) != v}
+    return Base(other, how, changed, tuple(k for k in theirs if k not in ours))
+
+
+def base_differences(run: Run, base: Run, weights=None) -> pd.DataFrame:
+    """Per pick of ``run`` that ``base`` has too (:func:`hlevo.dominance.pick_designs`), each
+    metric of :data:`BASE_METRICS` in the base, in the run and the difference (run minus
+    base), SI units: columns ``pick`` and ``<metric>:base``, ``<metric>:run``,
+    ``<metric>:change``."""
+    theirs = {p.name: p.row for p in pick_designs(base.front, weights)}
+    rows = []
+    for pick in pick_designs(run.front, weights):
+        if pick.name in theirs:
+            row = {"pick": pick.name}
+            for key in BASE_METRICS:
+                a = float(base.front.loc[theirs[pick.name], key])
+                b = float(run.front.loc[pick.row, key])
+                row |= {f"{key}:base": a, f"{key}:run": b, f"{key}:change": b - a}
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _sets(overrides: dict) -> str:
+    return ", ".join(f"`--set {k}={json.dumps(v)}`" for k, v in overrides.items()) or "none"
+
+
+def base_text(run: Run, base: Base, weights=None) -> tuple[str, list[str], list[list[str]]]:
+    """The table of differences from the base (:func:`base_differences`) as a sentence
+    naming the base, a header and rows of cells ``base -> run (difference)`` in designer
+    units."""
+    table = base_differences(run, base.run, weights)
+    how = ("given with `--base`" if base.how == "given" else
+           "found: the experiment's default output folder")
+    head = (f"Base run: `{base.run.path}` ({how}), a finished run of {base.run.experiment.name} "
+            f"with the overrides {_sets(base.run.info.get('overrides') or {})}; this run "
+            f"differs from it by {_sets(base.changed)}"
+            + (f" and has none of its {', '.join(f'`{k}`' for k in base.dropped)}"
+               if base.dropped else "") + ". Each cell: base -> this run (difference).")
+    header = ["pick", "Np"] + [display_of(k).label + (f" [{display_of(k).unit}]"
+                                                       if display_of(k).unit else "")
+                               for k in BASE_METRICS[1:]]
+    rows = []
+    for _, r in table.iterrows():
+        cells = [r["pick"], f"{r['n_parallel:base']:.0f} -> {r['n_parallel:run']:.0f} "
+                            f"({r['n_parallel:change']:+.0f})"]
+        for key in BASE_METRICS[1:]:
+            fmt = display_of(key).fmt
+            change = fmt.replace("{:", "{:+").format(
+                display_value(run.experiment, key, r[f"{key}:change"]))
+            cells.append(f"{format_value(run.experiment, key, r[f'{key}:base'])} -> "
+                         f"{format_value(run.experiment, key, r[f'{key}:run'])} ({change})")
+        rows.append(cells)
+    return head, header, rows
+
+
+def _base_section(run: Run, base: Base | None, weights=None) -> str:
+    if base is None:
+        return ""
+    head, header, rows = base_text(run, base, weights)
+    table = pd.DataFrame([[_md(c) for c in r] for r in rows],
+                         columns=[_md(h) for h in header]).to_markdown(
+        index=False, disable_numparse=True, colalign=["left"] + ["right"] * (len(header) - 1))
+    return f"## Against the base run\n\n{head}\n\n{table}\n\n"
+
+
+def _what_if(run: Run) -> str:
+    overrides = run.info.get("overrides") or {}
+    if not overrides:
+        return ""
+    return (f"What-if: the experiment `{run.info.get('experiment')}` with {_sets(overrides)} "
+            "(run.json `overrides`).\n\n")
+
+
+# ----------------------------------------------------------------------------- front sentences
+
+
+def accel_norm_note(experiment: Experiment) -> str:
+    """That ``||a||_2`` is a norm over the route's propelled steps, and so depends on ``dx``."""
+    route = experiment.route
+    return (f"{DISPLAY['accel_norm'].label} is the norm `sqrt(sum a_j^2)` over the route's "
+            f"{route.n_propelled:,} propelled steps of dx = {route.dx_m:g} m, so it depends on "
+            "dx (for one acceleration profile about as `1/sqrt(dx)`): compare it only between "
+            "runs of the same route and dx.")
+
+
+#: The large-pack end of a front: where T_avg improves by less than this share to its end.
+FLAT_T_AVG = 0.03
+
+
+def large_pack_end(run: Run) -> str:
+    """Where the front's T_avg flattens: the smallest Np from which T_avg improves by less
+    than :data:`FLAT_T_AVG` to the front's largest pack, and how much the peak traction
+    power grows over that stretch; computed from the front ("" for fewer than 3 designs or
+    where the last step alone improves T_avg by more)."""
+    front = run.nondominated.sort_values("n_parallel")
+    if len(front) < 3:
+        return ""
+    t, p = front["travel_time_avg_s"].to_numpy(), front["peak_traction_power_W"].to_numpy()
+    gain = (t - t[-1]) / t
+    flat = np.flatnonzero(gain >= FLAT_T_AVG)
+    k = 0 if not len(flat) else int(flat[-1]) + 1
+    if k >= len(front) - 1:
+        return ""
+    exp, a, b = run.experiment, front.iloc[k], front.iloc[-1]
+    grows = p[-1] / p[k]
+    verb = "more than doubles" if grows > 2 else "grows"
+    return (f"At the front's large-pack end T_avg barely improves: from Np "
+            f"{int(a['n_parallel'])} ({a['n_cells']:,.0f} cells, T_avg "
+            f"{format_value(exp, 'travel_time_avg_s', t[k])} min, peak traction power "
+            f"{format_value(exp, 'peak_traction_power_W', p[k])} MW) to Np "
+            f"{int(b['n_parallel'])} ({format_value(exp, 'travel_time_avg_s', t[-1])} min, "
+            f"{format_value(exp, 'peak_traction_power_W', p[-1])} MW) T_avg improves by "
+            f"{100 * gain[k]:.1f} % (by less than {100 * FLAT_T_AVG:g} % from every Np in "
+            f"between) while the peak traction power {verb} (x {grows:.2f}).")
+
+
+def braking_text(run: Run, designs: list[Design]) -> str:
+    """What the traction panel shows while braking, per design: the mechanical power shed
+    and the part the pack takes back (:func:`hlevo.plots.braking_pack_power`)."""
+    exp = run.experiment
+    parts = []
+    for d in designs:
+        b = plots.braking_pack_power(exp, d.simulation)
+        parts.append(f"{d.label} sheds up to {-b['traction_power_W'].min() / 1e6:.2f} MW, its "
+                     f"pack takes back at most {-b['pack_power_W'].min() / 1e6:.3f} MW")
+    return (f"In the braking zone the traction power is the mechanical power the capsule "
+            f"sheds; only the pack's charging power (`n_cells V I`, dash-dotted; the cell's "
+            f"charge current is at most I_charge = {exp.cell.i_charge_max_A:g} A) goes back "
+            f"into the pack, the rest is dissipated: {'; '.join(parts)}.")
+
+
+# ----------------------------------------------------------------------------- the summary
+
+
+def summary_sections(run: Run, designs: list[Design], bound: pd.DataFrame,
+                     base: Base | None = None) -> list[tuple[str, list[str]]]:
+    """The one-page summary as (heading, lines): the recommended design (the O1 pick) and
+    why, its margins and binding limit, the front in one sentence, what binds along it and,
+    for a what-if with a base, where the O1 pick moved."""
+    exp, front = run.experiment, run.nondominated
+    d = next(d for d in designs if any(p.name == "O1" for p in d.picks))
+    f = d.figures
+    others = [p.name for p in d.picks if p.name != "O1"]
+    also = " and ".join(", ".join(others).rsplit(", ", 1))
+    o1 = front["O1_MW_per_min"]
+    rest = o1.drop(d.row) if d.row in o1.index else o1
+    runner = (f" (next lowest: {rest.min():.4f} at Np "
+              f"{int(front.loc[rest.idxmin(), 'n_parallel'])})" if len(rest) else "")
+    why = (f"Why: it has the lowest O1 = max P_traction / T_avg, the paper's dominance metric, "
+           f"of the front's {len(front)} designs: {f['O1_MW_per_min']:.4f} MW/min{runner}."
+           + (f" Also the {also} pick{'s' if len(others) > 1 else ''}." if others else ""))
+    t_max = next((m for m in d.margins if m.limit.metric == "travel_time_avg_s"), None)
+    rec = [f"Ns x Np = {exp.n_series} x {int(f['n_parallel'])} = "
+           f"{f['n_cells']:,.0f} cells, {format_value(exp, 'bess_mass_kg', f['bess_mass_kg'])} t "
+           f"of battery, {format_value(exp, 'pack_energy_Wh', f['pack_energy_Wh'])} kWh.", why,
+           f"It flies {DISPLAY['accel_norm'].label} "
+           f"{format_value(exp, 'accel_norm', f['accel_norm'])} m/s^2, T_avg "
+           f"{format_value(exp, 'travel_time_avg_s', f['travel_time_avg_s'])} min"
+           + (f" (T_max {format_value(exp, 'travel_time_avg_s', t_max.bound)} min)" if t_max
+              else "")
+           + f", peak traction power "
+           f"{format_value(exp, 'peak_traction_power_W', f['peak_traction_power_W'])} MW, peak "
+           f"pack current {format_value(exp, 'peak_pack_current_A', f['peak_pack_current_A'])} "
+           f"A, {format_value(exp, 'time_at_i_max_s', f['time_at_i_max_s'])} s at I_max."]
+    limits = [f"{display_of(m.limit.metric).label} {format_value(exp, m.limit.metric, m.value)}"
+              f"{_with_unit(m.limit.metric)}, limit {m.limit.name} "
+              f"{format_value(exp, m.limit.metric, m.bound)}{_with_unit(m.limit.metric)}: "
+              f"margin {100 * m.relative:+.1f} %"
+              + (" (end of life)" if m.scenario == "end of life" else "") for m in d.margins]
+    limits.append(f"Binding: {binding_text(d)} (within {100 * AT_LIMIT:g} % of the limit, or "
+                  "the closest).")
+    fr = run.nondominated
+    t_lo, t_hi = fr["travel_time_avg_s"].min(), fr["travel_time_avg_s"].max()
+    one = (f"{len(fr)} designs from Np {fr['n_parallel'].min()} to {fr['n_parallel'].max()} "
+           f"({fr['n_cells'].min():,.0f}..{fr['n_cells'].max():,.0f} cells), "
+           f"{DISPLAY['accel_norm'].label} {fr['accel_norm'].min():.2f}.."
+           f"{fr['accel_norm'].max():.2f} m/s^2, T_avg "
+           f"{format_value(exp, 'travel_time_avg_s', t_hi)}.."
+           f"{format_value(exp, 'travel_time_avg_s', t_lo)} min"
+           + (" (it ends at the bound pack.n_parallel_max)." if _front_bound_warning(run)
+              else "."))
+    binds = "; ".join(f"Np {r['Np from']}" + (f"-{r['Np to']}" if r["Np to"] != r["Np from"]
+                                                else "") + f": {r['binding']}"
+                      for _, r in bound.iterrows())
+    sections = [(f"Recommended design: the O1 pick, Np {int(f['n_parallel'])}", rec),
+                ("Its margins to the limits", limits), ("The front", [one]),
+                ("What binds along the front", [binds + "."])]
+    if base is not None:
+        moves = base_differences(run, base.run)
+        o1_row = moves[moves["pick"] == "O1"]
+        if len(o1_row):
+            r = o1_row.iloc[0]
+            sections.append(("Against the base run", [
+                f"Base {base.run.path}; this run differs from it by "
+                f"{_sets(base.changed).replace('`', '')}. The O1 pick: Np "
+                f"{r['n_parallel:base']:.0f} in the base, Np {r['n_parallel:run']:.0f} here "
+                "(report.md has every pick)."]))
+    return sections
+
+
+def summary_text(title: str, sections: list[tuple[str, list[str]]]) -> str:
+    """summary.md of :func:`summary_sections`."""
+    parts = [f"# {title}", "", "![summary](summary.png)", ""]
+    for heading, lines in sections:
+        parts += [f"## {heading}", ""]
+        bullet = "* " if heading == "Its margins to the limits" else ""
+        for line in lines:
+            parts += [bullet + line] + ([] if bullet else [""])
+        parts += [""] if bullet else []
+    parts.append("The full review: report.md and report.html.")
+    return "\n".join(parts) + "\n"
+
+
+def write_report(path: str | Path, weights=None, base: str | Path | None | bool = None) -> Path:
+    """Write ``report.md``, ``summary.md``, ``picks.csv``, the figures (PNG and SVG: the
+    summary's one page as ``summary.png``) and ``report.html``
     (:func:`hlevo.html.write_report_html`) into the run folder ``path``; an explorer run's
-    ``pareto.png`` is redrawn with the chosen designs marked."""
+    ``pareto.png`` is redrawn with the chosen designs marked. ``base``: the run folder a
+    what-if is compared with (:func:`load_base`; None: the default one where there is one,
+    False: none)."""
     run = load_run(path)
     exp, front = run.experiment, run.front
+    base = load_base(run, base)
     designs = review_designs(run, weights)
     table, _ = pick_table(run, weights, designs)
     sims = {d.label: d.simulation for d in designs}
@@ -337,23 +642,30 @@ def write_report(path: str | Path, weights=None) -> Path:
     plots.save(plots.front_metrics_figure(exp, front, marks), run.path, "front_metrics")
     along = front_designs(run)
     bound = binding_along_front(run, along)
+    title = html.review_title(run, "Summary")
+    sections = summary_sections(run, designs, bound, base)
+    plots.save(plots.summary_figure(exp, front, marks, title, sections), run.path, "summary")
+    write_atomic(run.path / "summary.md", summary_text(title, sections))
     out = run.path / "report.md"
-    write_atomic(out, _report_text(run, designs, bound))
+    write_atomic(out, _report_text(run, designs, bound, base, weights))
     write_frame_csv(run.path / "picks.csv", table)
-    html.write_report_html(run, designs, along, table, bound)
+    html.write_report_html(run, designs, along, table, bound,
+                           None if base is None else base_text(run, base, weights))
     return out
 
 
-def _report_text(run: Run, designs: list[Design], along: pd.DataFrame) -> str:
+def _report_text(run: Run, designs: list[Design], along: pd.DataFrame,
+                 base: Base | None = None, weights=None) -> str:
     """report.md: the run, what it is sized for, the chosen designs, their figures and
-    margins, and what binds along the front (``along``: :func:`binding_along_front`)."""
+    margins, and what binds along the front (``along``: :func:`binding_along_front`); for a
+    what-if, its overrides and the differences from its ``base``."""
     exp, info, route = run.experiment, run.info, run.experiment.route
     n_front = len(run.nondominated)
     limits = ", ".join(_limit_label(run, m) for m in designs[0].margins)
-    return f"""# Design review: {exp.name}
+    return f"""# {html.review_title(run)}
 
-{route.name}, {route.length_km:g} km. Cell {exp.cell.name}, Ns = {exp.n_series} in series;
-capsule {exp.capsule.name}.
+{_what_if(run)}{route.name}, {route.length_km:g} km. Cell {exp.cell.name}, Ns = {exp.n_series}
+in series; capsule {exp.capsule.name}.
 
 Limits: {limits}.
 
@@ -366,9 +678,14 @@ Sized for:
 Front: {n_front} feasible Pareto-optimal designs from {info['n_eval']:,} evaluated
 ({info.get('kind', 'nsga2')}, {info['wall_time_s']:.1f} s, status {info['status']}).
 Objectives: {', '.join(info['objectives'])} (a leading '-' is maximised).
+{accel_norm_note(exp)}
 {run.provenance}
 
 {_front_bound_warning(run)}![Pareto front](pareto.png)
+
+{large_pack_end(run)}
+
+One page for a slide: summary.md and summary.png.
 
 ## Chosen designs
 
@@ -377,13 +694,16 @@ Objectives: {', '.join(info['objectives'])} (a leading '-' is maximised).
 O1 and O2 are the paper's dominance metrics (section III-E); the knee is pymoo's high
 trade-off point and the pseudo-weights pick pymoo's, both on the front normalised to [0, 1].
 
-### Key figures
+{_base_section(run, base, weights)}### Key figures
 
 {_figures_table(run, designs)}
 
 Pack energy: `Ns Np Q` times the cell's open-circuit voltage integrated over SoC 0-100 %;
 usable energy: the same over [SoC_min, SoC_max]; pack voltage: `Ns V_oc(SoC_max)`;
-peak C-rate: peak cell current / capacity.
+peak C-rate: peak cell current / capacity; peak pack current: the peak cell current times
+Np; time at I_max: the seconds in which the cell current is at least
+{100 * AT_I_MAX:g} % of I_max = {format_value(exp, 'peak_cell_current_A', exp.current_limit_A)} A
+(of the end-of-life cell where that is longer).
 
 ### Margins to the limits
 
@@ -410,6 +730,8 @@ Every number above comes from a fresh simulation of the design
 ## Profiles of the chosen designs
 
 ![profiles](profiles.png)
+
+{braking_text(run, designs)}
 
 ## The front against pack size
 

@@ -11,6 +11,7 @@ A run folder holds::
     checkpoint.pkl       while a run is unfinished: the state to --resume from
     diagnosis.md         the explorer's, when no design is feasible: what fails, what to relax
     report.md, picks.csv the design-review report and its picks (hlevo report)
+    summary.md           the report's one page (summary.png: the same for a slide)
     *.png, *.svg         figures
 
 Every file is written to a temporary name and renamed, so a file is whole or absent; every
@@ -130,7 +131,8 @@ def make_folder(folder: Path, option: str = "--out") -> Path:
 
 #: What a run writes into its folder (figures aside): :func:`clear_run_folder` removes these.
 RUN_FILES = ("front.csv", "evaluations.parquet", "solves.csv", "accelerations.npy", "config.yaml",
-             "run.json", CHECKPOINT, "diagnosis.md", "report.md", "report.html", "picks.csv")
+             "run.json", CHECKPOINT, "diagnosis.md", "report.md", "summary.md", "report.html",
+             "picks.csv")
 
 
 #: The lock file of a folder being written (:func:`folder_lock`).

@@ -8,7 +8,9 @@ explorer once per seed (:mod:`hlevo.jobs`: locally or on a Dask cluster) into
   boundary of what at least one seed attains; *median*, what half the seeds attain; *worst*,
   what every seed attains; and the Vorob'ev expectation (``vorob_t``), the attainment
   surface whose hypervolume equals the seeds' mean; in ``attainment.csv`` and a figure;
-- where the surfaces differ along the first objective (``attainment_gap.csv``);
+- where the surfaces differ along the first objective (``attainment_gap.csv``), a gap
+  within :data:`hlevo.quantities.DOMINANCE_TOL` of the second objective's range being
+  "equal" (numerical noise, not a difference);
 - each seed's hypervolume, and its O1, O2 and knee picks (``seeds.csv``, ``picks.csv``);
 - ``study.md``: the tables above with their spread; ``study.html``: the surfaces and each
   seed's front in a browser (:func:`hlevo.html.study_page`); ``study.json``: what was run.
@@ -31,7 +33,7 @@ from . import html, plots
 from .config import Experiment, changed
 from .dominance import pick_designs
 from .jobs import JobProgress, Task, run_tasks
-from .quantities import DISPLAY, display_value
+from .quantities import DISPLAY, DOMINANCE_TOL, display_value
 from .runs import MedianSurface, Run, load_run
 from .schema import ConfigError, UserError
 from .store import (
@@ -44,8 +46,8 @@ from .store import (
     write_frame_csv,
 )
 
-__all__ = ["STUDY_PICKS", "Study", "attainment_surfaces", "load_study", "median_run",
-           "run_study", "small_end_table", "study_folder", "summarise"]
+__all__ = ["STUDY_PICKS", "Study", "attainment_surfaces", "gap_tolerance", "load_study",
+           "median_run", "run_study", "small_end_table", "study_folder", "summarise"]
 
 #: The picks a study follows across seeds (names of :func:`hlevo.dominance.pick_designs`).
 STUDY_PICKS = ("O1", "O2", "knee")
@@ -149,10 +151,20 @@ def _step_value(surface: np.ndarray, x: np.ndarray) -> np.ndarray:
     return np.where(i >= 0, best[np.maximum(i, 0)], np.inf)
 
 
+def gap_tolerance(experiment: Experiment) -> float:
+    """The gap below which the best and worst surfaces are "equal": :data:`DOMINANCE_TOL`
+    of the second objective's range (its hypervolume box), in its designer unit."""
+    objectives = experiment.objectives
+    span = abs(objectives.worst[1] - objectives.best[1])
+    return float(abs(display_value(experiment, objectives.items[1].metric, DOMINANCE_TOL * span)))
+
+
 def _gap_table(experiment: Experiment, fronts: Sequence[np.ndarray],
                surfaces: dict[str, tuple[float, np.ndarray]]) -> pd.DataFrame:
     """Per value of the first objective among the fronts: what the best, median and worst
-    surfaces reach in the second, in its designer unit, and the gap best - worst."""
+    surfaces reach in the second, in its designer unit, the gap best - worst (also in % of
+    the best), the tolerance (:func:`gap_tolerance`, in % of the best) and whether the gap
+    is within it (``equal``)."""
     (o1, o2) = experiment.objectives.items
     x = np.unique(np.concatenate([F[:, 0] for F in fronts]))
     table = pd.DataFrame({o1.metric: display_value(experiment, o1.metric, o1.sign * x)})
@@ -165,6 +177,9 @@ def _gap_table(experiment: Experiment, fronts: Sequence[np.ndarray],
     best, worst = table[f"best_{o2.metric}"], table[f"worst_{o2.metric}"]
     table["gap"] = (best - worst).abs()
     table["gap_percent"] = 100 * table["gap"] / best.abs()
+    tol = gap_tolerance(experiment)
+    table["tolerance_percent"] = 100 * tol / best.abs()
+    table["equal"] = table["gap"] <= tol
     return table
 
 
@@ -300,13 +315,36 @@ def _markdown(exp: Experiment, info: dict, seeds: pd.DataFrame, picks: pd.DataFr
         lines.append(f"- reached by some seeds but not all: {where} "
                      f"{partial[where].min():g}..{partial[where].max():g};")
     if len(full):
-        top = full.nlargest(min(5, len(full)), "gap_percent")
-        lines.append(f"- every seed from {where} {full[where].min():g}; gap median "
-                     f"{full['gap_percent'].median():.3f} %, largest "
-                     f"{top['gap_percent'].iloc[0]:.3f} % at {where} {top[where].iloc[0]:g};")
-        lines.append(f"- the five largest gaps at {where} "
-                     f"{', '.join(f'{v:g}' for v in top[where])}.")
+        differ, equal = full[~full["equal"]], full[full["equal"]]
+        lines.append(f"- reached by every seed from {where} {full[where].min():g}; the seeds "
+                     f"differ at {len(differ)} of these {len(full)} {where}" + (
+                         f": gap median {differ['gap_percent'].median():.3f} %, largest "
+                         f"{differ['gap_percent'].max():.3f} % at {where} "
+                         f"{differ.loc[differ['gap_percent'].idxmax(), where]:g};"
+                         if len(differ) else ";"))
+        if len(equal):
+            tol = gap_tolerance(exp)
+            lines.append(f"- equal at {len(equal)} (the gap within {DOMINANCE_TOL:g} of the "
+                         f"{DISPLAY[o2.metric].label} range, {tol:.2g} "
+                         f"{DISPLAY[o2.metric].unit}: numerical noise, drawn at that floor): "
+                         f"{where} {_spans(equal[where])};")
+        if len(differ) > 1:
+            top = differ.nlargest(min(5, len(differ)), "gap_percent")
+            lines.append(f"- the {len(top)} largest gaps at {where} "
+                         f"{', '.join(f'{v:g}' for v in top[where])}.")
     return "\n".join(lines) + "\n"
+
+
+def _spans(values) -> str:
+    """``17-20, 25``: sorted whole numbers as runs of consecutive ones."""
+    values = sorted(int(v) for v in values)
+    runs: list[list[int]] = []
+    for v in values:
+        if runs and v == runs[-1][-1] + 1:
+            runs[-1].append(v)
+        else:
+            runs.append([v])
+    return ", ".join(f"{r[0]}-{r[-1]}" if len(r) > 1 else f"{r[0]}" for r in runs)
 
 
 def summarise(folder: str | Path, experiment: Experiment, seeds: Sequence[int],

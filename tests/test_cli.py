@@ -1,6 +1,7 @@
 """The command line: what a designer types, and the one-line errors they get."""
 
 import json
+import shutil
 import subprocess
 import sys
 
@@ -81,14 +82,58 @@ def test_more_input_mistakes_are_one_line_errors(tmp_path, capsys):
 
 
 @pytest.fixture(scope="module")
-def tiny(tmp_path_factory):
-    """A tiny explorer run made with --set, --seed and --generations, report included."""
-    out = tmp_path_factory.mktemp("cli") / "run"
-    assert main(["run", GZ, "--out", str(out), "--quiet", "--set", "search.population_size=16",
-                 "--set", "pack.n_parallel_max=80", "--seed", "5", "--generations", "4",
-                 "--set", "search.edge_iterations=2",
-                 "--set", "search.edge_samples=100"]) == 0
+def tiny(tmp_path_factory, tiny):
+    """A tiny explorer run made with --set, --seed and --generations, report included: a
+    what-if of Geneva-Zurich, run where the experiment's own output folder (runs/{name},
+    from the current folder) holds a finished run of it (conftest's tiny run), its base."""
+    root = tmp_path_factory.mktemp("cli")
+    shutil.copytree(tiny.path, root / "runs" / "geneva_zurich")
+    out = root / "run"
+    with pytest.MonkeyPatch.context() as mp:
+        mp.chdir(root)
+        assert main(["run", GZ, "--out", str(out), "--quiet", "--set",
+                     "search.population_size=16", "--set", "pack.n_parallel_max=80", "--seed",
+                     "5", "--generations", "4", "--set", "search.edge_iterations=2",
+                     "--set", "search.edge_samples=100"]) == 0
     return out
+
+
+def test_a_what_if_names_its_overrides_and_differs_from_its_base(tiny, capsys):
+    import re
+
+    import hlevo
+    from hlevo.dominance import pick_designs
+    from hlevo.report import default_base, load_base
+
+    run, report = hlevo.load_run(tiny), (tiny / "report.md").read_text()
+    base = hlevo.load_run(tiny.parent / "runs" / "geneva_zurich")
+    sets = ", ".join(f"--set {k}={json.dumps(v)}" for k, v in run.info["overrides"].items())
+    assert report.splitlines()[0] == f"# Design review: geneva_zurich ({sets})"
+    assert "What-if: the experiment `" in report and "`--set pack.n_parallel_max=80`" in report
+    assert ("Base run: `runs/geneva_zurich` (found: the experiment's default output folder), "
+            "a finished run of geneva_zurich with the overrides none; this run differs from it "
+            "by `--set search.population_size=16`") in report
+    ours = {p.name: run.front.loc[p.row] for p in pick_designs(run.front)}
+    theirs = {p.name: base.front.loc[p.row] for p in pick_designs(base.front)}
+    table = report[report.index("## Against the base run"):].split("\n\n")[2].splitlines()
+    assert len(table) == 2 + len(set(ours) & set(theirs))  # a row per pick both runs have
+    def cells(line):  # a Markdown row's cells (a cell's own "|" is escaped)
+        return [c.strip() for c in re.split(r"(?<!\\)\|", line.strip("|"))]
+
+    for line in table[2:]:
+        name, np_cell = cells(line)[:2]
+        a, b = int(theirs[name]["n_parallel"]), int(ours[name]["n_parallel"])
+        assert np_cell == f"{a} -> {b} ({b - a:+d})", line
+    assert cells(table[0]) == ["pick", "Np", "cells Ns x Np", r"\|\|a\|\|_2 [m/s^2]",
+                      "average travel time T_avg [min]", "peak traction power [MW]"]
+    assert "Against the base run" in (tiny / "report.html").read_text()
+    o1 = (f"The O1 pick: Np {theirs['O1']['n_parallel']} in the base, Np "
+          f"{ours['O1']['n_parallel']} here")
+    assert o1 in (tiny / "summary.md").read_text()
+    # hlevo report --base: given, not found; the run itself is refused
+    assert load_base(run, base.path).how == "given" and default_base(base) is None
+    assert main(["report", str(tiny), "--base", str(tiny)]) == 2
+    assert "--base: is the run itself" in capsys.readouterr().err
 
 
 def test_overrides_are_applied_and_recorded(tiny, gz):
@@ -201,8 +246,8 @@ def test_an_interrupted_run_names_the_command_that_continues_it(tmp_path, capsys
     assert wrote == [  # the files run.json records, then config and run.json; then the report's
         f"wrote {out}/: front.csv, evaluations.parquet, config.yaml, run.json, pareto.png, "
         "hypervolume.png",
-        f"wrote {out}/report.md, report.html, picks.csv and the figures front_metrics.png, "
-        "profiles.png"]
+        f"wrote {out}/report.md, summary.md, report.html, picks.csv and the figures "
+        "front_metrics.png, profiles.png, summary.png"]
 
 
 def test_evaluate_prints_the_soc_violation_in_percent(capsys):
@@ -272,6 +317,7 @@ def test_one_progress_printer_for_generations_edge_solves_and_runs(capsys):
     printer(EdgeSolve())
     lines = capsys.readouterr().err.splitlines()
     assert [line.split("/")[0] for line in lines[:-1]] == [f"gen {g:>4}" for g in range(2, 21, 2)]
+    assert "  population feasible 100.0 %  " in lines[0]  # the population's share, said so
     assert lines[-1] == "edge  Np   17"
     printer = ProgressPrinter()
     printer.tty = False

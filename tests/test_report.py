@@ -177,7 +177,7 @@ def test_labels_never_overlap_nor_leave_the_axes():
 
 
 def test_report_figures_are_written(tiny):
-    for name in ("pareto", "profiles", "front_metrics"):
+    for name in ("pareto", "profiles", "front_metrics", "summary"):
         assert (tiny.path / f"{name}.png").stat().st_size > 10_000
 
 
@@ -222,3 +222,127 @@ def test_run_writes_the_report_unless_told_not_to(gz, tmp_path, capsys):
     assert "pseudo-weights (0.2, 0.8)" in capsys.readouterr().out
     assert main(["report", str(tmp_path)]) == 2
     assert "not a run folder (no front.csv)" in capsys.readouterr().err
+
+
+def test_the_summary_is_one_page_on_the_o1_design_its_margins_and_the_front(tiny):
+    from hlevo.report import binding_along_front, binding_text
+    from hlevo.store import RUN_FILES
+
+    text = (tiny.path / "summary.md").read_text()
+    o1 = next(d for d in review_designs(tiny) if any(p.name == "O1" for p in d.picks))
+    n = int(o1.figures["n_parallel"])
+    assert f"## Recommended design: the O1 pick, Np {n}" in text
+    assert f"{o1.figures['O1_MW_per_min']:.4f} MW/min" in text  # why: its O1, the front's least
+    assert f"Binding: {binding_text(o1)} " in text
+    for m in o1.margins:  # every margin, as the report computes it
+        assert f"limit {m.limit.name} " in text and f"margin {100 * m.relative:+.1f} %" in text
+    front = tiny.nondominated
+    assert (f"{len(front)} designs from Np {front.n_parallel.min()} to "
+            f"{front.n_parallel.max()} ({front.n_cells.min():,}..{front.n_cells.max():,} cells)"
+            in text)
+    for _, row in binding_along_front(tiny).iterrows():
+        assert f"Np {row['Np from']}" in text and row["binding"] in text
+    assert len(text.splitlines()) < 45 and "Against the base run" not in text  # no overrides
+    from PIL import Image
+
+    with Image.open(tiny.path / "summary.png") as image:  # one 16:9 page
+        width, height = image.size
+    assert 1.6 < width / height < 2.0
+    assert {"summary.md", "report.md"} <= set(RUN_FILES)
+
+
+def test_pack_current_and_the_time_at_i_max(tiny, gz):
+    from hlevo.report import AT_I_MAX, seconds_at_i_max
+
+    i_max = gz.current_limit_A
+    profile = pd.DataFrame({"time_s": [0.0, 1.0, 3.0, 6.0, 10.0],
+                            "cell_current_A": [0.0, i_max, AT_I_MAX * i_max, 0.99 * i_max, -5]})
+    assert seconds_at_i_max(gz, profile) == 3.0  # the 1 s and 2 s steps, not the 99 % one
+    eol = profile.assign(eol_cell_current_A=[0.0, i_max, i_max, i_max, -5])
+    assert seconds_at_i_max(gz, eol) == 6.0  # the longer of the two cells
+    table = pd.read_csv(tiny.path / "picks.csv")
+    for _, row in table.iterrows():
+        sim = tiny.simulate(int(row["front_row"]))
+        assert row["peak_pack_current_A"] == pytest.approx(
+            sim.metrics["peak_cell_current_A"] * sim.metrics["n_parallel"])
+        dt = np.diff(sim.profile["time_s"])
+        at = sim.profile["cell_current_A"].to_numpy()[1:] >= 0.999 * i_max
+        assert row["time_at_i_max_s"] == pytest.approx(dt[at].sum())
+    report = (tiny.path / "report.md").read_text()
+    assert "| peak pack current (cell x Np) [A]" in report
+    assert "| time at I_max (>= 99.9 %) [s]" in report
+
+
+def test_the_report_says_what_the_performance_axis_and_the_large_packs_are(tiny):
+    from hlevo.report import large_pack_end
+
+    report = (tiny.path / "report.md").read_text()
+    route = tiny.experiment.route
+    assert (f"over the route's {route.n_propelled:,} propelled steps of dx = {route.dx_m:g} m, "
+            "so it depends on dx") in report
+    # a front whose T_avg flattens from Np 13 on while its peak power quadruples
+    n = np.arange(10, 19)
+    t = np.array([30, 25, 22, 20.6, 20.3, 20.2, 20.1, 20.05, 20.0]) * 60
+    power = 1e6 * 2.0 ** (0.4 * np.arange(len(n)))
+    front = pd.DataFrame({"n_parallel": n, "n_cells": 358 * n, "travel_time_avg_s": t,
+                          "peak_traction_power_W": power, "feasible": True})
+    text = large_pack_end(dataclasses.replace(tiny, front=front))
+    gain = (t - t[-1]) / t
+    k = int(np.flatnonzero(gain >= 0.03)[-1]) + 1  # from here on, every gain is below 3 %
+    assert n[k] == 13 and f"from Np {n[k]} " in text and "to Np 18 " in text
+    assert f"improves by {100 * gain[k]:.1f} %" in text
+    assert f"more than doubles (x {power[-1] / power[k]:.2f})" in text
+    flat = front.assign(peak_traction_power_W=np.linspace(1e6, 1.2e6, len(n)))
+    assert "more than doubles" not in large_pack_end(dataclasses.replace(tiny, front=flat))
+
+
+def test_braking_shows_the_mechanical_power_and_the_pack_s_small_part(tiny):
+    from hlevo.plots import braking_pack_power
+
+    exp = tiny.experiment
+    sim = tiny.simulate(int(tiny.front.n_cells.idxmax()))
+    brake = braking_pack_power(exp, sim)
+    assert len(brake) == exp.route.n_steps - exp.route.n_propelled
+    rows = sim.profile.iloc[-len(brake):]
+    np.testing.assert_allclose(brake["pack_power_W"], sim.metrics["n_cells"]
+                               * rows["cell_voltage_V"] * rows["cell_current_A"])
+    # the pack charges (<= 0) at a few A per cell: a small part of the power the capsule sheds
+    assert (brake["pack_power_W"] <= 0).all()
+    assert -brake["pack_power_W"].min() < 0.2 * -brake["traction_power_W"].min()
+    report = (tiny.path / "report.md").read_text()
+    assert "the traction power is the mechanical power the capsule sheds" in report
+    assert f"I_charge = {exp.cell.i_charge_max_A:g} A" in report
+
+
+def test_a_front_bunched_at_one_travel_time_gets_a_colour_per_tenth(gz):
+    from matplotlib.colors import BoundaryNorm
+
+    bunched = np.r_[np.linspace(11.8, 11.9, 80), np.linspace(12, 20, 20)]
+    norm, label = plots.t_avg_colours(bunched)
+    assert isinstance(norm, BoundaryNorm) and "tenth of the front's designs" in label
+    colours = np.unique(norm(bunched))
+    assert len(colours) >= 9  # a linear scale gives the 80 bunched designs one colour
+    assert len(np.unique(matplotlib.colors.Normalize(11.8, 20)(bunched[:80]).round(1))) <= 2
+    norm, label = plots.t_avg_colours(np.linspace(12, 20, 100))
+    assert not isinstance(norm, BoundaryNorm)
+
+
+def test_weighted_sum_labels_of_coincident_designs_are_merged_and_never_overlap(gz):
+    """The Geneva-Zurich weighted sum: five weights end at Np 120 within 1 m/s^2, two at
+    Np 17: one label each, no two labels overlapping."""
+    front = pd.DataFrame({"w": 10.0 ** np.arange(9),
+                          "n_cells": [6086] * 3 + [19332] + [42960] * 5,
+                          "accel_norm": [13.86, 14.30, 19.28, 43.10, 51.39, 52.44, 52.41, 51.59,
+                                         52.06]})
+    fig = plots.weighted_sum_figure(gz, front)
+    ax = fig.axes[0]
+    labels = [t for t in ax.texts if t.get_text().startswith("w = ")]
+    assert sorted(t.get_text() for t in labels) == ["w = 1e0, 1e1", "w = 1e2", "w = 1e3",
+                                                    "w = 1e4..1e8"]
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    boxes = [Text.get_window_extent(t, renderer) for t in labels]
+    for i, a in enumerate(boxes):
+        for b in boxes[i + 1:]:
+            assert not (a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1)
+    matplotlib.pyplot.close(fig)

@@ -246,3 +246,41 @@ def test_study_and_scheduler_errors_are_one_line(tmp_path, capsys):
     task = Task("point_000", hlevo.load_experiment(exp), tmp_path / "p")
     with pytest.raises(ConfigError, match="--scheduler: no Dask scheduler answers there"):
         run_tasks([task], scheduler="tcp://127.0.0.1:9", connect_s=0.5)
+
+
+def test_gaps_within_the_tolerance_are_equal_and_drawn_at_the_floor(tmp_path, request):
+    """Three copies of one run: every gap between the surfaces is zero, so every pack size
+    is "equal", drawn at the tolerance and said so; a gap above it stays data."""
+    import shutil
+
+    from hlevo import plots
+    from hlevo.quantities import DOMINANCE_TOL
+    from hlevo.study import _gap_table, gap_tolerance, summarise
+
+    run = request.getfixturevalue("tiny")  # conftest's run (this module's tiny is a helper)
+    for seed in (1, 2, 3):
+        shutil.copytree(run.path, tmp_path / f"seed_{seed:02d}")
+    study = summarise(tmp_path, run.experiment, [1, 2, 3])
+    gap = pd.read_csv(study.path / "attainment_gap.csv")
+    assert gap["equal"].all() and (gap["gap"] == 0).all()
+    o = run.experiment.objectives
+    assert gap_tolerance(run.experiment) == pytest.approx(DOMINANCE_TOL * (o.worst[1] - o.best[1]))
+    text = (study.path / "study.md").read_text()
+    assert f"the seeds differ at 0 of these {len(gap)} n_parallel;" in text
+    assert f"- equal at {len(gap)} (the gap within 1e-06 of the ||a||_2 range" in text
+    # another front a hair (1e-12) worse at the smallest pack, and 1 % worse at the largest
+    F = run.F
+    hair, worse = F.copy(), F.copy()
+    hair[np.argmin(F[:, 0]), 1] += 1e-12
+    worse[np.argmax(F[:, 0]), 1] *= 0.99  # -accel_norm, minimised: 1 % less ||a||_2
+    surfaces = attainment_surfaces([F, hair, worse], o.worst)
+    table = _gap_table(run.experiment, [F, hair, worse], surfaces)
+    assert table["equal"].iloc[0] and not table["equal"].iloc[-1]
+    fig = plots.attainment_figure(run.experiment, {1: run.front},
+                                  {k: v[1] for k, v in surfaces.items()}, table)
+    low = fig.axes[1]
+    floor = table["tolerance_percent"].min()
+    assert low.get_ylim()[0] >= 0.4 * floor  # no decades of noise below the tolerance
+    for line in low.get_lines():
+        assert np.all(np.asarray(line.get_ydata(), float) >= floor * (1 - 1e-9))
+    plots.plt.close(fig)
