@@ -345,8 +345,15 @@ class ExplorerRun(Run):
         """Each design has every gene of its family (NSGA-II's or the edge stage's)."""
         for stage, space in (("nsga2", design_space(experiment)), ("edge", BlendSpace(experiment))):
             rows = front[front["stage"] == stage]
-            missing = [n for n in space.names if n not in rows or rows[n].isna().any()]
-            if len(rows) and missing:
+            if not len(rows):
+                continue
+            absent = [n for n in space.names if n not in rows]
+            if absent:  # another family: knots or arcs set, or defaulted, otherwise
+                raise ConfigError(path, absent[0], f"the {stage} stage's designs have no such "
+                                  f"gene: they were made with another {stage} profile family "
+                                  "than this version of hlevo gives this experiment; rerun it")
+            missing = [n for n in space.names if rows[n].isna().any()]
+            if missing:
                 raise ConfigError(path, missing[0], f"a design of the {stage} stage has no "
                                   "value here: the file is damaged or was edited; rerun the run "
                                   "that wrote it")

@@ -80,6 +80,11 @@ def test_edge_designs_join_the_front_and_resimulate(gz, tmp_path):
     sim = run.simulate(row)
     assert sim.metrics["feasible"]
     assert sim.metrics["accel_norm"] == run.front.loc[row, "accel_norm"]
+    # a folder whose edge designs are of another family (other knots) says so on loading
+    front = pd.read_csv(run.path / "front.csv").drop(columns="M2_b15")
+    front.to_csv(run.path / "front.csv", index=False)
+    with pytest.raises(hlevo.ConfigError, match="M2_b15: .*another edge profile family"):
+        hlevo.load_run(run.path)
 
 
 def test_no_edge_stage_with_edge_packs_zero(gz, tmp_path):
