@@ -11,6 +11,7 @@ from test_explore import small
 import hlevo
 from hlevo import explore
 from hlevo.edge import Evaluations, polish, search_edge
+from hlevo.profile import BlendSpace
 
 
 def test_edge_stage_reaches_smaller_packs_and_reports_what_it_evaluated(gz):
@@ -64,7 +65,7 @@ def test_polish_finds_a_feasible_design_from_an_infeasible_start_and_improves_it
     np.testing.assert_array_equal(e.feasible, margins.min(axis=1) >= 0.0)
 
 
-def test_edge_designs_join_the_front_and_resimulate(gz, tmp_path):
+def test_edge_designs_join_the_front_and_resimulate(gz, tmp_path, monkeypatch):
     run = explore.run_explorer(small(gz, population=30, generations=10), tmp_path / "run")
     edge = run.info["edge"]
     assert edge and {e["phase"] for e in edge} <= {"front", "below"}
@@ -80,10 +81,9 @@ def test_edge_designs_join_the_front_and_resimulate(gz, tmp_path):
     sim = run.simulate(row)
     assert sim.metrics["feasible"]
     assert sim.metrics["accel_norm"] == run.front.loc[row, "accel_norm"]
-    # a folder whose edge designs are of another family (other knots) says so on loading
-    front = pd.read_csv(run.path / "front.csv").drop(columns="M2_b15")
-    front.to_csv(run.path / "front.csv", index=False)
-    with pytest.raises(hlevo.ConfigError, match="M2_b15: .*another edge profile family"):
+    # a folder whose edge designs are of another family (fewer knots) says so on loading
+    monkeypatch.setattr(BlendSpace, "OTHER", BlendSpace.OTHER + 4)
+    with pytest.raises(hlevo.ConfigError, match=f"M2_b{BlendSpace.OTHER - 4}: .*another edge"):
         hlevo.load_run(run.path)
 
 
