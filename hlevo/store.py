@@ -51,6 +51,7 @@ except ImportError:  # pragma: no cover - Windows: folders are not locked
     fcntl = None
 
 from .config import Experiment, as_data
+from .profile import ArcSpace, BlendSpace, SplineSpace
 from .schema import ConfigError
 
 __all__ = ["CHECKPOINT", "LOCK", "RUN_FILES", "STAGE_INPUTS", "STAGE_KINDS", "StopRequest",
@@ -220,8 +221,14 @@ def clear_run_folder(folder: Path, option: str = "--force") -> None:
 
 
 def resolved_config(experiment: Experiment) -> dict:
-    """The experiment as plain data, problem files inlined: loadable by load_experiment."""
-    return as_data(experiment)
+    """The experiment as plain data, problem files inlined: loadable by load_experiment.
+    The profile families' sizes per zone (``search.knots``, ``arcs``, ``edge_knots``) are
+    written as this version resolves them, defaults included, so that a run folder's
+    designs still decode when a default changes."""
+    data = as_data(experiment)
+    data["search"].update(knots=SplineSpace(experiment).knots, arcs=ArcSpace(experiment).arcs,
+                          edge_knots=BlendSpace(experiment).knots)
+    return data
 
 
 def write_config(folder: Path, experiment: Experiment) -> None:

@@ -12,6 +12,7 @@ import hlevo
 from hlevo import explore
 from hlevo.edge import Evaluations, polish, search_edge
 from hlevo.profile import BlendSpace
+from hlevo.runs import ExplorerRun
 
 
 def test_edge_stage_reaches_smaller_packs_and_reports_what_it_evaluated(gz):
@@ -81,10 +82,15 @@ def test_edge_designs_join_the_front_and_resimulate(gz, tmp_path, monkeypatch):
     sim = run.simulate(row)
     assert sim.metrics["feasible"]
     assert sim.metrics["accel_norm"] == run.front.loc[row, "accel_norm"]
-    # a folder whose edge designs are of another family (fewer knots) says so on loading
+    # config.yaml holds the family's knots as resolved: the folder decodes alike when the
+    # default changes; designs that lack genes of the family are said to be of another one
+    knots = BlendSpace(run.experiment).knots
     monkeypatch.setattr(BlendSpace, "OTHER", BlendSpace.OTHER + 4)
-    with pytest.raises(hlevo.ConfigError, match=f"M2_b{BlendSpace.OTHER - 4}: .*another edge"):
-        hlevo.load_run(run.path)
+    again = hlevo.load_run(run.path)
+    assert BlendSpace(again.experiment).knots == knots
+    assert again.simulate(row).metrics["accel_norm"] == sim.metrics["accel_norm"]
+    with pytest.raises(hlevo.ConfigError, match="M2_b3: .*another edge profile family"):
+        ExplorerRun.check_front(run.front.drop(columns="M2_b3"), run.path, run.experiment)
 
 
 def test_no_edge_stage_with_edge_packs_zero(gz, tmp_path):
