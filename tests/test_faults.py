@@ -86,11 +86,10 @@ def test_a_full_disk_is_a_one_line_error_and_loses_nothing(gz, tmp_path, capsys)
         assert main([*argv, "--out", str(disk / "first")]) == 0
         kept = {p.name: store.sha256_of(p) for p in (disk / "first").iterdir() if p.is_file()}
         ballast = disk / "ballast"
-        with open(ballast, "wb") as fh:  # fill the disk but a few kB
-            try:
+        with open(ballast, "wb", buffering=0) as fh:  # fill the disk but a few kB (unbuffered:
+            try:                                      # nothing left to flush on closing)
                 while True:
                     fh.write(b"\0" * 65536)
-                    fh.flush()
             except OSError:
                 pass
         capsys.readouterr()
