@@ -129,9 +129,9 @@ EPSILON = {
 #: seeds 1-8 reaching that Np flies there (measured, quoted), rounded down. The default
 #: run's smallest Np must be one of them, with that share.
 SMALL_END = {
-    "geneva_zurich": {17: (19.72, 0.995)},  # seeds 1-8: Np 17, 99.78-100.00 %
-    "route_500km": {25: (20.78, 0.988)},    # seeds 1-8: Np 25, 98.81-100.00 % (seed 4 lowest)
-    "route_1000km": {40: (15.13, 0.995)},   # seeds 1-8: Np 40, 100.02 %
+    "geneva_zurich": {17: (19.72, 0.999)},  # seeds 1-8: Np 17, 99.997-100.001 %
+    "route_500km": {25: (20.78, 0.995)},    # seeds 1-8: Np 25, 99.54-100.00 % (seed 4 lowest)
+    "route_1000km": {40: (15.13, 0.999)},   # seeds 1-8: Np 40, 100.02 %
 }
 
 
