@@ -178,9 +178,12 @@ class Progress:
         return self.elapsed_s / self.generation * (self.generations - self.generation)
 
     def line(self) -> str:
+        """Evaluations so far, the share of the current population that is feasible (the
+        Pareto figure counts the feasible ones among all evaluated), its hypervolume and
+        the time to go."""
         return (f"gen {self.generation:>4}/{self.generations}  evals {self.n_eval:>7,}  "
-                f"feasible {100 * self.feasible_share:5.1f} %  HV {self.hypervolume:.4f}  "
-                f"ETA {self.eta_s:5.1f} s")
+                f"population feasible {100 * self.feasible_share:5.1f} %  "
+                f"HV {self.hypervolume:.4f}  ETA {self.eta_s:5.1f} s")
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import sys
 import time
 
-__all__ = ["ProgressPrinter", "SolvePrinter", "generation_line"]
+__all__ = ["ProgressPrinter", "SolvePrinter"]
 
 
 class ProgressPrinter:
@@ -22,13 +22,12 @@ class ProgressPrinter:
     def __call__(self, progress) -> None:
         if hasattr(progress, "generations"):  # hlevo.explore.Progress
             done, total, failed = progress.generation, progress.generations, 0
-            line = generation_line(progress)
         elif hasattr(progress, "total"):  # hlevo.jobs.JobProgress
             done, total, failed = progress.done + progress.failed, progress.total, progress.failed
-            line = progress.line()
         else:
             print(progress.line(), file=sys.stderr, flush=True)
             return
+        line = progress.line()
         if self.tty:
             if self.shown != "end":  # the last line once, then a newline
                 self.shown = "end" if done == total else None
@@ -40,15 +39,6 @@ class ProgressPrinter:
             print(line, file=sys.stderr, flush=True)
             self.shown = mark
         self.seen = mark
-
-
-def generation_line(progress) -> str:
-    """A generation's line (an :class:`hlevo.explore.Progress`): evaluations so far, the
-    share of the current population that is feasible (the Pareto figure counts the feasible
-    ones among all evaluated), its hypervolume and the time to go."""
-    return (f"gen {progress.generation:>4}/{progress.generations}  evals {progress.n_eval:>7,}  "
-            f"population feasible {100 * progress.feasible_share:5.1f} %  "
-            f"HV {progress.hypervolume:.4f}  ETA {progress.eta_s:5.1f} s")
 
 
 class SolvePrinter:
