@@ -1,24 +1,47 @@
-"""Where the explorer's search loop spends its time: the two Numba kernels against the rest.
+"""Where the explorer's search loop spends its time, its distance to the kernel's pace, and
+the alternative a user would write, side by side in one run.
 
-    python benchmarks/profile_explore.py [--generations 400] [--experiment FILE]
+    python benchmarks/profile_explore.py [--experiment FILE ...] [--generations N] [--numpy]
 
-Runs an experiment (default: Geneva-Zurich, its own budget) after a short warm-up run
-(compilation excluded) with the two kernel entry points wrapped in wall-clock timers, and
-prints the search loop's wall time (run.json's ``wall_time_s``, the edge stage included) and
-the share spent in the arcs' decoding kernel and in the batch kernel, and the edge stage's.
-No profiler runs: cProfile would slow pymoo's many small Python calls and overstate their
-share, not the kernels'.
+For each experiment (default: Geneva-Zurich, its own budget), after a short warm-up run
+(compilation excluded): the search loop's wall time (run.json's ``wall_time_s``, NSGA-II's
+generations and the edge stage) with the two kernel entry points wrapped in wall-clock
+timers: the batch kernel (simulating the designs) and the decoding of genes into per-step
+accelerations. The loop's ratio to the batch kernel's time for the same evaluations is its
+distance to the kernel's pace. No profiler runs: cProfile would slow the many small Python
+calls and overstate their share, not the kernels'.
+
+With ``--numpy``, then the same budget the way a user would write it without hlevo's kernel:
+pymoo's own NSGA2 (pymoo's objects; SBX, PM, no duplicates) on a pymoo problem that decodes
+spline genes in NumPy (:class:`hlevo.profile.SplineSpace`) and simulates the population with
+the NumPy model (``numpy_model.py``, checked against the kernel in ``bench_kernel.py``); its
+wall time end to end against hlevo's loop, and both fronts' hypervolumes in one box.
 """
 
 import argparse
 import dataclasses
+import sys
 import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+from pymoo.algorithms.moo.nsga2 import NSGA2
+from pymoo.core.problem import Problem
+from pymoo.operators.crossover.sbx import SBX
+from pymoo.operators.mutation.pm import PM
+from pymoo.optimize import minimize
+
 import hlevo
 from hlevo import kernel
-from hlevo.explore import run_explorer
+from hlevo.dominance import front_indices
+from hlevo.explore import ProfileSampling, WholeNp, run_explorer
+from hlevo.model import kernel_params
+from hlevo.profile import SplineSpace
+from hlevo.quantities import constraint_matrix
+
+sys.path.insert(0, str(Path(__file__).parent))
+from numpy_model import simulate_population  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -33,36 +56,100 @@ def _timed(name, fn, totals):
     return wrapper
 
 
+def budget(exp, generations):
+    return dataclasses.replace(exp, search=dataclasses.replace(exp.search,
+                                                                generations=generations))
+
+
+def profile(exp, generations):
+    """The explorer's loop with its kernels timed: (run, loop s, {kernel: s})."""
+    run_explorer(budget(exp, 2), tempfile.mkdtemp())  # compile or load the cache
+    totals = {"batch": 0.0, "current_limited": 0.0}
+    originals = {name: getattr(kernel, name) for name in totals}
+    for name in totals:  # model.py calls them as kernel.<name>
+        setattr(kernel, name, _timed(name, originals[name], totals))
+    try:
+        run = run_explorer(budget(exp, generations), tempfile.mkdtemp())
+    finally:
+        for name, fn in originals.items():
+            setattr(kernel, name, fn)
+    return run, run.info["wall_time_s"], totals
+
+
+class NumpyProblem(Problem):
+    """The explorer's problem as a user would write it in NumPy: spline genes, the NumPy
+    model, hlevo's objectives and constraints."""
+
+    def __init__(self, exp):
+        self.exp, self.space, self.params = exp, SplineSpace(exp), kernel_params(exp)
+        xl, xu = self.space.bounds
+        super().__init__(n_var=self.space.n_var, n_obj=len(exp.objectives),
+                         n_ieq_constr=len(kernel.VIOLATIONS), xl=xl, xu=xu)
+
+    def _evaluate(self, X, out, *args, **kwargs):
+        n_cells = self.exp.n_series * self.space.n_parallel(X).astype(float)
+        raw, viol = simulate_population(self.space.accel(X), n_cells,
+                                        self.exp.capsule_mass_kg(n_cells), self.params)
+        violations = dict(zip(kernel.VIOLATIONS, viol.T))
+        violations["temperature"] = np.zeros(len(X))  # not modelled in the NumPy model
+        out["F"] = self.exp.objectives.F({"n_cells": n_cells,
+                                          "accel_norm": raw[:, kernel.RAW.index("accel_norm")]})
+        out["G"] = constraint_matrix(self.exp, violations)
+
+
+def numpy_alternative(exp, generations):
+    """pymoo's NSGA2 on :class:`NumpyProblem`: (wall s, feasible F of every evaluation)."""
+    s = exp.search
+    problem = NumpyProblem(exp)
+    seen = []
+
+    def callback(algorithm):  # every generation's evaluations (the first: the population)
+        F, G = (algorithm.off if algorithm.off is not None else algorithm.pop).get("F", "G")
+        seen.append(F[np.all(G <= 0, axis=1)])
+
+    algorithm = NSGA2(pop_size=s.population_size, sampling=ProfileSampling(),
+                      crossover=SBX(eta=15, prob=0.9), mutation=PM(eta=20), repair=WholeNp(),
+                      eliminate_duplicates=True)
+    t0 = time.perf_counter()
+    minimize(problem, algorithm, ("n_gen", generations), seed=s.seed, callback=callback)
+    return time.perf_counter() - t0, np.vstack(seen)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--experiment", default=str(ROOT / "experiments" / "geneva_zurich.yaml"))
+    parser.add_argument("--experiment", nargs="+",
+                        default=[str(ROOT / "experiments" / "geneva_zurich.yaml")])
     parser.add_argument("--generations", type=int, default=None,
-                        help="default: the experiment's own")
+                        help="default: each experiment's own")
+    parser.add_argument("--numpy", action="store_true",
+                        help="also pymoo's NSGA2 on the NumPy model, the same budget")
     args = parser.parse_args()
-    exp = hlevo.load_experiment(args.experiment)
-    generations = args.generations or exp.search.generations
-
-    def budget(n):
-        return dataclasses.replace(exp, search=dataclasses.replace(exp.search, generations=n))
-
-    run_explorer(budget(2), tempfile.mkdtemp())  # compile or load the cache
-    totals = {"current_limited": 0.0, "batch": 0.0}
-    for name in totals:  # model.py calls them as kernel.<name>
-        setattr(kernel, name, _timed(name, getattr(kernel, name), totals))
-    run = run_explorer(budget(generations), tempfile.mkdtemp())
-    loop = run.info["wall_time_s"]
-    print(f"{exp.name}, population {exp.search.population_size}, {generations} generations: "
-          f"search loop {loop:.2f} s, {run.info['n_eval'] / loop:,.0f} designs/s")
-    for name, seconds in totals.items():
-        print(f"  kernel.{name:<16} {seconds:6.2f} s  {100 * seconds / loop:5.1f} %")
-    both = sum(totals.values())
-    print(f"  both kernels            {both:6.2f} s  {100 * both / loop:5.1f} %")
-    print(f"  the rest (pymoo, ours)  {loop - both:6.2f} s  {100 * (loop - both) / loop:5.1f} %")
-    edge = run.info.get("edge") or []
-    if edge:  # hlevo.edge: after the generations, part of the loop's time above
-        seconds, n_eval = sum(e["seconds"] for e in edge), sum(e["n_eval"] for e in edge)
-        print(f"  of the loop, the edge stage {seconds:6.2f} s  {100 * seconds / loop:5.1f} %  "
-              f"({len(edge)} pack sizes searched, {n_eval:,} designs)")
+    for path in args.experiment:
+        exp = hlevo.load_experiment(path)
+        generations = args.generations or exp.search.generations
+        run, loop, totals = profile(exp, generations)
+        n_eval = run.info["n_eval"]
+        print(f"{exp.name}, population {exp.search.population_size}, {generations} "
+              f"generations: search loop {loop:.2f} s, {n_eval:,} designs, {n_eval / loop:,.0f}"
+              " designs/s")
+        for label, seconds in (("batch kernel (simulation)", totals["batch"]),
+                               ("decoding kernel (genes)", totals["current_limited"]),
+                               ("the rest (NSGA-II, SLSQP, ours)", loop - sum(totals.values()))):
+            print(f"  {label:<33}{seconds:7.2f} s  {100 * seconds / loop:5.1f} %")
+        edge = run.info.get("edge") or []
+        if edge:  # hlevo.edge: after the generations, part of the loop's time above
+            seconds = sum(e["seconds"] for e in edge)
+            print(f"  of the loop, the edge stage      {seconds:7.2f} s  "
+                  f"{100 * seconds / loop:5.1f} %  ({len(edge)} pack sizes, "
+                  f"{sum(e['n_eval'] for e in edge):,} designs kept)")
+        print(f"  loop / batch kernel: {loop / totals['batch']:.2f}x")
+        if args.numpy:
+            wall, F = numpy_alternative(exp, generations)
+            hv_np = exp.objectives.hypervolume(F[front_indices(F, np.zeros((len(F), 1)))])
+            hv = exp.objectives.hypervolume(run.front[exp.objectives.columns].to_numpy())
+            print(f"  pymoo NSGA2 + NumPy model, same budget: {wall:.2f} s end to end; "
+                  f"hlevo's loop {wall / loop:.1f}x faster")
+            print(f"  hypervolume: hlevo {hv:.4f}, the NumPy alternative {hv_np:.4f}")
 
 
 if __name__ == "__main__":

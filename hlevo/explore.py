@@ -18,18 +18,16 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.core.problem import Problem
 from pymoo.core.repair import Repair
 from pymoo.core.sampling import Sampling
-from pymoo.operators.crossover.sbx import SBX
-from pymoo.operators.mutation.pm import PM
 
 from . import plots, store
 from .config import Experiment
 from .dominance import front_indices
 from .edge import EdgeSolve, Evaluations, search_edge
 from .model import Evaluation, evaluate
+from .nsga import ArrayNSGA2
 from .profile import BlendSpace, design_space
 from .quantities import CONSTRAINTS, constraint_matrix, margin_matrix
 from .runs import Run, diagnose, load_run
@@ -121,22 +119,19 @@ class WholeNp(Repair):
         return X
 
 
-def make_algorithm(experiment: Experiment) -> NSGA2:
-    """NSGA-II (SBX, polynomial mutation; pymoo's defaults), whole-number Np, no duplicates."""
+def make_algorithm(experiment: Experiment) -> ArrayNSGA2:
+    """NSGA-II (SBX, polynomial mutation; pymoo's defaults), whole-number Np, no duplicates,
+    on arrays (:class:`hlevo.nsga.ArrayNSGA2`)."""
     s = experiment.search
-    algorithm = NSGA2(pop_size=s.population_size, sampling=ProfileSampling(),
-                      crossover=SBX(eta=15, prob=0.9), mutation=PM(eta=20), repair=WholeNp(),
-                      eliminate_duplicates=True)
-    algorithm.setup(CapsuleProblem(experiment), termination=("n_gen", s.generations),
-                    seed=s.seed, verbose=False)
-    return algorithm
+    return ArrayNSGA2(CapsuleProblem(experiment), s.population_size, s.generations, s.seed,
+                      ProfileSampling(), WholeNp())
 
 
 @dataclass
 class State:
     """Everything a run needs to go on where it stopped: pickled as the checkpoint."""
 
-    algorithm: NSGA2
+    algorithm: ArrayNSGA2
     key: dict  # the explorer's reuse key (hlevo.store.stage_key) when the run started
     generations: list[np.ndarray] = field(default_factory=list)  # per evaluation
     X: list[np.ndarray] = field(default_factory=list)
@@ -146,6 +141,7 @@ class State:
     elapsed_s: float = 0.0
     edge: list[dict] | None = None  # per edge solve (hlevo.edge); None: not run yet
     edge_evaluations: Evaluations | None = None  # its designs (BlendSpace), F and G; None: none
+    stored: list[tuple[str, int]] = field(default_factory=list)  # hlevo.store.save_checkpoint
 
     @property
     def n_eval(self) -> int:
@@ -214,18 +210,16 @@ def explore(state: State, on_generation: Callable[[State, Progress], None] | Non
     with store.stop_on_sigint() as stop:
         while algorithm.has_next() and not stop.requested:
             t0 = time.perf_counter()
-            infills = algorithm.ask()
-            algorithm.evaluator.eval(algorithm.problem, infills, algorithm=algorithm)
-            algorithm.tell(infills=infills)
-            X, F, G = infills.get("X", "F", "G")
-            gen = int(algorithm.n_iter) - 1
+            X = algorithm.ask()
+            F, G = algorithm.problem.objectives_and_constraints(X)
+            algorithm.tell(X, F, G)
+            gen = algorithm.n_iter  # 1: the sampled generation
             state.generations.append(np.full(len(X), gen))
             state.X.append(X)
             state.F.append(F)
             state.G.append(G)
-            pop_F, pop_G = algorithm.pop.get("F", "G")
-            feasible = np.all(pop_G <= 0, axis=1)
-            hv = experiment.objectives.hypervolume(pop_F[feasible])
+            feasible = np.all(algorithm.G <= 0, axis=1)
+            hv = experiment.objectives.hypervolume(algorithm.F[feasible])
             share = float(np.mean(feasible))
             state.elapsed_s += time.perf_counter() - t0
             state.history.append({"generation": gen, "n_eval": state.n_eval,
@@ -375,7 +369,7 @@ def run_explorer(experiment: Experiment, out: str | Path | None = None, *, resum
             state = store.load_checkpoint(folder, experiment)
             return _search(experiment, folder, state, on_progress)
         if store.reuse(folder, experiment, "explorer")[0]:  # finished: a checkpoint is left over
-            (folder / store.CHECKPOINT).unlink(missing_ok=True)
+            store.remove_checkpoint(folder)
         if (folder / store.CHECKPOINT).exists() and not force:
             raise ConfigError(folder, "--out", "holds an interrupted run: continue it with "
                               "--resume, replace it with --force, or choose another folder")
@@ -402,7 +396,7 @@ def _search(experiment: Experiment, folder: Path, state: State,
         store.save_checkpoint(folder, state)
     write_results(folder, state, complete)
     if complete:
-        (folder / store.CHECKPOINT).unlink(missing_ok=True)
+        store.remove_checkpoint(folder)
     return load_run(folder)
 
 
@@ -444,7 +438,7 @@ def explorer_run(experiment: Experiment, folder: str | Path | None = None, *,
     if done:
         say(why)
         # a run killed after writing run.json, before removing its checkpoint, left this
-        (folder / store.CHECKPOINT).unlink(missing_ok=True)
+        store.remove_checkpoint(folder)
         return load_run(folder), "reused"
     if not (folder / store.CHECKPOINT).exists():
         say(why)

@@ -312,6 +312,54 @@ def _largest_accel(lo, hi, share, v, voc, mass, dx, half_rho_s_cd, inv_eta_cells
 SHARE, BLEND, FRACTIONS = 0, 1, 2
 
 
+@njit(cache=True)
+def _limited_block(share, a_lo, a_hi, n_cells, mass_kg, dx, half_rho_s_cd, eta, r_cell, i_max,
+                   capacity_As, soc_start, ocv_soc, ocv_v, ocv_slope, p_tr_max, f_max, v_cutoff,
+                   accel, mode):
+    """:func:`current_limited` of a few designs in lockstep, step by step (as
+    :func:`simulate_block`: their independent chains overlap in the CPU)."""
+    n_des, n_prop = share.shape
+    v = np.zeros(n_des)
+    soc = np.full(n_des, soc_start)
+    seg = np.full(n_des, ocv_soc.shape[0] - 2)
+    inv_eta_cells = 1.0 / (eta * n_cells)
+    moving = np.ones(n_des, dtype=np.bool_)
+    for j in range(n_prop):
+        lo, hi = a_lo[j], a_hi[j]
+        for b in range(n_des):
+            if not moving[b]:  # never moves: the rest at the lower bound
+                accel[b, j] = lo
+                if mode == FRACTIONS:
+                    share[b, j] = 0.0
+                continue
+            voc, seg[b] = ocv_V(soc[b], ocv_soc, ocv_v, ocv_slope, seg[b])
+            a = lo
+            if mode == SHARE:
+                if share[b, j] > 0.0 and hi > lo:
+                    a = _largest_accel(lo, hi, share[b, j], v[b], voc, mass_kg[b], dx,
+                                       half_rho_s_cd, inv_eta_cells[b], r_cell, i_max, p_tr_max,
+                                       f_max, v_cutoff)
+            elif hi > lo and (mode == FRACTIONS or share[b, j] > 0.0):
+                top = _largest_accel(lo, hi, 1.0, v[b], voc, mass_kg[b], dx, half_rho_s_cd,
+                                     inv_eta_cells[b], r_cell, i_max, p_tr_max, f_max, v_cutoff)
+                if mode == FRACTIONS:
+                    a = min(max(accel[b, j], lo), top)
+                    share[b, j] = (a - lo) / (top - lo) if top > lo else 0.0
+                else:
+                    a = lo + min(max(share[b, j], 0.0), 1.0) * (top - lo)
+            elif mode == FRACTIONS:
+                share[b, j] = 0.0  # (BLEND: a share of 0 is the lower bound)
+            accel[b, j] = a
+            v_new = step_speed_m_s(v[b], a, dx)
+            if v_new < 0.0 or v[b] + v_new <= 0.0:
+                moving[b] = False
+                continue
+            p_tr = traction_power_W(mass_kg[b], a, v_new, half_rho_s_cd)
+            i, _ = cell_current_A(voc, r_cell, p_tr * inv_eta_cells[b])
+            soc[b] -= i * step_time_s(v[b], v_new, dx) / capacity_As
+            v[b] = v_new
+
+
 @njit(cache=True, parallel=True)
 def current_limited(share, a_lo, a_hi, n_cells, mass_kg, dx, half_rho_s_cd, eta, r_cell, i_max,
                     capacity_As, soc_start, ocv_soc, ocv_v, ocv_slope, p_tr_max, f_max, v_cutoff,
@@ -329,39 +377,11 @@ def current_limited(share, a_lo, a_hi, n_cells, mass_kg, dx, half_rho_s_cd, eta,
     * ``FRACTIONS``: ``accel`` holds a design on entry; it is clipped to ``[a_lo, top]`` and
       ``share`` receives its ``BLEND`` shares, so that ``BLEND`` gives it back.
 
-    The state advances as in :func:`simulate_block`."""
-    n, n_prop = share.shape
-    for b in prange(n):
-        v, soc, seg = 0.0, soc_start, ocv_soc.shape[0] - 2
-        inv_eta_cells = 1.0 / (eta * n_cells[b])
-        for j in range(n_prop):
-            voc, seg = ocv_V(soc, ocv_soc, ocv_v, ocv_slope, seg)
-            lo, hi = a_lo[j], a_hi[j]
-            a = lo
-            if mode == SHARE:
-                if share[b, j] > 0.0 and hi > lo:
-                    a = _largest_accel(lo, hi, share[b, j], v, voc, mass_kg[b], dx,
-                                       half_rho_s_cd, inv_eta_cells, r_cell, i_max, p_tr_max,
-                                       f_max, v_cutoff)
-            elif hi > lo and (mode == FRACTIONS or share[b, j] > 0.0):
-                top = _largest_accel(lo, hi, 1.0, v, voc, mass_kg[b], dx, half_rho_s_cd,
-                                     inv_eta_cells, r_cell, i_max, p_tr_max, f_max, v_cutoff)
-                if mode == FRACTIONS:
-                    a = min(max(accel[b, j], lo), top)
-                    share[b, j] = (a - lo) / (top - lo) if top > lo else 0.0
-                else:
-                    a = lo + min(max(share[b, j], 0.0), 1.0) * (top - lo)
-            elif mode == FRACTIONS:
-                share[b, j] = 0.0  # (BLEND: a share of 0 is the lower bound)
-            accel[b, j] = a
-            v_new = step_speed_m_s(v, a, dx)
-            if v_new < 0.0 or v + v_new <= 0.0:  # never moves: the rest at the lower bound
-                for k in range(j + 1, n_prop):
-                    accel[b, k] = a_lo[k]
-                    if mode == FRACTIONS:
-                        share[b, k] = 0.0
-                break
-            p_tr = traction_power_W(mass_kg[b], a, v_new, half_rho_s_cd)
-            i, _ = cell_current_A(voc, r_cell, p_tr * inv_eta_cells)
-            soc -= i * step_time_s(v, v_new, dx) / capacity_As
-            v = v_new
+    The state advances as in :func:`simulate_block`; a design that stops keeps the lower
+    bound from there on. BLOCK designs per task, in lockstep (:func:`_limited_block`)."""
+    n = share.shape[0]
+    for blk in prange((n + BLOCK - 1) // BLOCK):
+        lo, hi = blk * BLOCK, min(n, (blk + 1) * BLOCK)
+        _limited_block(share[lo:hi], a_lo, a_hi, n_cells[lo:hi], mass_kg[lo:hi], dx,
+                       half_rho_s_cd, eta, r_cell, i_max, capacity_As, soc_start, ocv_soc,
+                       ocv_v, ocv_slope, p_tr_max, f_max, v_cutoff, accel[lo:hi], mode)

@@ -8,7 +8,8 @@ A run folder holds::
     solves.csv           the baseline's every NLP solve; accelerations.npy its designs
     config.yaml          the resolved experiment (problem files inlined)
     run.json             kind, status, the stage's reuse key, versions, wall time, ...
-    checkpoint.pkl       while a run is unfinished: the state to --resume from
+    checkpoint.pkl       while a run is unfinished: the state to --resume from, and its
+    checkpoint.*.npz     evaluations, a file per checkpoint (those since the one before)
     diagnosis.md         the explorer's, when no design is feasible: what fails, what to relax
     report.md, picks.csv the design-review report and its picks (hlevo report)
     summary.md           the report's one page (summary.png: the same for a slide)
@@ -27,6 +28,7 @@ baseline, and a changed model reruns both.
 from __future__ import annotations
 
 import ast
+import copy
 import hashlib
 import importlib.util
 import io
@@ -56,7 +58,8 @@ from .schema import ConfigError
 
 __all__ = ["CHECKPOINT", "LOCK", "RUN_FILES", "STAGE_INPUTS", "STAGE_KINDS", "StopRequest",
            "check_file", "clear_run_folder", "code_version", "folder_lock", "make_folder",
-           "read_csv", "read_json", "read_npy", "read_parquet", "resolved_config", "reuse",
+           "read_csv", "read_json", "read_npy", "read_parquet", "remove_checkpoint",
+           "resolved_config", "reuse",
            "sha256_of", "stage_key", "stage_modules", "stop_on_sigint", "write_atomic",
            "write_config", "write_frame_csv", "write_frame_parquet", "write_run_info"]
 
@@ -216,7 +219,7 @@ def clear_run_folder(folder: Path, option: str = "--force") -> None:
         return
     for path in folder.iterdir():
         if path.is_file() and (path.name in RUN_FILES or path.suffix in (".png", ".svg")
-                               or path.name.startswith("profile_")):
+                               or path.name.startswith(("profile_", "checkpoint."))):
             path.unlink()
 
 
@@ -387,13 +390,49 @@ def reuse(folder: Path, experiment: Experiment, stage: str, extra: dict | None =
 # ----------------------------------------------------------------------------- checkpoints
 
 
+#: The search state's per-generation lists of evaluations, written apart from the pickle.
+ARCHIVE = ("generations", "X", "F", "G")
+
+
 def save_checkpoint(folder: Path, state) -> None:
-    """Pickle the search state (the algorithm included) to ``checkpoint.pkl``."""
-    write_atomic(Path(folder) / CHECKPOINT, pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL))
+    """The search state to resume from, at a cost that does not grow with the run: the
+    evaluations since the last checkpoint (``state``'s :data:`ARCHIVE` lists) to a file of
+    their own, ``checkpoint.<first>.npz``, then the state without its evaluations, naming
+    those files, pickled to ``checkpoint.pkl``. Each file is written atomically and the
+    pickle last: a kill at any moment leaves the previous checkpoint whole."""
+    folder = Path(folder)
+    parts = list(state.stored)  # (file, list entries of the archive it holds)
+    done = sum(n for _, n in parts)
+    if len(state.X) > done:
+        name = f"checkpoint.{done:06d}.npz"
+        buf = io.BytesIO()
+        np.savez(buf, **{k: np.concatenate(getattr(state, k)[done:]) for k in ARCHIVE})
+        write_atomic(folder / name, buf.getvalue())
+        parts.append((name, len(state.X) - done))
+    light = copy.copy(state)
+    light.stored = parts
+    for k in ARCHIVE:
+        setattr(light, k, [])
+    write_atomic(folder / CHECKPOINT, pickle.dumps(light, protocol=pickle.HIGHEST_PROTOCOL))
+    state.stored = parts
+    _remove_archive(folder, keep={name for name, _ in parts})
+
+
+def remove_checkpoint(folder: Path) -> None:
+    """Remove a checkpoint: its pickle first, then its files of evaluations."""
+    (Path(folder) / CHECKPOINT).unlink(missing_ok=True)
+    _remove_archive(Path(folder))
+
+
+def _remove_archive(folder: Path, keep=frozenset()) -> None:
+    for path in folder.glob("checkpoint.*.npz"):
+        if path.name not in keep:
+            path.unlink(missing_ok=True)
 
 
 def load_checkpoint(folder: Path, experiment: Experiment):
-    """The state of an interrupted run in ``folder``, checked against ``experiment``.
+    """The state of an interrupted run in ``folder``, checked against ``experiment``, its
+    evaluations read back from the files the pickle names.
 
     A checkpoint is a pickle: loading it runs code, so only resume your own runs."""
     path = Path(folder) / CHECKPOINT
@@ -404,7 +443,7 @@ def load_checkpoint(folder: Path, experiment: Experiment):
     try:
         with open(path, "rb") as fh:
             state = pickle.load(fh)
-        key = state.key
+        key, stored = state.key, list(state.stored)
     except Exception as exc:  # any damage: truncated, another version's classes, ...
         raise ConfigError(path, "", f"cannot be read ({exc.__class__.__name__}): the checkpoint "
                           "is damaged or from another hlevo version; start a new run") from None
@@ -412,6 +451,16 @@ def load_checkpoint(folder: Path, experiment: Experiment):
         raise ConfigError(experiment.source, "--resume", f"the experiment or hlevo's model "
                           f"differs from the one the run in {folder} started with; resume it "
                           "unchanged, or start a new run without --resume")
+    for name, _ in stored:
+        try:
+            with np.load(Path(folder) / name, allow_pickle=False) as data:
+                for k in ARCHIVE:
+                    getattr(state, k).append(data[k])
+        except Exception as exc:
+            raise ConfigError(Path(folder) / name, "", f"cannot be read ({exc.__class__.__name__}"
+                              "): the checkpoint's evaluations are damaged or missing; start "
+                              "a new run") from None
+    state.stored = [(name, 1) for name, _ in stored]
     return state
 
 

@@ -1,0 +1,177 @@
+"""NSGA-II on arrays: pymoo's operators, without pymoo's per-individual objects.
+
+pymoo's :class:`~pymoo.algorithms.moo.nsga2.NSGA2` keeps its population as
+:class:`~pymoo.core.individual.Individual` objects and reads every value through them: at
+300 designs a generation that bookkeeping took longer than simulating the designs. This
+is the same algorithm, step for step, on NumPy arrays, with pymoo's own array-level parts:
+
+* binary tournaments on feasibility (total violation), then rank, then crowding distance
+  (pymoo's ``binary_tournament``, vectorised);
+* pymoo's SBX and polynomial mutation (``SBX._do``, ``PM._do``) with pymoo's per-mating
+  crossover and per-design mutation probabilities;
+* the repair (whole-number `Np`) and the elimination of duplicates, against each other,
+  the population and the offspring so far, redrawn until the generation is full (at most
+  100 rounds, as pymoo's mating);
+* survival: feasible designs by pymoo's non-dominated sorting and crowding distance, the
+  last front split at random among equal crowding; infeasible ones after them by total
+  violation (pymoo's ``RankAndCrowding`` with ``filter_infeasible``).
+
+Everything random comes from one :class:`numpy.random.Generator` seeded by the run's seed,
+so a run is reproduced exactly, and a pickled :class:`ArrayNSGA2` goes on where it stopped.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pymoo.core.problem import Problem
+from pymoo.core.repair import Repair
+from pymoo.core.sampling import Sampling
+from pymoo.operators.crossover.sbx import SBX
+from pymoo.operators.mutation.pm import PM
+from pymoo.operators.survival.rank_and_crowding.metrics import get_crowding_function
+from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
+from pymoo.util.randomized_argsort import randomized_argsort
+
+__all__ = ["ArrayNSGA2", "violation"]
+
+#: Rounds of mating that may be drawn to fill a generation with designs not seen in it.
+MAX_ROUNDS = 100
+
+
+def violation(G: np.ndarray) -> np.ndarray:
+    """Total constraint violation per design, pymoo's CV: the sum of the positive G."""
+    return np.maximum(G, 0.0).sum(axis=1)
+
+
+class ArrayNSGA2:
+    """NSGA-II of ``pop_size`` designs over ``n_gen`` generations (the first one sampled)
+    on ``problem`` (its bounds ``xl``, ``xu`` and ``n_var``), as pymoo's NSGA2 with
+    ``sampling``, ``crossover`` (pymoo's SBX), ``mutation`` (PM), ``repair`` and duplicate
+    elimination.
+
+    Drive it with :meth:`ask` (the designs to evaluate) and :meth:`tell` (their F and G);
+    :attr:`X`, :attr:`F`, :attr:`G` hold the population."""
+
+    def __init__(self, problem: Problem, pop_size: int, n_gen: int, seed: int,
+                 sampling: Sampling, repair: Repair, crossover: SBX | None = None,
+                 mutation: PM | None = None, crossover_prob: float = 0.9,
+                 mutation_prob: float = 0.9):
+        self.problem, self.pop_size, self.n_gen = problem, pop_size, n_gen
+        self.sampling, self.repair = sampling, repair
+        self.crossover = crossover or SBX(eta=15)
+        self.mutation = mutation or PM(eta=20)
+        self.crossover_prob, self.mutation_prob = crossover_prob, mutation_prob
+        self.random_state = np.random.default_rng(seed)
+        self.n_iter = 0  # generations evaluated
+        n_obj, n_g = problem.n_obj, problem.n_ieq_constr
+        self.X = np.empty((0, problem.n_var))
+        self.F, self.G = np.empty((0, n_obj)), np.empty((0, n_g))
+        self.rank, self.crowding = np.empty(0), np.empty(0)
+        self._nds = NonDominatedSorting()
+        self._crowding = get_crowding_function("cd")
+
+    def has_next(self) -> bool:
+        return self.n_iter < self.n_gen
+
+    def ask(self) -> np.ndarray:
+        """The next generation's designs: sampled first, then the offspring of the
+        population, repaired and each one new."""
+        if self.n_iter == 0:
+            X = self.sampling._do(self.problem, self.pop_size, random_state=self.random_state)
+            X = self.repair._do(self.problem, X)
+            return X[_new(X, ())]
+        return self._offspring(self.pop_size)
+
+    def tell(self, X: np.ndarray, F: np.ndarray, G: np.ndarray) -> None:
+        """The designs of :meth:`ask` evaluated: the survivors of them and the population
+        become the population."""
+        if self.n_iter > 0:
+            X, F, G = (np.vstack([a, b]) for a, b in ((self.X, X), (self.F, F), (self.G, G)))
+        keep, self.rank, self.crowding = self._survive(F, G, min(self.pop_size, len(X)))
+        self.X, self.F, self.G = X[keep], F[keep], G[keep]
+        self.n_iter += 1
+
+    def _offspring(self, n: int) -> np.ndarray:
+        rs, problem = self.random_state, self.problem
+        off = np.empty((0, problem.n_var))
+        for _ in range(MAX_ROUNDS):
+            n_matings = math.ceil((n - len(off)) / 2)
+            parents = np.swapaxes(self.X[self._tournaments(n_matings)], 0, 1)
+            cross = rs.random(n_matings) < self.crossover_prob
+            children = parents.copy()
+            if cross.any():
+                children[:, cross] = self.crossover._do(problem, parents,
+                                                        random_state=rs)[:, cross]
+            children = children.reshape(-1, problem.n_var)
+            mutated = self.mutation._do(problem, children, random_state=rs)
+            mut = rs.random(len(children)) <= self.mutation_prob
+            children[mut] = mutated[mut]
+            children = self.repair._do(problem, children)
+            children = children[_new(children, (self.X, off))][:n - len(off)]
+            off = np.vstack([off, children])
+            if len(off) >= n:
+                break
+        return off
+
+    def _tournaments(self, n_matings: int) -> np.ndarray:
+        """Parents (n_matings, 2) by binary tournaments (pymoo's ``binary_tournament``)."""
+        rs, n = self.random_state, len(self.X)
+        n_random = 4 * n_matings
+        P = np.concatenate([rs.permutation(n) for _ in range(math.ceil(n_random / n))])
+        a, b = P[:n_random].reshape(-1, 2).T
+        cv = violation(self.G)
+        coin = rs.random(len(a)) < 0.5
+
+        def smaller(x, y):  # +1: a wins, -1: b wins, 0: a tie (inf against inf too)
+            return (x < y).astype(int) - (x > y)
+
+        by_cv = smaller(cv[a], cv[b])
+        by_rank = smaller(self.rank[a], self.rank[b])
+        by_crowding = -smaller(self.crowding[a], self.crowding[b])
+        feasible = (cv[a] <= 0.0) & (cv[b] <= 0.0)
+        verdict = np.where(feasible, np.where(by_rank != 0, by_rank, by_crowding), by_cv)
+        winner = np.where(verdict > 0, a, np.where(verdict < 0, b, np.where(coin, a, b)))
+        return winner.reshape(n_matings, 2)
+
+    def _survive(self, F, G, n_survive):
+        """Indices of the survivors, and their rank and crowding distance (NaN for the
+        infeasible ones, which only their violation ranks)."""
+        cv = violation(G)
+        feasible = np.flatnonzero(cv <= 0.0)
+        infeasible = np.flatnonzero(cv > 0.0)
+        infeasible = infeasible[np.argsort(cv[infeasible])]
+        keep, rank, crowding = [], [], []
+        if len(feasible):
+            n = min(len(feasible), n_survive)
+            Ff = F[feasible]
+            for k, front in enumerate(self._nds.do(Ff, n_stop_if_ranked=n)):
+                n_remove = max(0, len(keep) + len(front) - n)
+                cd = self._crowding.do(Ff[front], n_remove=n_remove)
+                take = np.arange(len(front))
+                if n_remove:
+                    take = randomized_argsort(cd, order="descending", method="numpy",
+                                              random_state=self.random_state)[:-n_remove]
+                keep.extend(feasible[front[take]])
+                rank.extend([k] * len(take))
+                crowding.extend(cd[take])
+        rest = infeasible[:n_survive - len(keep)]
+        nan = np.full(len(rest), np.nan)
+        return (np.concatenate([np.asarray(keep, dtype=int), rest]),
+                np.concatenate([np.asarray(rank, dtype=float), nan]),
+                np.concatenate([np.asarray(crowding, dtype=float), nan]))
+
+
+def _new(X: np.ndarray, seen) -> np.ndarray:
+    """Indices of the rows of ``X`` equal neither to an earlier row nor to a row of the
+    arrays ``seen`` (pymoo's duplicate elimination: its distance threshold, 1e-16, keeps
+    only exact copies out)."""
+    known = {row.tobytes() for S in seen for row in np.ascontiguousarray(S)}
+    keep = []
+    for i, row in enumerate(np.ascontiguousarray(X)):
+        key = row.tobytes()
+        if key not in known:
+            known.add(key)
+            keep.append(i)
+    return np.asarray(keep, dtype=int)
