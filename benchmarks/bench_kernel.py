@@ -1,5 +1,5 @@
 """Designs per second of the batch kernel vs NumPy vectorised over the population, and of
-the current-limited arcs' pre-pass that turns the explorer's genes into accelerations.
+the kernel decoding the explorer's current-limited arcs into accelerations as it simulates.
 
     python benchmarks/bench_kernel.py [--sizes 1,100,10000]
 
@@ -51,12 +51,13 @@ def main():
     args = parser.parse_args()
     exp = hlevo.load_experiment(ROOT / "experiments" / "geneva_zurich.yaml")
     params = kernel_params(exp)
+    lo, hi = exp.route.accel_bounds_m_s2()
     rng = np.random.default_rng(0)
 
     def run_kernel(accel, n_cells, mass):
         raw = np.empty((len(accel), 1, len(kernel.RAW)))
         viol = np.empty((len(accel), 1, len(kernel.VIOLATIONS)))
-        kernel.batch(accel, n_cells, mass, *params, raw, viol)
+        kernel.batch(accel, n_cells, mass, *params, raw, viol, accel, lo, hi, kernel.ACCEL, 0.0)
         # the NumPy model has no cell temperature (unmodelled here: NaN)
         return raw[:, 0, :-1], viol[:, 0, :-1]
 
@@ -75,13 +76,13 @@ def main():
         t_n = best_time(lambda data=data: simulate_population(*data, params), max_repeats=3)
         print(f"{size:>10} {size / t_k:>16,.0f} {size / t_n:>16,.0f} {t_n / t_k:>6.0f}x")
 
-    space = ArcSpace(exp)  # the explorer's default design space: its decoding pre-pass
-    print(f"{'population':>10} {'arcs decoded/s':>16}")
+    space = ArcSpace(exp)  # the explorer's default design space: decoded on the way
+    print(f"{'population':>10} {'arcs decoded and simulated/s':>29}")
     for size in [int(s) for s in args.sizes.split(",")]:
         X = rng.random((size, space.n_var))
         X[:, -1] = rng.integers(10, 121, size)
-        t_a = best_time(lambda X=X: space.accel(X))
-        print(f"{size:>10} {size / t_a:>16,.0f}")
+        t_a = best_time(lambda X=X: space.evaluate(X))
+        print(f"{size:>10} {size / t_a:>29,.0f}")
 
 
 if __name__ == "__main__":

@@ -15,8 +15,9 @@ import tempfile
 from pathlib import Path
 
 import hlevo
-import hlevo.profile as profile
 from hlevo.explore import run_explorer
+from hlevo.model import current_limited_accel, evaluate
+from hlevo.profile import ArcSpace
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -29,19 +30,23 @@ def main():
     exp = hlevo.load_experiment(args.experiment)
     unrated = dataclasses.replace(exp, propulsion=dataclasses.replace(
         exp.propulsion, max_traction_power_MW=None, max_thrust_kN=None))
-    shipped = profile.current_limited_accel
+    shipped = ArcSpace.evaluate
+
+    def unrated_prepass(space, X):  # the arcs decoded without the rating, then simulated
+        n_parallel = space.n_parallel(X)
+        return evaluate(space.experiment, current_limited_accel(unrated, space.shares(X),
+                                                                 n_parallel), n_parallel)
+
     fronts = {}
     with tempfile.TemporaryDirectory() as tmp:
         for label, prepass in (("rating in the pre-pass", None),
                                ("rating left out of the pre-pass", unrated)):
             if prepass is not None:
-                profile.current_limited_accel = (
-                    lambda e, share, n_parallel, n_series=None, _p=prepass:
-                    shipped(_p, share, n_parallel, n_series))
+                ArcSpace.evaluate = unrated_prepass
             try:
                 run = run_explorer(exp, Path(tmp) / label.replace(" ", "_"))
             finally:
-                profile.current_limited_accel = shipped
+                ArcSpace.evaluate = shipped
             f = run.front
             fronts[label] = f
             print(f"{label:<32} {len(f):>3} designs, Np {f.n_parallel.min()}..{f.n_parallel.max()} "

@@ -26,7 +26,7 @@ from . import plots, store
 from .config import Experiment
 from .dominance import front_indices
 from .edge import EdgeSolve, Evaluations, search_edge
-from .model import Evaluation, evaluate
+from .model import Evaluation
 from .nsga import ArrayNSGA2
 from .profile import BlendSpace, design_space
 from .quantities import CONSTRAINTS, constraint_matrix, margin_matrix
@@ -52,8 +52,7 @@ class CapsuleProblem(Problem):
     def evaluate_designs(self, X, space=None) -> Evaluation:
         """hlevo metrics of design vectors of ``space`` (default: NSGA-II's), one
         batch-kernel call."""
-        space = space or self.space
-        return evaluate(self.experiment, space.accel(X), space.n_parallel(X))
+        return (space or self.space).evaluate(X)
 
     def objectives_and_constraints(self, X) -> tuple[np.ndarray, np.ndarray]:
         """pymoo's F and G of design vectors (one batch-kernel call)."""

@@ -1,14 +1,14 @@
 """Numba forward model of one capsule trip (docs/model.md). Private to hlevo: use hlevo.model.
 
-Three entry points, the first two on the same step loop :func:`simulate_block`:
+Two entry points on the same step loop :func:`simulate_block`:
 
 * batch mode, :func:`batch`: a population (one row of per-step accelerations each) ->
-  raw results and constraint violations, parallel over blocks of designs;
-* profile mode, :func:`simulate_block` on one design with a trace array -> per-step arrays;
-* current-limited accelerations, :func:`current_limited`: per step the largest acceleration
-  whose cell current stays at a given share of I_max (and within the cut-off voltage and the
+  raw results and constraint violations, parallel over blocks of designs; the rows may be
+  decoded on the way from current shares: per step the largest acceleration whose cell
+  current stays at a given share of I_max (and within the cut-off voltage and the
   propulsion's ratings), from the state the step starts in; or a share of the way from the
-  lower bound to it (the edge stage's profiles), and the shares that give a design back.
+  lower bound to it (the edge stage's profiles); or the shares that give a design back;
+* profile mode, :func:`simulate_block` on one design with a trace array -> per-step arrays.
 
 Nothing here returns NaN or inf: a capsule that stops, or a power demand beyond what the
 cell can deliver, gives finite values and a positive violation amount.
@@ -31,7 +31,6 @@ from .physics import (
     step_speed_m_s,
     step_time_s,
     thrust_N,
-    traction_power_W,
 )
 
 #: Raw per-design results written by the kernel (SI units, energies in J, temperature in
@@ -100,6 +99,9 @@ TRIP = 1
 #: Designs simulated in lockstep by one thread: their independent step chains overlap in
 #: the CPU, which hides the latency of each step's square roots and divisions.
 BLOCK = 4
+#: Modes of :func:`batch`: what ``share`` means (:func:`simulate_block`; ACCEL: nothing, the
+#: accelerations are given).
+SHARE, BLEND, FRACTIONS, ACCEL = 0, 1, 2, 3
 
 
 @njit(cache=True)
@@ -107,16 +109,34 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
                    r_cell, i_max, i_charge_max, capacity_As, soc_start, soc_min, ocv_soc, ocv_v,
                    ocv_slope, time_limit, p_tr_max, f_max, v_cutoff, v_charge_max, heat_capacity,
                    g_th, t_coolant, t_start, t_max, n_scen, eol_r_cell, eol_capacity_As, raw,
-                   viol, trace):
+                   viol, trace, share, a_lo, a_hi, mode, decode_v_cutoff):
     """Simulate the designs ``accel[b]`` (a few rows) in lockstep, step by step, for each
     scenario ``s`` of the cell (0: new; 1: end of life, when ``n_scen`` is 2): the motion
     is the same in both, the cells' current, SoC and temperature are each scenario's.
 
     Fills ``raw[b, s]`` (see RAW), ``viol[b, s]`` (see VIOLATIONS) and, if its last axis is
     not empty, ``trace[b, s]`` (TRACE x n_steps, end-of-step values).
+
+    With ``mode`` ACCEL the accelerations are given. Otherwise each propelled step's is
+    decoded first, from the state the step starts in (the worst cell's, the last scenario:
+    its current is the larger), and written to ``accel[b, j]`` (``a_lo`` from where a
+    capsule stops), so that one pass decodes and simulates. With ``top`` the largest
+    acceleration in ``[a_lo[j], a_hi[j]]`` whose cell current is within a share of I_max
+    and the current that keeps the terminal voltage at ``decode_v_cutoff``, and whose
+    traction power and thrust are within ``p_tr_max`` and ``f_max``
+    (:func:`_largest_accel`), by ``mode``:
+
+    * SHARE: ``top`` at ``share[b, j] * I_max`` where the share is positive, elsewhere
+      ``a_lo[j]`` (current-limited arcs);
+    * BLEND: ``a_lo + share (top - a_lo)``, ``top`` at I_max: the share of the way from
+      the lower bound to the largest acceleration the limits allow;
+    * FRACTIONS: ``accel`` holds a design on entry; it is clipped to ``[a_lo, top]`` and
+      ``share`` receives its BLEND shares, so that BLEND gives it back.
     """
     n_des, n_prop = accel.shape
     record = trace.shape[3] > 0
+    decode = mode != ACCEL
+    worst = n_scen - 1
     thermal = heat_capacity > 0.0
     inv_eta = 1.0 / eta
     inv_cap, eol_inv_cap = 1.0 / capacity_As, 1.0 / eol_capacity_As
@@ -130,7 +150,8 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
     moving = np.ones(n_des, dtype=np.bool_)
     raw[:, :, :] = 0.0
     viol[:, :, :] = 0.0
-    raw[:, 0, _PEAK_A] = accel[:, 0]
+    if not decode:  # (decoded: set as the first step is)
+        raw[:, 0, _PEAK_A] = accel[:, 0]
     raw[:, 0, _STEPS] = n_steps
     raw[:, :, _MIN_V] = ocv_V(soc_start, ocv_soc, ocv_v, ocv_slope, seg[0, 0])[0]  # at rest
     raw[:, :, _PEAK_T] = t_start if thermal else np.nan
@@ -142,8 +163,34 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
                 a_brake[b] = -v_prev[b] * v_prev[b] / (2.0 * (n_steps - n_prop) * dx)
         for b in range(n_des):
             if not moving[b]:
+                if decode and not braking:  # never moves: the rest at the lower bound
+                    accel[b, j] = a_lo[j]
+                    if mode == FRACTIONS:
+                        share[b, j] = 0.0
                 continue
             vp = v_prev[b]
+            if decode and not braking:
+                voc, seg[worst, b] = ocv_V(soc[worst, b], ocv_soc, ocv_v, ocv_slope,
+                                           seg[worst, b])
+                lo, hi = a_lo[j], a_hi[j]
+                a = lo
+                if hi > lo and (mode == FRACTIONS or share[b, j] > 0.0):
+                    top = _largest_accel(lo, hi, share[b, j] if mode == SHARE else 1.0, vp,
+                                         voc, mass_kg[b], dx, half_rho_s_cd, inv_eta_cells[b],
+                                         eol_r_cell if worst else r_cell, i_max, p_tr_max,
+                                         f_max, decode_v_cutoff)
+                    if mode == SHARE:
+                        a = top
+                    elif mode == BLEND:
+                        a = lo + min(share[b, j], 1.0) * (top - lo)
+                    else:  # FRACTIONS: the given design, within [lo, top], and its share
+                        a = min(max(accel[b, j], lo), top)
+                        share[b, j] = (a - lo) / (top - lo) if top > lo else 0.0
+                elif mode == FRACTIONS:
+                    share[b, j] = 0.0
+                accel[b, j] = a
+                if j == 0:
+                    raw[b, 0, _PEAK_A] = a
             if braking:
                 a = a_brake[b]
                 # at rest at the end by construction: sqrt of the last radicand is rounding
@@ -232,9 +279,11 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
 def batch(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half_rho_s_cd, eta, r_cell,
           i_max, i_charge_max, capacity_As, soc_start, soc_min, ocv_soc, ocv_v, ocv_slope,
           time_limit, p_tr_max, f_max, v_cutoff, v_charge_max, heat_capacity, g_th, t_coolant,
-          t_start, t_max, n_scen, eol_r_cell, eol_capacity_As, raw, viol):
+          t_start, t_max, n_scen, eol_r_cell, eol_capacity_As, raw, viol, share, a_lo, a_hi,
+          mode, decode_v_cutoff):
     """Simulate every row of ``accel`` (designs x propelled steps), BLOCK rows per task;
-    ``raw`` and ``viol`` are (designs, scenarios, columns)."""
+    ``raw`` and ``viol`` are (designs, scenarios, columns). With ``mode`` SHARE or BLEND the
+    rows are decoded from ``share`` on the way (:func:`simulate_block`) into ``accel``."""
     no_trace = np.empty((BLOCK, n_scen, _N_TRACE, 0))
     n = accel.shape[0]
     for blk in prange((n + BLOCK - 1) // BLOCK):
@@ -244,13 +293,13 @@ def batch(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half_rho_s_cd
                        soc_start, soc_min, ocv_soc, ocv_v, ocv_slope, time_limit, p_tr_max,
                        f_max, v_cutoff, v_charge_max, heat_capacity, g_th, t_coolant, t_start,
                        t_max, n_scen, eol_r_cell, eol_capacity_As, raw[lo:hi], viol[lo:hi],
-                       no_trace)
+                       no_trace, share[lo:hi], a_lo, a_hi, mode, decode_v_cutoff)
 
 
-#: Share of the requested current that a current-limited step aims at: the step is chosen
-#: from a state computed in another order of operations than the simulation's, so it stays
-#: this far below the limit to remain feasible when the simulation re-evaluates it. The
-#: propulsion's ratings get the same margin.
+#: Share of the requested current that a current-limited step aims at, and of the
+#: propulsion's ratings: a decoded step stays this far below each limit, so that the
+#: design stays feasible however its accelerations are simulated again (alone, with a
+#: trace, or with the other cell's state).
 CURRENT_MARGIN = 1.0 - 1e-9
 
 
@@ -306,82 +355,3 @@ def _largest_accel(lo, hi, share, v, voc, mass, dx, half_rho_s_cd, inv_eta_cells
         a = max(lo, a - back)
         back *= 2.0
     return lo
-
-
-#: Modes of :func:`current_limited`: what ``share`` means.
-SHARE, BLEND, FRACTIONS = 0, 1, 2
-
-
-@njit(cache=True)
-def _limited_block(share, a_lo, a_hi, n_cells, mass_kg, dx, half_rho_s_cd, eta, r_cell, i_max,
-                   capacity_As, soc_start, ocv_soc, ocv_v, ocv_slope, p_tr_max, f_max, v_cutoff,
-                   accel, mode):
-    """:func:`current_limited` of a few designs in lockstep, step by step (as
-    :func:`simulate_block`: their independent chains overlap in the CPU)."""
-    n_des, n_prop = share.shape
-    v = np.zeros(n_des)
-    soc = np.full(n_des, soc_start)
-    seg = np.full(n_des, ocv_soc.shape[0] - 2)
-    inv_eta_cells = 1.0 / (eta * n_cells)
-    moving = np.ones(n_des, dtype=np.bool_)
-    for j in range(n_prop):
-        lo, hi = a_lo[j], a_hi[j]
-        for b in range(n_des):
-            if not moving[b]:  # never moves: the rest at the lower bound
-                accel[b, j] = lo
-                if mode == FRACTIONS:
-                    share[b, j] = 0.0
-                continue
-            voc, seg[b] = ocv_V(soc[b], ocv_soc, ocv_v, ocv_slope, seg[b])
-            a = lo
-            if mode == SHARE:
-                if share[b, j] > 0.0 and hi > lo:
-                    a = _largest_accel(lo, hi, share[b, j], v[b], voc, mass_kg[b], dx,
-                                       half_rho_s_cd, inv_eta_cells[b], r_cell, i_max, p_tr_max,
-                                       f_max, v_cutoff)
-            elif hi > lo and (mode == FRACTIONS or share[b, j] > 0.0):
-                top = _largest_accel(lo, hi, 1.0, v[b], voc, mass_kg[b], dx, half_rho_s_cd,
-                                     inv_eta_cells[b], r_cell, i_max, p_tr_max, f_max, v_cutoff)
-                if mode == FRACTIONS:
-                    a = min(max(accel[b, j], lo), top)
-                    share[b, j] = (a - lo) / (top - lo) if top > lo else 0.0
-                else:
-                    a = lo + min(max(share[b, j], 0.0), 1.0) * (top - lo)
-            elif mode == FRACTIONS:
-                share[b, j] = 0.0  # (BLEND: a share of 0 is the lower bound)
-            accel[b, j] = a
-            v_new = step_speed_m_s(v[b], a, dx)
-            if v_new < 0.0 or v[b] + v_new <= 0.0:
-                moving[b] = False
-                continue
-            p_tr = traction_power_W(mass_kg[b], a, v_new, half_rho_s_cd)
-            i, _ = cell_current_A(voc, r_cell, p_tr * inv_eta_cells[b])
-            soc[b] -= i * step_time_s(v[b], v_new, dx) / capacity_As
-            v[b] = v_new
-
-
-@njit(cache=True, parallel=True)
-def current_limited(share, a_lo, a_hi, n_cells, mass_kg, dx, half_rho_s_cd, eta, r_cell, i_max,
-                    capacity_As, soc_start, ocv_soc, ocv_v, ocv_slope, p_tr_max, f_max, v_cutoff,
-                    accel, mode=SHARE):
-    """Fill ``accel[b, j]`` for every design ``b`` and propelled step ``j`` from the largest
-    acceleration ``top`` in ``[a_lo[j], a_hi[j]]`` whose cell current (drawn from the step's
-    starting speed and SoC) is within a share of I_max and the current that keeps the
-    terminal voltage at ``v_cutoff``, and whose traction power and thrust are within
-    ``p_tr_max`` and ``f_max`` (inf, -inf: no such limit). By ``mode``:
-
-    * ``SHARE``: ``top`` at ``share[b, j] * I_max`` where the share is positive, elsewhere
-      ``a_lo[j]`` (current-limited arcs);
-    * ``BLEND``: ``a_lo + share (top - a_lo)``, ``top`` at I_max: the share of the way from
-      the lower bound to the largest acceleration the limits allow;
-    * ``FRACTIONS``: ``accel`` holds a design on entry; it is clipped to ``[a_lo, top]`` and
-      ``share`` receives its ``BLEND`` shares, so that ``BLEND`` gives it back.
-
-    The state advances as in :func:`simulate_block`; a design that stops keeps the lower
-    bound from there on. BLOCK designs per task, in lockstep (:func:`_limited_block`)."""
-    n = share.shape[0]
-    for blk in prange((n + BLOCK - 1) // BLOCK):
-        lo, hi = blk * BLOCK, min(n, (blk + 1) * BLOCK)
-        _limited_block(share[lo:hi], a_lo, a_hi, n_cells[lo:hi], mass_kg[lo:hi], dx,
-                       half_rho_s_cd, eta, r_cell, i_max, capacity_As, soc_start, ocv_soc,
-                       ocv_v, ocv_slope, p_tr_max, f_max, v_cutoff, accel[lo:hi], mode)

@@ -21,7 +21,8 @@ from .quantities import CELL_STATE
 from .schema import UserError
 
 __all__ = ["METRICS", "NEVER_ARRIVES_S", "Evaluation", "Simulation",
-           "blend_shares", "current_limited_accel", "evaluate", "kernel_params", "simulate"]
+           "blend_shares", "current_limited_accel", "evaluate", "evaluate_shares",
+           "kernel_params", "simulate"]
 
 #: Travel time [s] reported for a capsule that never reaches the end of the route.
 NEVER_ARRIVES_S = 1e12
@@ -188,13 +189,16 @@ def _prepare(experiment: Experiment, accel_m_s2, n_parallel, n_series):
     """Validated, contiguous kernel inputs: accel, Ns, Np, n_cells and capsule mass."""
     accel = np.ascontiguousarray(np.atleast_2d(np.asarray(accel_m_s2, dtype=float)))
     _check_accel(experiment, accel)
-    n = accel.shape[0]
+    return (accel, *_pack(experiment, accel.shape[0], n_parallel, n_series))
+
+
+def _pack(experiment: Experiment, n: int, n_parallel, n_series):
+    """Ns, Np (validated whole numbers), n_cells and capsule mass of ``n`` designs."""
     n_parallel = _as_int_array(n_parallel, "n_parallel", n)
     ns = experiment.n_series if n_series is None else n_series
     n_series = _as_int_array(ns, "n_series", n)
     n_cells = n_series * n_parallel
-    mass = experiment.capsule_mass_kg(n_cells)
-    return accel, n_series, n_parallel, n_cells.astype(float), mass
+    return n_series, n_parallel, n_cells.astype(float), experiment.capsule_mass_kg(n_cells)
 
 
 def _finish(experiment, raw, viol, n_series, n_parallel) -> Evaluation:
@@ -216,13 +220,38 @@ def evaluate(experiment: Experiment, accel_m_s2, n_parallel, n_series=None) -> E
     n_parallel : (designs,) cells in parallel, whole numbers >= 1.
     n_series : (designs,) cells in series; default ``experiment.n_series``.
     """
-    accel, n_series, n_parallel, n_cells, mass = _prepare(experiment, accel_m_s2, n_parallel,
-                                                          n_series)
+    accel, *pack = _prepare(experiment, accel_m_s2, n_parallel, n_series)
+    return _batch(experiment, accel, *pack, accel, kernel.ACCEL)
+
+
+def evaluate_shares(experiment: Experiment, share, n_parallel, n_series=None,
+                    blend: bool = False) -> tuple[np.ndarray, Evaluation]:
+    """The designs of current shares (:func:`current_limited_accel`) decoded and evaluated
+    in one kernel pass: their accelerations [m/s^2] and their :class:`Evaluation`, the
+    same as ``evaluate`` of those accelerations gives."""
+    share = _check_shares(experiment, share)
+    accel = np.empty_like(share)
+    result = _batch(experiment, accel, *_pack(experiment, len(share), n_parallel, n_series),
+                    share, kernel.BLEND if blend else kernel.SHARE)
+    return accel, result
+
+
+def _batch(experiment, accel, n_series, n_parallel, n_cells, mass, share, mode) -> Evaluation:
+    """:func:`hlevo.kernel.batch` of validated inputs, decoding ``share`` by ``mode``."""
     params = kernel_params(experiment)
     raw = np.empty((accel.shape[0], params.n_scenarios, len(kernel.RAW)))
     viol = np.empty((accel.shape[0], params.n_scenarios, len(kernel.VIOLATIONS)))
-    kernel.batch(accel, n_cells, mass, *params, raw, viol)
+    lo, hi = experiment.route.accel_bounds_m_s2()
+    kernel.batch(accel, n_cells, mass, *params, raw, viol, share, lo, hi, mode,
+                 _decode_v_cutoff(experiment, params))
     return _finish(experiment, raw, viol, n_series, n_parallel)
+
+
+def _decode_v_cutoff(experiment: Experiment, params: kernel.Params) -> float:
+    """The cut-off voltage that decoding current shares keeps: an implied cut-off is no
+    limit of its own, and leaving it out keeps the arcs of designs that already break
+    SoC_min as they were."""
+    return -np.inf if experiment.v_cutoff_implied else params.v_cutoff_V
 
 
 def simulate(experiment: Experiment, accel_m_s2, n_parallel: int, n_series: int | None = None
@@ -256,7 +285,8 @@ def simulate(experiment: Experiment, accel_m_s2, n_parallel: int, n_series: int 
     raw = np.empty((1, params.n_scenarios, len(kernel.RAW)))
     viol = np.empty((1, params.n_scenarios, len(kernel.VIOLATIONS)))
     trace = np.zeros((1, params.n_scenarios, len(kernel.TRACE), params.n_steps))
-    kernel.simulate_block(accel, n_cells, mass, *params, raw, viol, trace)
+    kernel.simulate_block(accel, n_cells, mass, *params, raw, viol, trace, accel,
+                          *experiment.route.accel_bounds_m_s2(), kernel.ACCEL, 0.0)
     steps = int(raw[0, 0, kernel.RAW.index("steps_done")])
     rest = _at_rest(experiment)
     profile = pd.DataFrame(np.vstack([rest, trace[0, 0, :, :steps].T]),
@@ -297,13 +327,20 @@ def current_limited_accel(experiment: Experiment, share, n_parallel, n_series=No
       propulsion's ratings (``max_traction_power_MW``, ``max_thrust_kN``) and the cell's
       cut-off voltage (where that is not implied by SoC_min and I_max,
       :attr:`hlevo.config.Experiment.v_cutoff_implied`); where 0, the zone's lower bound.
+      The state is the worst cell's (the end-of-life one, when there is one): its current
+      is the larger at every step, so the arcs hold their share of I_max for both cells.
     n_parallel, n_series : pack size of each design (as for :func:`evaluate`).
     blend : instead, each step's acceleration is ``share`` of the way from the zone's lower
       bound to the largest the same limits allow at I_max (the edge stage's profiles,
       :class:`hlevo.profile.BlendSpace`): continuous in the shares, 0 the lower bound.
 
     The result is an ordinary design: :func:`evaluate` and :func:`simulate` take it as is.
+    Decoding is a pass of the simulation itself (:func:`evaluate_shares`).
     """
+    return evaluate_shares(experiment, share, n_parallel, n_series, blend)[0]
+
+
+def _check_shares(experiment: Experiment, share) -> np.ndarray:
     share = np.ascontiguousarray(np.atleast_2d(np.asarray(share, dtype=float)))
     route = experiment.route
     if share.ndim != 2 or share.shape[1] != route.n_propelled:
@@ -311,10 +348,7 @@ def current_limited_accel(experiment: Experiment, share, n_parallel, n_series=No
                          f"propelled step of {route.name}), got shape {share.shape}")
     if not np.all(np.isfinite(share)) or share.min(initial=0) < 0 or share.max(initial=0) > 1:
         raise UserError("current shares must lie in [0, 1]")
-    accel = np.empty_like(share)
-    _current_limited(experiment, share, n_parallel, n_series, accel,
-                     kernel.BLEND if blend else kernel.SHARE)
-    return accel
+    return share
 
 
 def blend_shares(experiment: Experiment, accel_m_s2, n_parallel, n_series=None) -> np.ndarray:
@@ -325,25 +359,6 @@ def blend_shares(experiment: Experiment, accel_m_s2, n_parallel, n_series=None) 
     accel = np.array(np.atleast_2d(np.asarray(accel_m_s2, dtype=float)))
     _check_accel(experiment, accel)
     share = np.zeros_like(accel)
-    _current_limited(experiment, share, n_parallel, n_series, accel, kernel.FRACTIONS)
+    _batch(experiment, accel, *_pack(experiment, len(accel), n_parallel, n_series), share,
+           kernel.FRACTIONS)
     return np.clip(share, 0.0, 1.0)
-
-
-def _current_limited(experiment, share, n_parallel, n_series, accel, mode) -> None:
-    """:func:`hlevo.kernel.current_limited` for an experiment's designs, in ``mode``."""
-    route = experiment.route
-    n = share.shape[0]
-    n_parallel = _as_int_array(n_parallel, "n_parallel", n)
-    ns = experiment.n_series if n_series is None else n_series
-    n_cells = (_as_int_array(ns, "n_series", n) * n_parallel).astype(float)
-    lo, hi = route.accel_bounds_m_s2()
-    p = kernel_params(experiment)
-    # an implied cut-off is no limit of its own: leaving it out keeps the arcs of designs that
-    # already break SoC_min as they were
-    v_cutoff = -np.inf if experiment.v_cutoff_implied else p.v_cutoff_V
-    # decoded for the worst cell (the end-of-life one, when there is one): its current is
-    # the larger at every step, so the arcs hold their share of I_max for both cells
-    kernel.current_limited(share, lo, hi, n_cells, experiment.capsule_mass_kg(n_cells), p.dx_m,
-                           p.half_rho_s_cd_kg_m, p.efficiency, p.eol_r_cell_ohm, p.i_max_A,
-                           p.eol_capacity_As, p.soc_start, p.ocv_soc, p.ocv_V, p.ocv_slope,
-                           p.p_traction_max_W, p.thrust_max_N, v_cutoff, accel, mode)

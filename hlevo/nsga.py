@@ -5,8 +5,9 @@ pymoo's :class:`~pymoo.algorithms.moo.nsga2.NSGA2` keeps its population as
 300 designs a generation that bookkeeping took longer than simulating the designs. This
 is the same algorithm, step for step, on NumPy arrays, with pymoo's own array-level parts:
 
-* binary tournaments on feasibility (total violation), then rank, then crowding distance
-  (pymoo's ``binary_tournament``, vectorised);
+* binary tournaments on feasibility (total violation), then dominance, then crowding
+  distance (pymoo NSGA2's ``binary_tournament``, vectorised, its coins drawn as it draws
+  them);
 * pymoo's SBX and polynomial mutation (``SBX._do``, ``PM._do``) with pymoo's per-mating
   crossover and per-design mutation probabilities;
 * the repair (whole-number `Np`) and the elimination of duplicates, against each other,
@@ -17,7 +18,8 @@ is the same algorithm, step for step, on NumPy arrays, with pymoo's own array-le
   violation (pymoo's ``RankAndCrowding`` with ``filter_infeasible``).
 
 Everything random comes from one :class:`numpy.random.Generator` seeded by the run's seed,
-so a run is reproduced exactly, and a pickled :class:`ArrayNSGA2` goes on where it stopped.
+drawn in pymoo's order: a run gives pymoo NSGA2's populations bit for bit
+(``tests/test_nsga.py``), and a pickled :class:`ArrayNSGA2` goes on where it stopped.
 """
 
 from __future__ import annotations
@@ -68,7 +70,7 @@ class ArrayNSGA2:
         n_obj, n_g = problem.n_obj, problem.n_ieq_constr
         self.X = np.empty((0, problem.n_var))
         self.F, self.G = np.empty((0, n_obj)), np.empty((0, n_g))
-        self.rank, self.crowding = np.empty(0), np.empty(0)
+        self.crowding = np.empty(0)
         self._nds = NonDominatedSorting()
         self._crowding = get_crowding_function("cd")
 
@@ -89,7 +91,7 @@ class ArrayNSGA2:
         become the population."""
         if self.n_iter > 0:
             X, F, G = (np.vstack([a, b]) for a, b in ((self.X, X), (self.F, F), (self.G, G)))
-        keep, self.rank, self.crowding = self._survive(F, G, min(self.pop_size, len(X)))
+        keep, self.crowding = self._survive(F, G, min(self.pop_size, len(X)))
         self.X, self.F, self.G = X[keep], F[keep], G[keep]
         self.n_iter += 1
 
@@ -116,37 +118,42 @@ class ArrayNSGA2:
         return off
 
     def _tournaments(self, n_matings: int) -> np.ndarray:
-        """Parents (n_matings, 2) by binary tournaments (pymoo's ``binary_tournament``)."""
+        """Parents (n_matings, 2) by binary tournaments, pymoo's ``binary_tournament``
+        vectorised: its random draws, in its order, for the same parents."""
         rs, n = self.random_state, len(self.X)
         n_random = 4 * n_matings
         P = np.concatenate([rs.permutation(n) for _ in range(math.ceil(n_random / n))])
         a, b = P[:n_random].reshape(-1, 2).T
         cv = violation(self.G)
-        coin = rs.random(len(a)) < 0.5
 
         def smaller(x, y):  # +1: a wins, -1: b wins, 0: a tie (inf against inf too)
             return (x < y).astype(int) - (x > y)
 
+        Fa, Fb = self.F[a], self.F[b]
         by_cv = smaller(cv[a], cv[b])
-        by_rank = smaller(self.rank[a], self.rank[b])
+        by_dominance = ((np.all(Fa <= Fb, axis=1) & np.any(Fa < Fb, axis=1)).astype(int)
+                        - (np.all(Fb <= Fa, axis=1) & np.any(Fb < Fa, axis=1)))
         by_crowding = -smaller(self.crowding[a], self.crowding[b])
         feasible = (cv[a] <= 0.0) & (cv[b] <= 0.0)
-        verdict = np.where(feasible, np.where(by_rank != 0, by_rank, by_crowding), by_cv)
-        winner = np.where(verdict > 0, a, np.where(verdict < 0, b, np.where(coin, a, b)))
+        verdict = np.where(feasible, np.where(by_dominance != 0, by_dominance, by_crowding),
+                           by_cv)
+        winner = np.where(verdict > 0, a, b)
+        for i in np.flatnonzero(verdict == 0):  # a tie: a coin, as pymoo draws it
+            winner[i] = rs.choice([a[i], b[i]])
         return winner.reshape(n_matings, 2)
 
     def _survive(self, F, G, n_survive):
-        """Indices of the survivors, and their rank and crowding distance (NaN for the
-        infeasible ones, which only their violation ranks)."""
+        """Indices of the survivors, and their crowding distance (NaN for the infeasible
+        ones, which only their violation ranks)."""
         cv = violation(G)
         feasible = np.flatnonzero(cv <= 0.0)
         infeasible = np.flatnonzero(cv > 0.0)
         infeasible = infeasible[np.argsort(cv[infeasible])]
-        keep, rank, crowding = [], [], []
+        keep, crowding = [], []
         if len(feasible):
             n = min(len(feasible), n_survive)
             Ff = F[feasible]
-            for k, front in enumerate(self._nds.do(Ff, n_stop_if_ranked=n)):
+            for front in self._nds.do(Ff, n_stop_if_ranked=n):
                 n_remove = max(0, len(keep) + len(front) - n)
                 cd = self._crowding.do(Ff[front], n_remove=n_remove)
                 take = np.arange(len(front))
@@ -154,22 +161,19 @@ class ArrayNSGA2:
                     take = randomized_argsort(cd, order="descending", method="numpy",
                                               random_state=self.random_state)[:-n_remove]
                 keep.extend(feasible[front[take]])
-                rank.extend([k] * len(take))
                 crowding.extend(cd[take])
         rest = infeasible[:n_survive - len(keep)]
-        nan = np.full(len(rest), np.nan)
         return (np.concatenate([np.asarray(keep, dtype=int), rest]),
-                np.concatenate([np.asarray(rank, dtype=float), nan]),
-                np.concatenate([np.asarray(crowding, dtype=float), nan]))
+                np.concatenate([np.asarray(crowding, dtype=float), np.full(len(rest), np.nan)]))
 
 
 def _new(X: np.ndarray, seen) -> np.ndarray:
     """Indices of the rows of ``X`` equal neither to an earlier row nor to a row of the
     arrays ``seen`` (pymoo's duplicate elimination: its distance threshold, 1e-16, keeps
     only exact copies out)."""
-    known = {row.tobytes() for S in seen for row in np.ascontiguousarray(S)}
+    known = {row.tobytes() for S in seen for row in np.ascontiguousarray(S) + 0.0}
     keep = []
-    for i, row in enumerate(np.ascontiguousarray(X)):
+    for i, row in enumerate(np.ascontiguousarray(X) + 0.0):  # (+ 0.0: -0.0 is 0.0)
         key = row.tobytes()
         if key not in known:
             known.add(key)

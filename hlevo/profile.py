@@ -41,8 +41,9 @@ import numpy as np
 from numba import njit, prange
 from scipy.interpolate import BSpline
 
+from . import model
 from .config import Experiment, Route
-from .model import blend_shares, current_limited_accel
+from .model import Evaluation, blend_shares, current_limited_accel
 from .schema import UserError
 
 __all__ = ["ArcSpace", "BlendSpace", "DesignSpace", "SplineSpace", "bspline_basis",
@@ -124,6 +125,11 @@ class _GenesThenNp:
         if not np.all(np_col == np.round(np_col)):
             raise UserError("the n_parallel entry of a design vector must be a whole number")
         return np_col.astype(np.int64)
+
+    def evaluate(self, X) -> Evaluation:
+        """The designs of the design vectors ``X`` evaluated (:func:`hlevo.model.evaluate`),
+        one kernel call."""
+        return model.evaluate(self.experiment, self.accel(X), self.n_parallel(X))
 
 
 @dataclass(frozen=True)
@@ -219,6 +225,10 @@ class ArcSpace(_GenesThenNp):
         """Design vectors (designs, n_var) -> accelerations (designs, propelled steps) [m/s^2]."""
         return current_limited_accel(self.experiment, self.shares(X), self.n_parallel(X))
 
+    def evaluate(self, X) -> Evaluation:
+        """Decoded and evaluated in one kernel pass (:func:`hlevo.model.evaluate_shares`)."""
+        return model.evaluate_shares(self.experiment, self.shares(X), self.n_parallel(X))[1]
+
 
 @dataclass(frozen=True)
 class BlendSpace(_KnotsPerZone):
@@ -269,6 +279,11 @@ class BlendSpace(_KnotsPerZone):
         """Design vectors (designs, n_var) -> accelerations (designs, propelled steps) [m/s^2]."""
         return current_limited_accel(self.experiment, self.shares(X), self.n_parallel(X),
                                      blend=True)
+
+    def evaluate(self, X) -> Evaluation:
+        """Decoded and evaluated in one kernel pass (:func:`hlevo.model.evaluate_shares`)."""
+        return model.evaluate_shares(self.experiment, self.shares(X), self.n_parallel(X),
+                                     blend=True)[1]
 
     def genes_of(self, accel_m_s2, n_parallel) -> np.ndarray:
         """Design vectors of this family near given designs (designs, propelled steps) at

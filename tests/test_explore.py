@@ -19,9 +19,13 @@ from hlevo.runs import load_run
 
 def test_population_is_evaluated_in_one_kernel_call(gz, monkeypatch):
     calls = []
-    original = explore.evaluate
-    monkeypatch.setattr(explore, "evaluate",
-                        lambda *a, **k: calls.append(len(a[1])) or original(*a, **k))
+    original = explore.CapsuleProblem.evaluate_designs
+
+    def counted(self, X, space=None):  # each a kernel call (hlevo.profile's evaluate)
+        calls.append(len(X))
+        return original(self, X, space)
+
+    monkeypatch.setattr(explore.CapsuleProblem, "evaluate_designs", counted)
     algorithm = explore.make_algorithm(small(gz))
     state = explore.State(algorithm, {})
     assert explore.explore(state)

@@ -1,5 +1,5 @@
-"""hlevo.nsga: NSGA-II on arrays is NSGA-II: on pymoo's test problems it reaches the fronts
-pymoo's own NSGA2 reaches with the same budget, and its steps keep NSGA-II's rules."""
+"""hlevo.nsga: NSGA-II on arrays is pymoo's NSGA2: the same populations bit for bit on
+pymoo's test problems, and its steps keep NSGA-II's rules."""
 
 import pickle
 
@@ -8,11 +8,12 @@ import pytest
 from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.core.repair import NoRepair, Repair
 from pymoo.indicators.igd import IGD
+from pymoo.operators.crossover.sbx import SBX
+from pymoo.operators.mutation.pm import PM
 from pymoo.operators.sampling.rnd import FloatRandomSampling
-from pymoo.optimize import minimize
 from pymoo.problems import get_problem
 
-from hlevo.nsga import ArrayNSGA2, violation
+from hlevo.nsga import ArrayNSGA2
 
 
 def zdt(problem, X):
@@ -28,22 +29,32 @@ def run(problem, pop_size, n_gen, seed):
     return algorithm
 
 
-@pytest.mark.parametrize("name", ["zdt1", "zdt3", "bnh", "srn"])
-def test_reaches_the_front_pymoos_nsga2_reaches(name):
-    """IGD to the true front after the same budget, over three seeds each: the median within
-    1.5x of pymoo's NSGA2, and below 1 % of the front's extent. bnh and srn have two inequality constraints each."""
+@pytest.mark.parametrize("name", ["zdt1", "bnh"])
+def test_gives_pymoos_nsga2_populations_bit_for_bit(name):
+    """The same seed, the same generations: pymoo's NSGA2 (SBX, PM, no duplicates) and
+    ArrayNSGA2 hold the same population after every generation. bnh has two inequality
+    constraints (feasibility first)."""
     problem = get_problem(name)
-    front = problem.pareto_front()
-    igd = IGD(front)
-    ours, pymoos = [], []
-    for seed in (1, 2, 3):
-        a = run(problem, 100, 150, seed)
-        feasible = violation(a.G) <= 0
-        ours.append(igd(a.F[feasible]))
-        res = minimize(problem, NSGA2(pop_size=100), ("n_gen", 150), seed=seed)
-        pymoos.append(igd(res.F))
-    assert np.median(ours) <= 1.5 * np.median(pymoos) + 1e-4, (ours, pymoos)
-    assert np.median(ours) < 0.01 * np.ptp(front, axis=0).max()  # 1 % of its extent
+    pymoos = NSGA2(pop_size=50, sampling=FloatRandomSampling(), crossover=SBX(eta=15, prob=0.9),
+                   mutation=PM(eta=20), eliminate_duplicates=True)
+    pymoos.setup(problem, termination=("n_gen", 30), seed=3, verbose=False)
+    ours = ArrayNSGA2(problem, 50, 30, 3, FloatRandomSampling(), NoRepair())
+    while pymoos.has_next():
+        infills = pymoos.ask()
+        pymoos.evaluator.eval(problem, infills, algorithm=pymoos)
+        pymoos.tell(infills=infills)
+        X = ours.ask()
+        out = problem.evaluate(X, return_as_dictionary=True)
+        ours.tell(X, out["F"], out.get("G", np.zeros((len(X), 0))))
+        np.testing.assert_array_equal(ours.X, pymoos.pop.get("X"))
+    assert not ours.has_next() and ours.n_iter == 30
+
+
+def test_reaches_the_true_front():
+    """IGD to zdt1's true front after 100 x 150: below 1 % of its extent."""
+    problem = get_problem("zdt1")
+    a = run(problem, 100, 150, 1)
+    assert IGD(problem.pareto_front())(a.F) < 0.01
 
 
 def test_offspring_are_new_and_repaired_and_the_population_keeps_its_size():
@@ -67,27 +78,27 @@ def test_offspring_are_new_and_repaired_and_the_population_keeps_its_size():
     assert len(seen) > 100
 
 
-def test_survival_is_feasibility_first_then_rank():
+def test_survival_is_feasibility_first_then_fronts():
     problem = get_problem("zdt1")
     a = ArrayNSGA2(problem, 4, 2, 1, FloatRandomSampling(), NoRepair())
     F = np.array([[0.0, 1.0], [1.0, 0.0], [0.5, 0.5], [0.9, 0.9], [0.0, 0.0], [2.0, 2.0]])
     G = np.array([[0.0], [0.0], [0.0], [0.0], [3.0], [1.0]])  # the best F is infeasible
-    keep, rank, crowding = a._survive(F, G, 4)
-    assert list(keep) == [0, 1, 2, 3]
-    assert list(rank) == [0, 0, 0, 1]
-    keep, rank, _ = a._survive(F, G, 5)
-    assert list(keep[4:]) == [5] and np.isnan(rank[4])  # the least violation next
+    keep, crowding = a._survive(F, G, 4)
+    assert list(keep) == [0, 1, 2, 3]  # the first front, then the second
+    keep, crowding = a._survive(F, G, 5)
+    assert list(keep[4:]) == [5] and np.isnan(crowding[4])  # the least violation next
 
 
-def test_tournaments_prefer_feasible_then_rank_then_crowding():
+def test_tournaments_prefer_feasible_then_dominance_then_crowding():
     problem = get_problem("zdt1")
     a = ArrayNSGA2(problem, 4, 2, 1, FloatRandomSampling(), NoRepair())
     a.X = np.eye(4, problem.n_var)
+    a.F = np.array([[0.0, 0.0], [1.0, 0.5], [0.5, 1.0], [0.0, 0.0]])
     a.G = np.array([[0.0], [0.0], [0.0], [2.0]])
-    a.rank = np.array([0.0, 0.0, 1.0, np.nan])
-    a.crowding = np.array([np.inf, 0.5, np.inf, np.nan])
+    a.crowding = np.array([np.inf, 0.5, 0.2, np.nan])
     wins = np.bincount(a._tournaments(2000).ravel(), minlength=4)
-    # design 0 beats every other one; 3 (infeasible) loses to all; 1 beats 2 on rank
+    # 0 dominates 1 and 2; neither of 1 and 2 dominates the other, 1 is less crowded;
+    # 3 (infeasible, with the best F) loses to all
     assert wins[0] > wins[1] > wins[2] > wins[3] == 0
 
 

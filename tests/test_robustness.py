@@ -33,7 +33,9 @@ def test_kernel_is_finite_under_extreme_inputs(gz, accel, n_cells, mass, r_cell,
                                         eol_capacity_As=0.8 * gz.cell.capacity_As)
     raw = np.empty((1, 2, len(kernel.RAW)))
     viol = np.empty((1, 2, len(kernel.VIOLATIONS)))
-    kernel.batch(np.array([accel]), np.array([n_cells]), np.array([mass]), *params, raw, viol)
+    design = np.array([accel])
+    kernel.batch(design, np.array([n_cells]), np.array([mass]), *params, raw, viol, design,
+                 np.zeros(len(accel)), np.zeros(len(accel)), kernel.ACCEL, 0.0)
     assert np.all(np.isfinite(raw)) and np.all(np.isfinite(viol))
     assert np.all(viol >= 0)
     if raw[0, 0, kernel.RAW.index("arrived")] == 0:  # a capsule that stops misses T_max
