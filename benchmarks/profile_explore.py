@@ -5,11 +5,11 @@ the alternative a user would write, side by side in one run.
 
 For each experiment (default: Geneva-Zurich, its own budget), after a short warm-up run
 (compilation excluded): the search loop's wall time (run.json's ``wall_time_s``, NSGA-II's
-generations and the edge stage) with the two kernel entry points wrapped in wall-clock
-timers: the batch kernel (simulating the designs) and the decoding of genes into per-step
-accelerations. The loop's ratio to the batch kernel's time for the same evaluations is its
-distance to the kernel's pace. No profiler runs: cProfile would slow the many small Python
-calls and overstate their share, not the kernels'.
+generations and the edge stage) with the batch kernel wrapped in a wall-clock timer: the
+one pass that decodes the genes into per-step accelerations and simulates the designs.
+The loop's ratio to the kernel's time for the same evaluations is its distance to the
+kernel's pace. No profiler runs: cProfile would slow the many small Python calls and
+overstate their share, not the kernel's.
 
 With ``--numpy``, then the same budget the way a user would write it without hlevo's kernel:
 pymoo's own NSGA2 (pymoo's objects; SBX, PM, no duplicates) on a pymoo problem that decodes
@@ -62,18 +62,16 @@ def budget(exp, generations):
 
 
 def profile(exp, generations):
-    """The explorer's loop with its kernels timed: (run, loop s, {kernel: s})."""
+    """The explorer's loop with its kernel timed: (run, loop s, kernel s)."""
     run_explorer(budget(exp, 2), tempfile.mkdtemp())  # compile or load the cache
-    totals = {"batch": 0.0, "current_limited": 0.0}
-    originals = {name: getattr(kernel, name) for name in totals}
-    for name in totals:  # model.py calls them as kernel.<name>
-        setattr(kernel, name, _timed(name, originals[name], totals))
+    totals = {"batch": 0.0}
+    original = kernel.batch
+    kernel.batch = _timed("batch", original, totals)  # model.py calls it as kernel.batch
     try:
         run = run_explorer(budget(exp, generations), tempfile.mkdtemp())
     finally:
-        for name, fn in originals.items():
-            setattr(kernel, name, fn)
-    return run, run.info["wall_time_s"], totals
+        kernel.batch = original
+    return run, run.info["wall_time_s"], totals["batch"]
 
 
 class NumpyProblem(Problem):
@@ -127,14 +125,13 @@ def main():
     for path in args.experiment:
         exp = hlevo.load_experiment(path)
         generations = args.generations or exp.search.generations
-        run, loop, totals = profile(exp, generations)
+        run, loop, in_kernel = profile(exp, generations)
         n_eval = run.info["n_eval"]
         print(f"{exp.name}, population {exp.search.population_size}, {generations} "
               f"generations: search loop {loop:.2f} s, {n_eval:,} designs, {n_eval / loop:,.0f}"
               " designs/s")
-        for label, seconds in (("batch kernel (simulation)", totals["batch"]),
-                               ("decoding kernel (genes)", totals["current_limited"]),
-                               ("the rest (NSGA-II, SLSQP, ours)", loop - sum(totals.values()))):
+        for label, seconds in (("kernel (decode and simulate)", in_kernel),
+                               ("the rest (NSGA-II, SLSQP, ours)", loop - in_kernel)):
             print(f"  {label:<33}{seconds:7.2f} s  {100 * seconds / loop:5.1f} %")
         edge = run.info.get("edge") or []
         if edge:  # hlevo.edge: after the generations, part of the loop's time above
@@ -142,7 +139,7 @@ def main():
             print(f"  of the loop, the edge stage      {seconds:7.2f} s  "
                   f"{100 * seconds / loop:5.1f} %  ({len(edge)} pack sizes, "
                   f"{sum(e['n_eval'] for e in edge):,} designs kept)")
-        print(f"  loop / batch kernel: {loop / totals['batch']:.2f}x")
+        print(f"  loop / kernel: {loop / in_kernel:.2f}x")
         if args.numpy:
             wall, F = numpy_alternative(exp, generations)
             hv_np = exp.objectives.hypervolume(F[front_indices(F, np.zeros((len(F), 1)))])
