@@ -1,10 +1,10 @@
-"""What the arcs' pre-pass gains by keeping each arc within the propulsion's rating.
+"""What the arcs' decoding gains by keeping each arc within the propulsion's rating.
 
     python benchmarks/bench_rated_arcs.py [--experiment experiments/geneva_zurich_rated.yaml]
 
 Runs the explorer twice on a rated experiment (same seed and budget): as shipped, where an
 arc at current share 1 is the largest acceleration the cell current *and the rating* allow,
-and with the rating left out of the pre-pass (the simulation still enforces it, so a capped
+and with the rating left out of the decoding (the simulation still enforces it, so a capped
 design must be found through lower current shares). Prints each front's extent and
 hypervolume, and the best ||a||_2 of each at a few pack sizes.
 """
@@ -32,17 +32,17 @@ def main():
         exp.propulsion, max_traction_power_MW=None, max_thrust_kN=None))
     shipped = ArcSpace.evaluate
 
-    def unrated_prepass(space, X):  # the arcs decoded without the rating, then simulated
+    def unrated_decoding(space, X):  # the arcs decoded without the rating, then simulated
         n_parallel = space.n_parallel(X)
         return evaluate(space.experiment, current_limited_accel(unrated, space.shares(X),
                                                                  n_parallel), n_parallel)
 
     fronts = {}
     with tempfile.TemporaryDirectory() as tmp:
-        for label, prepass in (("rating in the pre-pass", None),
-                               ("rating left out of the pre-pass", unrated)):
-            if prepass is not None:
-                ArcSpace.evaluate = unrated_prepass
+        for label, patched in (("rating in the decoding", False),
+                               ("rating left out of the decoding", True)):
+            if patched:
+                ArcSpace.evaluate = unrated_decoding
             try:
                 run = run_explorer(exp, Path(tmp) / label.replace(" ", "_"))
             finally:

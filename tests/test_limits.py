@@ -128,7 +128,7 @@ def test_without_a_limit_nothing_changes(gz):
     ({"max_thrust_kN": 30.0}, "thrust"),
 ])
 def test_arcs_stay_within_the_rating(gz, changes, key):
-    """The arcs' pre-pass holds an arc at the rating: no design of the arcs breaks it, and
+    """The arcs' decoding holds an arc at the rating: no design of the arcs breaks it, and
     the arcs at full current share of large packs run at it."""
     exp = variant(gz, propulsion=changes)
     space = ArcSpace(exp)
@@ -138,7 +138,7 @@ def test_arcs_stay_within_the_rating(gz, changes, key):
     result = CapsuleProblem(exp).evaluate_designs(X)
     assert not np.any(result.violations[key])
     unrated = hlevo.evaluate(exp, ArcSpace(gz).accel(X), space.n_parallel(X))
-    assert np.any(unrated.violations[key] > 0)  # without the pre-pass's care they break it
+    assert np.any(unrated.violations[key] > 0)  # decoded without the rating they break it
     limit = 6.25e6 if key == "traction_power" else 30e3
     metric = "peak_traction_power_W" if key == "traction_power" else "peak_thrust_N"
     X[:, 2] = 1.0  # M1's arc at the full current share
