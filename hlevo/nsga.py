@@ -8,8 +8,8 @@ is the same algorithm, step for step, on NumPy arrays, with pymoo's own array-le
 * binary tournaments on feasibility (total violation), then dominance, then crowding
   distance (pymoo NSGA2's ``binary_tournament``, vectorised, its coins drawn as it draws
   them);
-* pymoo's SBX and polynomial mutation (``SBX._do``, ``PM._do``) with pymoo's per-mating
-  crossover and per-design mutation probabilities;
+* pymoo's SBX and polynomial mutation (``SBX._do``, ``PM._do``) with the operators' own
+  per-mating crossover and per-design mutation probabilities, drawn as pymoo draws them;
 * the repair (whole-number `Np`) and the elimination of duplicates, against each other,
   the population and the offspring so far, redrawn until the generation is full (at most
   100 rounds, as pymoo's mating);
@@ -30,6 +30,7 @@ import numpy as np
 from pymoo.core.problem import Problem
 from pymoo.core.repair import Repair
 from pymoo.core.sampling import Sampling
+from pymoo.core.variable import get
 from pymoo.operators.crossover.sbx import SBX
 from pymoo.operators.mutation.pm import PM
 from pymoo.operators.survival.rank_and_crowding.metrics import get_crowding_function
@@ -58,13 +59,11 @@ class ArrayNSGA2:
 
     def __init__(self, problem: Problem, pop_size: int, n_gen: int, seed: int,
                  sampling: Sampling, repair: Repair, crossover: SBX | None = None,
-                 mutation: PM | None = None, crossover_prob: float = 0.9,
-                 mutation_prob: float = 0.9):
+                 mutation: PM | None = None):
         self.problem, self.pop_size, self.n_gen = problem, pop_size, n_gen
         self.sampling, self.repair = sampling, repair
-        self.crossover = crossover or SBX(eta=15)
+        self.crossover = crossover or SBX(eta=15, prob=0.9)
         self.mutation = mutation or PM(eta=20)
-        self.crossover_prob, self.mutation_prob = crossover_prob, mutation_prob
         self.random_state = np.random.default_rng(seed)
         self.n_iter = 0  # generations evaluated
         n_obj, n_g = problem.n_obj, problem.n_ieq_constr
@@ -101,14 +100,14 @@ class ArrayNSGA2:
         for _ in range(MAX_ROUNDS):
             n_matings = math.ceil((n - len(off)) / 2)
             parents = np.swapaxes(self.X[self._tournaments(n_matings)], 0, 1)
-            cross = rs.random(n_matings) < self.crossover_prob
+            cross = rs.random(n_matings) < get(self.crossover.prob, size=n_matings)
             children = parents.copy()
             if cross.any():
                 children[:, cross] = self.crossover._do(problem, parents,
                                                         random_state=rs)[:, cross]
             children = children.reshape(-1, problem.n_var)
             mutated = self.mutation._do(problem, children, random_state=rs)
-            mut = rs.random(len(children)) <= self.mutation_prob
+            mut = rs.random(len(children)) <= get(self.mutation.prob, size=len(children))
             children[mut] = mutated[mut]
             children = self.repair._do(problem, children)
             children = children[_new(children, (self.X, off))][:n - len(off)]
