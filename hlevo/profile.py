@@ -271,9 +271,11 @@ class BlendSpace(_KnotsPerZone):
         acceleration, interpolated between its two knots elementwise (not a matrix
         product, whose rounding depends on the batch: each design is decoded bitwise the
         same alone or in a population)."""
-        U = np.clip(self.matrix(X)[:, :-1], 0.0, 1.0)
+        U = np.ascontiguousarray(np.clip(self.matrix(X)[:, :-1], 0.0, 1.0))
         left, right, w = self._interpolation
-        return np.clip(U[:, left] * (1.0 - w) + U[:, right] * w, 0.0, 1.0)
+        share = np.empty((len(U), len(w)))
+        _blend(U, left, right, w, share)
+        return share
 
     def accel(self, X) -> np.ndarray:
         """Design vectors (designs, n_var) -> accelerations (designs, propelled steps) [m/s^2]."""
@@ -299,6 +301,16 @@ class BlendSpace(_KnotsPerZone):
 
 #: Either family of design vector the explorer's NSGA-II searches.
 DesignSpace = SplineSpace | ArcSpace
+
+
+@njit(cache=True)
+def _blend(U, left, right, w, share):
+    """Fill ``share`` (designs, steps) with ``U[:, left] (1 - w) + U[:, right] w`` clipped
+    to [0, 1], element by element (as NumPy computes it: the same bits)."""
+    for b in range(U.shape[0]):  # (memory-bound: one thread is as fast)
+        for j in range(w.shape[0]):
+            x = U[b, left[j]] * (1.0 - w[j]) + U[b, right[j]] * w[j]
+            share[b, j] = min(max(x, 0.0), 1.0)
 
 
 @njit(cache=True, parallel=True)
