@@ -46,16 +46,6 @@ from numpy_model import simulate_population  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _timed(name, fn, totals):
-    def wrapper(*args, **kwargs):
-        t0 = time.perf_counter()
-        try:
-            return fn(*args, **kwargs)
-        finally:
-            totals[name] += time.perf_counter() - t0
-    return wrapper
-
-
 def budget(exp, generations):
     return dataclasses.replace(exp, search=dataclasses.replace(exp.search,
                                                                 generations=generations))
@@ -64,14 +54,23 @@ def budget(exp, generations):
 def profile(exp, generations):
     """The explorer's loop with its kernel timed: (run, loop s, kernel s)."""
     run_explorer(budget(exp, 2), tempfile.mkdtemp())  # compile or load the cache
-    totals = {"batch": 0.0}
+    in_kernel = 0.0
     original = kernel.batch
-    kernel.batch = _timed("batch", original, totals)  # model.py calls it as kernel.batch
+
+    def timed(*args):
+        nonlocal in_kernel
+        t0 = time.perf_counter()
+        try:
+            return original(*args)
+        finally:
+            in_kernel += time.perf_counter() - t0
+
+    kernel.batch = timed  # model.py calls it as kernel.batch
     try:
         run = run_explorer(budget(exp, generations), tempfile.mkdtemp())
     finally:
         kernel.batch = original
-    return run, run.info["wall_time_s"], totals["batch"]
+    return run, run.info["wall_time_s"], in_kernel
 
 
 class NumpyProblem(Problem):

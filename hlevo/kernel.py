@@ -283,7 +283,8 @@ def batch(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half_rho_s_cd
           mode, decode_v_cutoff):
     """Simulate every row of ``accel`` (designs x propelled steps), BLOCK rows per task;
     ``raw`` and ``viol`` are (designs, scenarios, columns). With ``mode`` SHARE or BLEND the
-    rows are decoded from ``share`` on the way (:func:`simulate_block`) into ``accel``."""
+    rows are decoded from ``share`` on the way into ``accel``; with FRACTIONS ``accel`` is
+    clipped and ``share`` receives its shares (:func:`simulate_block`)."""
     no_trace = np.empty((BLOCK, n_scen, _N_TRACE, 0))
     n = accel.shape[0]
     for blk in prange((n + BLOCK - 1) // BLOCK):
