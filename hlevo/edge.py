@@ -48,8 +48,11 @@ __all__ = ["EdgeSolve", "Evaluations", "polish", "search_edge"]
 #: NSGA-II's designs at Np, Np + 1, ... that start a solve at Np.
 NEAR = 2
 #: The least relative margin a solve asks of every limit: its designs stay feasible when
-#: re-simulated (G <= 0), a margin far below any a review reads.
-MARGIN_TOL = 1e-9
+#: re-simulated (G <= 0), a margin far below any a review reads. It is below the margin
+#: that the family's steps at the limit keep (1 - kernel.CURRENT_MARGIN, 1e-9): a design
+#: flown at the limit wherever it can keeps the constraint by 9e-10, not by rounding,
+#: where its gradient is nearly zero (the other steps at the limit hold the peak).
+MARGIN_TOL = 1e-10
 #: Forward-difference step of the genes, which lie in [0, 1].
 STEP = 1e-6
 #: SLSQP's tolerance on the relative change of the objective.

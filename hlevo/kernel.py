@@ -148,6 +148,7 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
     inv_eta_cells = 1.0 / (eta * n_cells)        # pack traction power -> cell power
     a_brake = np.zeros(n_des)
     moving = np.ones(n_des, dtype=np.bool_)
+    w_top = np.full(n_des, -1.0)  # the last decoded step's u - v at the limit (-1: none)
     raw[:, :, :] = 0.0
     viol[:, :, :] = 0.0
     if not decode:  # (decoded: set as the first step is)
@@ -175,10 +176,10 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
                 lo, hi = a_lo[j], a_hi[j]
                 a = lo
                 if hi > lo and (mode == FRACTIONS or share[b, j] > 0.0):
-                    top = _largest_accel(lo, hi, share[b, j] if mode == SHARE else 1.0, vp,
-                                         voc, mass_kg[b], dx, half_rho_s_cd, inv_eta_cells[b],
-                                         eol_r_cell if worst else r_cell, i_max, p_tr_max,
-                                         f_max, decode_v_cutoff)
+                    top, w_top[b] = _largest_accel(
+                        lo, hi, share[b, j] if mode == SHARE else 1.0, vp, voc, mass_kg[b],
+                        dx, half_rho_s_cd, inv_eta_cells[b], eol_r_cell if worst else r_cell,
+                        i_max, p_tr_max, f_max, decode_v_cutoff, w_top[b])
                     if mode == SHARE:
                         a = top
                     elif mode == BLEND:
@@ -315,44 +316,52 @@ def _demand(a, v_prev, mass, dx, half_rho_s_cd):
 
 @njit(cache=True)
 def _largest_accel(lo, hi, share, v, voc, mass, dx, half_rho_s_cd, inv_eta_cells, r_cell,
-                   i_max, p_tr_max, f_max, v_cutoff):
+                   i_max, p_tr_max, f_max, v_cutoff, guess):
     """The largest acceleration in ``[lo, hi]`` whose cell current from speed ``v`` and OCV
     ``voc`` is at most ``share * I_max`` and the cut-off's current, and whose traction power
-    and thrust keep the propulsion's ratings; ``lo`` when even ``lo`` breaks one.
+    and thrust keep the propulsion's ratings; ``lo`` when even ``lo`` breaks one. Returns
+    it and the power's root ``w`` below (``guess`` where it was not needed), the next
+    step's ``guess`` (negative: none).
 
-    In the step's end speed ``u = sqrt(v^2 + 2 a dx)`` the thrust is ``k u^2 - q`` and the
-    traction power ``k u^3 - q u``, with ``k = m / (2 dx) + 1/2 rho S Cd`` and
-    ``q = m v^2 / (2 dx)``; both grow with ``u`` (``u >= v``). The thrust's cap gives ``u`` in
-    closed form; the power's is the cubic's largest root, by Newton's method from
-    ``sqrt(q / k) + cbrt(p / k)`` above it (the cubic is convex there: it converges from
-    above, monotonically). The result is checked as :func:`simulate_block` computes it and
-    moved down by a few ulps where rounding put it over."""
+    In the step's speed gain ``w = u - v``, ``u = sqrt(v^2 + 2 a dx)`` its end speed, the
+    thrust is ``c v^2 + a (m + 2 c dx)`` (``c = 1/2 rho S Cd``), which gives the thrust's cap
+    in closed form, and the traction power is the cubic
+    ``k w^3 + 3 k v w^2 + (3 k v^2 - q) w + c v^3`` with ``k = m / (2 dx) + c`` and
+    ``q = m v^2 / (2 dx)``: increasing and convex for ``u > 0``, and with no cancellation
+    of the large terms ``m v^2 / dx`` (in ``u`` they cancel, and ``a`` from ``u^2 - v^2``
+    loses eight digits at cruise speed). The power's cap is its root, by Newton's method
+    from ``guess`` (the step before's root: a few iterations) or from
+    ``sqrt(q / k) + cbrt(p / k)`` above it; from below the root its first iterate lands
+    above, from there it converges monotonically. The result is checked as
+    :func:`simulate_block` computes it and moved down by a few ulps where rounding put it
+    over."""
     cur = min(min(share, 1.0) * i_max, (voc - v_cutoff) / r_cell) * CURRENT_MARGIN
     # traction at that current, and the propulsion's rating
     p_max = min((voc - r_cell * cur) * cur / inv_eta_cells, p_tr_max * CURRENT_MARGIN)
     f_cap = f_max * CURRENT_MARGIN
     f_hi, p_hi = _demand(hi, v, mass, dx, half_rho_s_cd)
     if p_hi <= p_max and f_hi <= f_cap:
-        return hi
-    f_lo, p_lo = _demand(lo, v, mass, dx, half_rho_s_cd)
-    if not (p_lo < p_max and f_lo < f_cap):
-        return lo
+        return hi, guess
+    if p_max <= 0.0:  # no current at all: lo (a zone's a_min >= 0 draws power too)
+        return lo, guess
     k = 0.5 * mass / dx + half_rho_s_cd
     q = 0.5 * mass * v * v / dx
-    u2 = (f_cap + q) / k  # the thrust's cap (inf without a rating)
-    u = math.sqrt(q / k) + math.pow(p_max / k, 1.0 / 3.0)  # p_max > p_lo >= 0 here
+    c1, c0 = 3.0 * k * v * v - q, half_rho_s_cd * v * v * v - p_max
+    # c1 > 0 for v > 0: the cubic rises from w = 0 on
+    w = guess if v > 0.0 and guess >= 0.0 else math.sqrt(q / k) + math.pow(p_max / k, 1 / 3) - v
     for _ in range(60):
-        step = (k * u * u * u - q * u - p_max) / (3.0 * k * u * u - q)
-        u -= step
-        if step <= 1e-15 * u:
+        step = (((k * w + 3.0 * k * v) * w + c1) * w + c0) / ((3.0 * k * w + 6.0 * k * v) * w + c1)
+        w -= step
+        if abs(step) <= 1e-15 * abs(w):
             break
-    u2 = min(u2, u * u)
-    a = min(max((u2 - v * v) / (2.0 * dx), lo), hi)
+    a_p = w * (2.0 * v + w) / (2.0 * dx)
+    a_f = (f_cap - half_rho_s_cd * v * v) / (mass + 2.0 * half_rho_s_cd * dx)
+    a = min(max(min(a_p, a_f), lo), hi)
     back = 1e-15 * (abs(a) + abs(lo))
     while a > lo:  # rounding: down by growing steps to the first that passes
         f_a, p_a = _demand(a, v, mass, dx, half_rho_s_cd)
         if p_a <= p_max and f_a <= f_cap:
-            return a
+            return a, w
         a = max(lo, a - back)
         back *= 2.0
-    return lo
+    return lo, w

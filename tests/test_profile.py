@@ -191,10 +191,12 @@ def test_blend_genes_of_a_design_give_it_back_where_every_zone_has_a_knot_per_st
 
 
 def test_the_largest_acceleration_is_the_last_that_keeps_every_cap():
-    """The step's end speed in closed form (the thrust's cap; Newton on the power's cubic):
-    the acceleration keeps the current's power, the traction rating and the thrust rating,
-    and 1e-12 more (relative to the bounds) breaks one, unless it is the upper bound; from
-    random states, with and without ratings."""
+    """The step's speed gain in closed form (the thrust's cap; Newton on the power's
+    cubic, from a cold start and from a guess either side of the root): the acceleration
+    keeps the current's power, the traction rating and the thrust rating, and 1e-12 more
+    (relative to the bounds) breaks one, unless it is the upper bound; from random states,
+    with and without ratings. The returned root starts the next step's solve: from it the
+    same state gives the same acceleration, to rounding."""
     from hlevo import kernel
 
     rng = np.random.default_rng(11)
@@ -204,8 +206,6 @@ def test_the_largest_acceleration_is_the_last_that_keeps_every_cap():
         lo, hi = rng.uniform(-0.5, 0.5), rng.uniform(0.5, 6)
         p_rated, f_rated = rng.choice([np.inf, rng.uniform(1e6, 6e6)], 2)
         share = rng.uniform(0.05, 1)
-        a = kernel._largest_accel(lo, hi, share, v, voc, mass, dx, drag, inv_eta_cells,
-                                  0.004, 150.0, p_rated, f_rated, 3.0)
         cur = min(share * 150.0, (voc - 3.0) / 0.004) * kernel.CURRENT_MARGIN
         p_max = min((voc - 0.004 * cur) * cur / inv_eta_cells, p_rated * kernel.CURRENT_MARGIN)
         f_max = f_rated * kernel.CURRENT_MARGIN
@@ -214,8 +214,19 @@ def test_the_largest_acceleration_is_the_last_that_keeps_every_cap():
             f, p = kernel._demand(x, v, mass, dx, drag)
             return p <= p_max and f <= f_max
 
-        assert lo <= a <= hi
-        if a > lo or keeps(lo):
-            assert keeps(a)
-        if a < hi:
-            assert not keeps(a + 1e-12 * (hi - lo))
+        state = (lo, hi, share, v, voc, mass, dx, drag, inv_eta_cells, 0.004, 150.0, p_rated,
+                 f_rated, 3.0)
+
+        def largest(guess, state=state):
+            return kernel._largest_accel(*state, guess)
+
+        a, w = largest(-1.0)
+        for guess in (-1.0, 0.0, 0.5 * max(w, 0.0), 2.0 * max(w, 0.0), rng.uniform(0, 50)):
+            a, _ = largest(guess)
+            assert lo <= a <= hi
+            if a > lo or keeps(lo):
+                assert keeps(a)
+            if a < hi:
+                assert not keeps(a + 1e-12 * (hi - lo))
+        if w >= 0.0:
+            assert largest(w)[0] == pytest.approx(largest(-1.0)[0], rel=1e-14, abs=1e-15)
