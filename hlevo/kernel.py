@@ -120,7 +120,8 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
     With ``mode`` ACCEL the accelerations are given. Otherwise each propelled step's is
     decoded first, from the state the step starts in (the worst cell's, the last scenario:
     its current is the larger), and written to ``accel[b, j]`` (``a_lo`` from where a
-    capsule stops), so that one pass decodes and simulates. With ``top`` the largest
+    capsule stops) unless ``accel`` has no columns, so that one pass decodes and
+    simulates. With ``top`` the largest
     acceleration in ``[a_lo[j], a_hi[j]]`` whose cell current is within a share of I_max
     and the current that keeps the terminal voltage at ``decode_v_cutoff``, and whose
     traction power and thrust are within ``p_tr_max`` and ``f_max``
@@ -133,9 +134,10 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
     * FRACTIONS: ``accel`` holds a design on entry; it is clipped to ``[a_lo, top]`` and
       ``share`` receives its BLEND shares, so that BLEND gives it back.
     """
-    n_des, n_prop = accel.shape
+    n_des, n_prop = raw.shape[0], a_lo.shape[0]
     record = trace.shape[3] > 0
     decode = mode != ACCEL
+    keep = accel.shape[1] > 0  # the decoded accelerations are wanted
     worst = n_scen - 1
     thermal = heat_capacity > 0.0
     inv_eta = 1.0 / eta
@@ -164,7 +166,7 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
                 a_brake[b] = -v_prev[b] * v_prev[b] / (2.0 * (n_steps - n_prop) * dx)
         for b in range(n_des):
             if not moving[b]:
-                if decode and not braking:  # never moves: the rest at the lower bound
+                if decode and not braking and keep:  # never moves: the rest at a_lo
                     accel[b, j] = a_lo[j]
                     if mode == FRACTIONS:
                         share[b, j] = 0.0
@@ -189,7 +191,8 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
                         share[b, j] = (a - lo) / (top - lo) if top > lo else 0.0
                 elif mode == FRACTIONS:
                     share[b, j] = 0.0
-                accel[b, j] = a
+                if keep:
+                    accel[b, j] = a
                 if j == 0:
                     raw[b, 0, _PEAK_A] = a
             if braking:
@@ -198,7 +201,8 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
                 # noise; below zero before that only from rounding too
                 v = max(step_speed_m_s(vp, a, dx), 0.0) if j < n_steps - 1 else 0.0
             else:
-                a = accel[b, j]
+                if not decode:
+                    a = accel[b, j]
                 v = step_speed_m_s(vp, a, dx)
             if v < 0.0 or vp + v <= 0.0:  # stops within the step, or never moves
                 moving[b] = False
@@ -282,12 +286,13 @@ def batch(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half_rho_s_cd
           time_limit, p_tr_max, f_max, v_cutoff, v_charge_max, heat_capacity, g_th, t_coolant,
           t_start, t_max, n_scen, eol_r_cell, eol_capacity_As, raw, viol, share, a_lo, a_hi,
           mode, decode_v_cutoff):
-    """Simulate every row of ``accel`` (designs x propelled steps), BLOCK rows per task;
-    ``raw`` and ``viol`` are (designs, scenarios, columns). With ``mode`` SHARE or BLEND the
-    rows are decoded from ``share`` on the way into ``accel``; with FRACTIONS ``accel`` is
-    clipped and ``share`` receives its shares (:func:`simulate_block`)."""
+    """Simulate every design (row of ``raw`` and ``viol``: designs, scenarios, columns)
+    BLOCK designs per task; ``accel`` is (designs, propelled steps). With ``mode`` SHARE or
+    BLEND they are decoded from ``share`` on the way, into ``accel`` unless it has no
+    columns; with FRACTIONS ``accel`` is clipped and ``share`` receives its shares
+    (:func:`simulate_block`)."""
     no_trace = np.empty((BLOCK, n_scen, _N_TRACE, 0))
-    n = accel.shape[0]
+    n = raw.shape[0]
     for blk in prange((n + BLOCK - 1) // BLOCK):
         lo, hi = blk * BLOCK, min(n, (blk + 1) * BLOCK)
         simulate_block(accel[lo:hi], n_cells[lo:hi], mass_kg[lo:hi], n_steps, dx, v_max,

@@ -225,12 +225,18 @@ def evaluate(experiment: Experiment, accel_m_s2, n_parallel, n_series=None) -> E
 
 
 def evaluate_shares(experiment: Experiment, share, n_parallel, n_series=None,
-                    blend: bool = False) -> tuple[np.ndarray, Evaluation]:
+                    blend: bool = False) -> Evaluation:
     """The designs of current shares (:func:`current_limited_accel`) decoded and evaluated
-    in one kernel pass: their accelerations [m/s^2] and their :class:`Evaluation`, the
-    same as ``evaluate`` of those accelerations gives."""
+    in one kernel pass: the same :class:`Evaluation` as ``evaluate`` of their
+    accelerations gives."""
+    return _decode(experiment, share, n_parallel, n_series, blend, keep=False)[1]
+
+
+def _decode(experiment, share, n_parallel, n_series, blend, keep) -> tuple[np.ndarray, Evaluation]:
+    """The accelerations (with ``keep``; else an empty array: a population's would be a
+    large array written and freed every generation) and the evaluation of current shares."""
     share = _check_shares(experiment, share)
-    accel = np.empty_like(share)
+    accel = np.empty((len(share), share.shape[1] if keep else 0))
     result = _batch(experiment, accel, *_pack(experiment, len(share), n_parallel, n_series),
                     share, kernel.BLEND if blend else kernel.SHARE)
     return accel, result
@@ -239,8 +245,8 @@ def evaluate_shares(experiment: Experiment, share, n_parallel, n_series=None,
 def _batch(experiment, accel, n_series, n_parallel, n_cells, mass, share, mode) -> Evaluation:
     """:func:`hlevo.kernel.batch` of validated inputs, decoding ``share`` by ``mode``."""
     params = kernel_params(experiment)
-    raw = np.empty((accel.shape[0], params.n_scenarios, len(kernel.RAW)))
-    viol = np.empty((accel.shape[0], params.n_scenarios, len(kernel.VIOLATIONS)))
+    raw = np.empty((len(n_cells), params.n_scenarios, len(kernel.RAW)))
+    viol = np.empty((len(n_cells), params.n_scenarios, len(kernel.VIOLATIONS)))
     lo, hi = experiment.route.accel_bounds_m_s2()
     kernel.batch(accel, n_cells, mass, *params, raw, viol, share, lo, hi, mode,
                  _decode_v_cutoff(experiment, params))
@@ -337,7 +343,7 @@ def current_limited_accel(experiment: Experiment, share, n_parallel, n_series=No
     The result is an ordinary design: :func:`evaluate` and :func:`simulate` take it as is.
     Decoding is a pass of the simulation itself (:func:`evaluate_shares`).
     """
-    return evaluate_shares(experiment, share, n_parallel, n_series, blend)[0]
+    return _decode(experiment, share, n_parallel, n_series, blend, keep=True)[0]
 
 
 def _check_shares(experiment: Experiment, share) -> np.ndarray:
@@ -346,7 +352,7 @@ def _check_shares(experiment: Experiment, share) -> np.ndarray:
     if share.ndim != 2 or share.shape[1] != route.n_propelled:
         raise UserError(f"expected {route.n_propelled} current shares per design (one per "
                          f"propelled step of {route.name}), got shape {share.shape}")
-    if not np.all(np.isfinite(share)) or share.min(initial=0) < 0 or share.max(initial=0) > 1:
+    if not (share.min(initial=0) >= 0 and share.max(initial=0) <= 1):  # (NaN: False)
         raise UserError("current shares must lie in [0, 1]")
     return share
 

@@ -227,7 +227,7 @@ class ArcSpace(_GenesThenNp):
 
     def evaluate(self, X) -> Evaluation:
         """Decoded and evaluated in one kernel pass (:func:`hlevo.model.evaluate_shares`)."""
-        return model.evaluate_shares(self.experiment, self.shares(X), self.n_parallel(X))[1]
+        return model.evaluate_shares(self.experiment, self.shares(X), self.n_parallel(X))
 
 
 @dataclass(frozen=True)
@@ -285,7 +285,7 @@ class BlendSpace(_KnotsPerZone):
     def evaluate(self, X) -> Evaluation:
         """Decoded and evaluated in one kernel pass (:func:`hlevo.model.evaluate_shares`)."""
         return model.evaluate_shares(self.experiment, self.shares(X), self.n_parallel(X),
-                                     blend=True)[1]
+                                     blend=True)
 
     def genes_of(self, accel_m_s2, n_parallel) -> np.ndarray:
         """Design vectors of this family near given designs (designs, propelled steps) at

@@ -111,6 +111,8 @@ def test_a_design_decodes_alike_alone_and_in_a_population(gz):
     (np.full((1, 5), 0.5), "expected 2060 current shares"),
     (np.full((1, 2060), 1.5), r"must lie in \[0, 1\]"),
     (np.full((1, 2060), np.nan), r"must lie in \[0, 1\]"),
+    (np.r_[np.full(2059, 0.5), np.nan][None], r"must lie in \[0, 1\]"),
+    (np.r_[np.full(2059, 0.5), -np.inf][None], r"must lie in \[0, 1\]"),
 ])
 def test_current_limited_accel_checks_its_inputs(gz, share, message):
     with pytest.raises(ValueError, match=message):
