@@ -48,11 +48,16 @@ __all__ = ["EdgeSolve", "Evaluations", "polish", "search_edge"]
 #: NSGA-II's designs at Np, Np + 1, ... that start a solve at Np.
 NEAR = 2
 #: The least relative margin a solve asks of every limit: its designs stay feasible when
-#: re-simulated (G <= 0), a margin far below any a review reads. It is below the margin
-#: that the family's steps at the limit keep (1 - kernel.CURRENT_MARGIN, 1e-9): a design
-#: flown at the limit wherever it can keeps the constraint by 9e-10, not by rounding,
-#: where its gradient is nearly zero (the other steps at the limit hold the peak).
-MARGIN_TOL = 1e-10
+#: re-simulated (G <= 0), a margin far below any a review reads.
+MARGIN_TOL = 1e-9
+#: The margin that seeking a feasible design asks again where SLSQP stopped short of
+#: its iterations without one: below the one the family's steps at the limit keep
+#: (1 - kernel.CURRENT_MARGIN, 1e-9), so that a start flown at the limit wherever it can
+#: keeps that constraint by 9e-10, not at zero to rounding with a gradient of zero (the
+#: other steps at the limit hold the peak), where SLSQP cannot go on.
+RESTORE_TOL = 1e-10
+#: SLSQP's exit status at its iteration limit.
+_ITERATION_LIMIT = 9
 #: Forward-difference step of the genes, which lie in [0, 1].
 STEP = 1e-6
 #: SLSQP's tolerance on the relative change of the objective.
@@ -139,8 +144,9 @@ def polish(evaluator: Evaluator, x0: np.ndarray, k: int, iterations: int
     """SLSQP from the design vector ``x0`` (genes in [0, 1], Np last and fixed): minimise
     objective ``k`` with every margin at least :data:`MARGIN_TOL`. From an infeasible
     ``x0`` it first seeks a feasible design alone (the objective left out, at most
-    :data:`RESTORE` iterations, and no more than ``iterations``) and ends there if it
-    finds none. Returns every design it
+    :data:`RESTORE` iterations, and no more than ``iterations``; where SLSQP stops short of
+    them without one, once more asking :data:`RESTORE_TOL`) and ends there if it finds
+    none. Returns every design it
     evaluated (not its difference steps) and the iterations it took."""
     n_parallel = x0[-1]
     seen: list[Evaluations] = []
@@ -167,10 +173,10 @@ def polish(evaluator: Evaluator, x0: np.ndarray, k: int, iterations: int
             grads[key] = ((e.F[:, k] - base.F[0, k]) / step, (e.M - base.M[0]) / step[:, None])
         return grads[key]
 
-    def slsqp(u, objective, gradient, maxiter):
+    def slsqp(u, objective, gradient, maxiter, tol):
         return minimize(objective, u, jac=gradient, method="SLSQP",
                         bounds=[(0.0, 1.0)] * len(u),
-                        constraints=[{"type": "ineq", "fun": lambda u: at(u).M[0] - MARGIN_TOL,
+                        constraints=[{"type": "ineq", "fun": lambda u: at(u).M[0] - tol,
                                       "jac": lambda u: grad(u)[1].T}],
                         options={"maxiter": max(maxiter, 1), "ftol": FTOL})
 
@@ -179,14 +185,17 @@ def polish(evaluator: Evaluator, x0: np.ndarray, k: int, iterations: int
     # from the kernel's threads, which made a solve four times slower on 2 cores
     with threadpool_limits(limits=1, user_api="blas"):
         if not at(u).feasible[0]:
-            res = slsqp(u, lambda u: 0.0, np.zeros_like, min(RESTORE, iterations))
-            nit += int(res.nit)
+            for tol in (MARGIN_TOL, RESTORE_TOL):
+                res = slsqp(u, lambda u: 0.0, np.zeros_like, min(RESTORE, iterations), tol)
+                nit += int(res.nit)
+                if at(res.x).feasible[0] or res.status == _ITERATION_LIMIT:
+                    break
             u = res.x
             if not at(u).feasible[0]:
                 return Evaluations.join(seen), nit
         scale = max(abs(float(at(u).F[0, k])), 1e-12)
         res = slsqp(u, lambda u: at(u).F[0, k] / scale, lambda u: grad(u)[0] / scale,
-                    iterations)
+                    iterations, MARGIN_TOL)
     return Evaluations.join(seen), nit + int(res.nit)
 
 
