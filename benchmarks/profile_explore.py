@@ -6,7 +6,8 @@ the alternative a user would write, side by side in one run.
 For each experiment (default: Geneva-Zurich, its own budget), after a short warm-up run
 (compilation excluded): the search loop's wall time (run.json's ``wall_time_s``, NSGA-II's
 generations and the edge stage) with the batch kernel wrapped in a wall-clock timer: the
-one pass that decodes the genes into per-step accelerations and simulates the designs.
+one pass that decodes the genes into per-step accelerations and simulates the designs;
+the kernel's time in NSGA-II's generations and in the edge stage apart.
 The loop's ratio to the kernel's time for the same evaluations is its distance to the
 kernel's pace. No profiler runs: cProfile would slow the many small Python calls and
 overstate their share, not the kernel's.
@@ -33,7 +34,7 @@ from pymoo.operators.mutation.pm import PM
 from pymoo.optimize import minimize
 
 import hlevo
-from hlevo import kernel
+from hlevo import explore, kernel
 from hlevo.dominance import front_indices
 from hlevo.explore import ProfileSampling, WholeNp, run_explorer
 from hlevo.model import kernel_params
@@ -52,24 +53,30 @@ def budget(exp, generations):
 
 
 def profile(exp, generations):
-    """The explorer's loop with its kernel timed: (run, loop s, kernel s)."""
+    """The explorer's loop with its kernel timed: (run, loop s, kernel s in NSGA-II's
+    generations and in the edge stage)."""
     run_explorer(budget(exp, 2), tempfile.mkdtemp())  # compile or load the cache
-    in_kernel = 0.0
-    original = kernel.batch
+    in_kernel = {"nsga2": 0.0, "edge": 0.0}
+    stage = "nsga2"
+    batch, run_edge = kernel.batch, explore.run_edge
 
     def timed(*args):
-        nonlocal in_kernel
         t0 = time.perf_counter()
         try:
-            return original(*args)
+            return batch(*args)
         finally:
-            in_kernel += time.perf_counter() - t0
+            in_kernel[stage] += time.perf_counter() - t0
 
-    kernel.batch = timed  # model.py calls it as kernel.batch
+    def edge_stage(*args, **kwargs):
+        nonlocal stage
+        stage = "edge"
+        return run_edge(*args, **kwargs)
+
+    kernel.batch, explore.run_edge = timed, edge_stage  # called through these modules
     try:
         run = run_explorer(budget(exp, generations), tempfile.mkdtemp())
     finally:
-        kernel.batch = original
+        kernel.batch, explore.run_edge = batch, run_edge
     return run, run.info["wall_time_s"], in_kernel
 
 
@@ -124,7 +131,8 @@ def main():
     for path in args.experiment:
         exp = hlevo.load_experiment(path)
         generations = args.generations or exp.search.generations
-        run, loop, in_kernel = profile(exp, generations)
+        run, loop, by_stage = profile(exp, generations)
+        in_kernel = sum(by_stage.values())
         n_eval = run.info["n_eval"]
         print(f"{exp.name}, population {exp.search.population_size}, {generations} "
               f"generations: search loop {loop:.2f} s, {n_eval:,} designs, {n_eval / loop:,.0f}"
@@ -133,11 +141,13 @@ def main():
                                ("the rest (NSGA-II, SLSQP, ours)", loop - in_kernel)):
             print(f"  {label:<33}{seconds:7.2f} s  {100 * seconds / loop:5.1f} %")
         edge = run.info.get("edge") or []
-        if edge:  # hlevo.edge: after the generations, part of the loop's time above
-            seconds = sum(e["seconds"] for e in edge)
-            print(f"  of the loop, the edge stage      {seconds:7.2f} s  "
-                  f"{100 * seconds / loop:5.1f} %  ({len(edge)} pack sizes, "
-                  f"{sum(e['n_eval'] for e in edge):,} designs kept)")
+        seconds = sum(e["seconds"] for e in edge)  # hlevo.edge, after the generations
+        print(f"  NSGA-II's generations            {loop - seconds:7.2f} s  "
+              f"{100 * (loop - seconds) / loop:5.1f} %  (kernel {by_stage['nsga2']:.2f} s)")
+        if edge:
+            print(f"  the edge stage                   {seconds:7.2f} s  "
+                  f"{100 * seconds / loop:5.1f} %  (kernel {by_stage['edge']:.2f} s; "
+                  f"{len(edge)} pack sizes, {sum(e['n_eval'] for e in edge):,} designs kept)")
         print(f"  loop / kernel: {loop / in_kernel:.2f}x")
         if args.numpy:
             wall, F = numpy_alternative(exp, generations)
