@@ -150,6 +150,7 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
     inv_eta_cells = 1.0 / (eta * n_cells)        # pack traction power -> cell power
     a_brake = np.zeros(n_des)
     moving = np.ones(n_des, dtype=np.bool_)
+    voc_worst = 0.0
     w_top = np.full(n_des, -1.0)  # the last decoded step's u - v at the limit (-1: none)
     raw[:, :, :] = 0.0
     viol[:, :, :] = 0.0
@@ -175,6 +176,7 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
             if decode and not braking:
                 voc, seg[worst, b] = ocv_V(soc[worst, b], ocv_soc, ocv_v, ocv_slope,
                                            seg[worst, b])
+                voc_worst = voc  # the scenario loop's too: the same SoC
                 lo, hi = a_lo[j], a_hi[j]
                 a = lo
                 if hi > lo and (mode == FRACTIONS or share[b, j] > 0.0):
@@ -226,7 +228,10 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
             raw[b, 0, _SUM_V] += v
             for s in range(n_scen):
                 r = r_cell if s == 0 else eol_r_cell
-                voc, seg[s, b] = ocv_V(soc[s, b], ocv_soc, ocv_v, ocv_slope, seg[s, b])
+                if decode and not braking and s == worst:
+                    voc = voc_worst
+                else:
+                    voc, seg[s, b] = ocv_V(soc[s, b], ocv_soc, ocv_v, ocv_slope, seg[s, b])
                 if braking:
                     i = -min(min(i_charge_max, p_regen / (n_cells[b] * voc)),
                              regen_current_limit_A(voc, r, v_charge_max))
