@@ -69,10 +69,15 @@ class CapsuleProblem(Problem):
 
     def sample_at(self, n_parallel: int) -> Evaluations:
         """``search.edge_samples`` designs of NSGA-II's family at Np ``n_parallel``
-        (:meth:`ProfileSampling.at_pack`, seeded by the run's seed and Np), evaluated."""
+        (:meth:`ProfileSampling.at_pack`, seeded by the run's seed and Np), evaluated a
+        population at a time: all at once, their per-step shares would be a large array
+        (305 MB for the default 4,000 on 1000 km) allocated for one pass."""
         s = self.experiment.search
         X = ProfileSampling.at_pack(self, s.edge_samples, n_parallel, (s.seed, n_parallel))
-        return Evaluations(X, *self.objectives_and_constraints(X))
+        rows = s.population_size
+        parts = [self.objectives_and_constraints(X[i:i + rows])
+                 for i in range(0, max(len(X), 1), rows)]
+        return Evaluations(X, *(np.vstack(p) for p in zip(*parts)))
 
     def into_edge_space(self, X, n_parallel: int) -> np.ndarray:
         """NSGA-II's design vectors as the edge stage's, at Np ``n_parallel``."""
