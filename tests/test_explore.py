@@ -30,12 +30,13 @@ def test_population_is_evaluated_in_one_kernel_call(gz, monkeypatch):
     state = explore.State(algorithm, {})
     assert explore.explore(state)
     assert calls[:8] == [24] * 8  # NSGA-II's generations
-    # the edge stage: per pack its sampled designs at once, then its solves: a design, or
-    # the difference steps of all its genes at once
+    # the edge stage: per pack its sampled designs a population at a time, then its
+    # solves: a design, or the difference steps of all its genes at once
     n_genes = state.algorithm.problem.edge_space.n_var - 1
-    samples = small(gz).search.edge_samples
-    assert len(calls) > 8 and set(calls[8:]) == {1, n_genes, samples}
-    assert calls.count(samples) == len(state.edge)
+    samples, rows = small(gz).search.edge_samples, small(gz).search.population_size
+    batches = [min(rows, samples - i) for i in range(0, samples, rows)]  # 24, ..., 24, 4
+    assert len(calls) > 8 and set(calls[8:]) == {1, n_genes, *batches}
+    assert calls.count(batches[-1]) == len(state.edge)  # (4: neither 1 nor n_genes)
     assert calls.count(1) == len(state.edge_evaluations.X) == state.n_eval - 8 * 24
     gen, X, F, G = state.arrays()
     assert np.all(X[:, -1] == np.round(X[:, -1]))  # whole Np throughout
