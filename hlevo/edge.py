@@ -43,6 +43,8 @@ import numpy as np
 from scipy.optimize import minimize
 from threadpoolctl import threadpool_limits
 
+from .nsga import violation
+
 __all__ = ["EdgeSolve", "Evaluations", "polish", "search_edge"]
 
 #: NSGA-II's designs at Np, Np + 1, ... that start a solve at Np.
@@ -131,7 +133,7 @@ class _Stopped(Exception):
 
 def _rank(e: Evaluations, k: int) -> np.ndarray:
     """Indices by feasibility first (total violation), then objective ``k``."""
-    return np.lexsort((e.F[:, k], np.maximum(e.G, 0.0).sum(axis=1)))
+    return np.lexsort((e.F[:, k], violation(e.G)))
 
 
 def _best(e: Evaluations, k: int) -> float | None:

@@ -120,12 +120,11 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
     With ``mode`` ACCEL the accelerations are given. Otherwise each propelled step's is
     decoded first, from the state the step starts in (the worst cell's, the last scenario:
     its current is the larger), and written to ``accel[b, j]`` (``a_lo`` from where a
-    capsule stops) unless ``accel`` has no columns, so that one pass decodes and
-    simulates. With ``top`` the largest
-    acceleration in ``[a_lo[j], a_hi[j]]`` whose cell current is within a share of I_max
-    and the current that keeps the terminal voltage at ``decode_v_cutoff``, and whose
-    traction power and thrust are within ``p_tr_max`` and ``f_max``
-    (:func:`_largest_accel`), by ``mode``:
+    capsule stops) unless ``accel`` has no columns, so that one pass decodes and simulates.
+    With ``top`` the largest acceleration in ``[a_lo[j], a_hi[j]]`` whose cell current is
+    within a share of I_max and the current that keeps the terminal voltage at
+    ``decode_v_cutoff``, and whose traction power and thrust are within ``p_tr_max`` and
+    ``f_max`` (:func:`_largest_accel`), by ``mode``:
 
     * SHARE: ``top`` at ``share[b, j] * I_max`` where the share is positive, elsewhere
       ``a_lo[j]`` (current-limited arcs);
@@ -167,8 +166,9 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
                 a_brake[b] = -v_prev[b] * v_prev[b] / (2.0 * (n_steps - n_prop) * dx)
         for b in range(n_des):
             if not moving[b]:
-                if decode and not braking and keep:  # never moves: the rest at a_lo
-                    accel[b, j] = a_lo[j]
+                if decode and not braking:  # never moves: the rest at a_lo
+                    if keep:
+                        accel[b, j] = a_lo[j]
                     if mode == FRACTIONS:
                         share[b, j] = 0.0
                 continue

@@ -7,7 +7,7 @@ import dataclasses
 
 import numpy as np
 import pytest
-from conftest import short_route
+from conftest import ROOT, short_route
 
 import hlevo
 from hlevo.model import current_limited_accel
@@ -222,7 +222,7 @@ def test_the_largest_acceleration_is_the_last_that_keeps_every_cap():
         def largest(guess, state=state):
             return kernel._largest_accel(*state, guess)
 
-        a, w = largest(-1.0)
+        cold, w = largest(-1.0)
         for guess in (-1.0, 0.0, 0.5 * max(w, 0.0), 2.0 * max(w, 0.0), rng.uniform(0, 50)):
             a, _ = largest(guess)
             assert lo <= a <= hi
@@ -231,4 +231,24 @@ def test_the_largest_acceleration_is_the_last_that_keeps_every_cap():
             if a < hi:
                 assert not keeps(a + 1e-12 * (hi - lo))
         if w >= 0.0:
-            assert largest(w)[0] == pytest.approx(largest(-1.0)[0], rel=1e-14, abs=1e-15)
+            assert largest(w)[0] == pytest.approx(cold, rel=1e-14, abs=1e-15)
+
+
+@pytest.mark.parametrize("experiment", ["geneva_zurich", "geneva_zurich_service"])
+@pytest.mark.parametrize("family", [ArcSpace, BlendSpace])
+def test_one_pass_gives_the_evaluation_of_the_decoded_accelerations(experiment, family):
+    """A space's evaluation decodes and simulates in one kernel pass without keeping the
+    accelerations; it is bitwise :func:`hlevo.evaluate` of the accelerations that decoding
+    gives (:meth:`accel`), for the new cell and with the end-of-life cell beside it (the
+    decoded one, whose open-circuit voltage the step reuses)."""
+    exp = hlevo.load_experiment(ROOT / "experiments" / f"{experiment}.yaml")
+    space = family(exp)
+    rng = np.random.default_rng(5)
+    X = np.hstack([rng.random((40, space.n_var - 1)), rng.integers(12, 60, (40, 1))])
+    one_pass = space.evaluate(X)
+    given = hlevo.evaluate(exp, space.accel(X), space.n_parallel(X))
+    for part in ("metrics", "violations"):
+        ours, theirs = getattr(one_pass, part), getattr(given, part)
+        assert ours.keys() == theirs.keys()
+        for key in ours:
+            np.testing.assert_array_equal(ours[key], theirs[key], err_msg=key)
