@@ -44,7 +44,9 @@ def run(experiment: Experiment | str | Path, out: str | Path | None = None, *,
     if not isinstance(experiment, Experiment):
         experiment = load_experiment(experiment)
     # hlevo run's flags decide, not what the folder holds: without --resume, compute
-    result, _ = explorer_run(experiment, out, resume=resume, force=force, on_progress=on_progress)
+    # the report draws the Pareto figure (with its picks): not drawn twice
+    result, _ = explorer_run(experiment, out, resume=resume, force=force, on_progress=on_progress,
+                             pareto=not report)
     if report and result.info["status"] == "complete" and len(result.front):
         write_report(result.path, weights)
     return result

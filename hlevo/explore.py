@@ -275,32 +275,31 @@ def evaluations_frame(state: State) -> pd.DataFrame:
     gen, X, F, G = state.arrays()
     edge = state.edge_evaluations or Evaluations(np.empty((0, problem.edge_space.n_var)),
                                                  F[:0], G[:0])
-    parts = []
-    for stage, names, e, g in (
-            ("nsga2", problem.space.names, Evaluations(X, F, G), gen),
-            # the edge stage's designs carry the generation after NSGA-II's last
-            ("edge", problem.edge_space.names, edge,
-             np.full(len(edge.X), experiment.search.generations + 1))):
-        frame = pd.DataFrame(e.X, columns=names)
-        frame.insert(0, "generation", g)
-        frame.insert(1, "stage", stage)
-        for k, column in enumerate(experiment.objectives.columns):
-            frame[column] = e.F[:, k]
-        for k, name in enumerate(CONSTRAINTS):
-            frame[f"g:{name}"] = e.G[:, k]
-        parts.append(frame)
-    genes = [n for n in problem.space.names + problem.edge_space.names if n != "n_parallel"]
-    columns = ["generation", "stage", *genes, "n_parallel", *experiment.objectives.columns,
+    nsga_genes, edge_genes = problem.space.names[:-1], problem.edge_space.names[:-1]
+    columns = [*nsga_genes, *edge_genes, "n_parallel", *experiment.objectives.columns,
                *(f"g:{name}" for name in CONSTRAINTS)]
-    frame = pd.concat(parts, ignore_index=True)[columns]
+    # one block of every column, filled in place: the edge stage's 82 genes are columns of
+    # all 120,000 rows, and frames concatenated and reordered copied them three times
+    n, n_nsga, n_edge = len(X) + len(edge.X), len(X), len(nsga_genes) + len(edge_genes)
+    block = np.full((n, len(columns)), np.nan)
+    block[:n_nsga, :len(nsga_genes)] = X[:, :-1]
+    block[n_nsga:, len(nsga_genes):n_edge] = edge.X[:, :-1]
+    block[:, n_edge] = np.concatenate([X[:, -1], edge.X[:, -1]])
+    block[:, n_edge + 1:] = np.hstack([np.vstack([F, edge.F]), np.vstack([G, edge.G])])
+    frame = pd.DataFrame(block, columns=columns, copy=False)
+    # the edge stage's designs carry the generation after NSGA-II's last
+    frame.insert(0, "generation", np.concatenate(
+        [gen, np.full(len(edge.X), experiment.search.generations + 1)]).astype(np.int64))
+    frame.insert(1, "stage", np.repeat(["nsga2", "edge"], [n_nsga, len(edge.X)]))
     frame["stage"] = frame["stage"].astype(object)
     return frame
 
 
-def front_frame(state: State) -> pd.DataFrame:
-    """The feasible, non-dominated designs among all evaluations, with all their metrics."""
+def front_frame(state: State, evals: pd.DataFrame | None = None) -> pd.DataFrame:
+    """The feasible, non-dominated designs among all evaluations (``evals``: their
+    :func:`evaluations_frame`, made here when not given), with all their metrics."""
     problem = state.algorithm.problem
-    evals = evaluations_frame(state)
+    evals = evaluations_frame(state) if evals is None else evals
     g_columns = [f"g:{name}" for name in CONSTRAINTS]
     F = evals[problem.experiment.objectives.columns].to_numpy()
     front = evals.iloc[front_indices(F, evals[g_columns].to_numpy())].drop(columns=g_columns)
@@ -319,10 +318,12 @@ def front_frame(state: State) -> pd.DataFrame:
                              kind="stable").reset_index(drop=True)
 
 
-def write_results(folder: Path, state: State, complete: bool) -> None:
-    """Write the run folder (front, evaluations, run.json, figures) for ``state``."""
+def write_results(folder: Path, state: State, complete: bool, pareto: bool = True) -> None:
+    """Write the run folder (front, evaluations, run.json, figures) for ``state``; without
+    ``pareto`` not the Pareto figure (the report that follows draws it, with its picks)."""
     experiment = state.algorithm.problem.experiment
-    front, evals = front_frame(state), evaluations_frame(state)
+    evals = evaluations_frame(state)
+    front = front_frame(state, evals)
     history = pd.DataFrame(state.history)
     store.write_frame_csv(folder / "front.csv", front)
     store.write_frame_parquet(folder / "evaluations.parquet", evals)
@@ -347,12 +348,14 @@ def write_results(folder: Path, state: State, complete: bool) -> None:
         n_eval=state.n_eval, n_front=len(front), edge=state.edge,
         diagnosis=None if diagnosis is None else diagnosis.as_dict(), history=state.history)
     if diagnosis is None:
-        plots.save(plots.pareto_figure(experiment, evals, front), folder, "pareto")
+        if pareto:
+            plots.save(plots.pareto_figure(experiment, evals, front), folder, "pareto")
         plots.save(plots.hypervolume_figure(history), folder, "hypervolume")
 
 
 def run_explorer(experiment: Experiment, out: str | Path | None = None, *, resume: bool = False,
-                 force: bool = False, on_progress: Callable[[Progress], None] | None = None) -> Run:
+                 force: bool = False, on_progress: Callable[[Progress], None] | None = None,
+                 pareto: bool = True) -> Run:
     """Run NSGA-II on ``experiment`` into a run folder; Ctrl-C stops cleanly, resumable.
 
     ``out`` defaults to the experiment's ``output``. With ``resume`` the interrupted run in
@@ -360,7 +363,8 @@ def run_explorer(experiment: Experiment, out: str | Path | None = None, *, resum
     not) is replaced: its files are removed first (:func:`hlevo.store.clear_run_folder`), as
     those of a finished run are without it. Without either, a folder holding an interrupted
     run is an error. Returns the run folder read back; when no design is
-    feasible its ``diagnosis`` says why (also in ``diagnosis.md`` and run.json).
+    feasible its ``diagnosis`` says why (also in ``diagnosis.md`` and run.json). Without
+    ``pareto`` a complete run's Pareto figure is left to the report that follows.
     This is ``hlevo run``; :func:`explorer_run` also reuses a finished run or resumes without
     being told to.
     """
@@ -371,7 +375,7 @@ def run_explorer(experiment: Experiment, out: str | Path | None = None, *, resum
     with store.folder_lock(folder):  # one writer per folder
         if resume:
             state = store.load_checkpoint(folder, experiment)
-            return _search(experiment, folder, state, on_progress)
+            return _search(experiment, folder, state, on_progress, pareto)
         if store.reuse(folder, experiment, "explorer")[0]:  # finished: a checkpoint is left over
             store.remove_checkpoint(folder)
         if (folder / store.CHECKPOINT).exists() and not force:
@@ -380,13 +384,14 @@ def run_explorer(experiment: Experiment, out: str | Path | None = None, *, resum
         if force or (folder / "run.json").exists():  # one run per folder: no stale files
             store.clear_run_folder(folder)
         state = State(make_algorithm(experiment), store.stage_key(experiment, "explorer"))
-        return _search(experiment, folder, state, on_progress)
+        return _search(experiment, folder, state, on_progress, pareto)
 
 
 def _search(experiment: Experiment, folder: Path, state: State,
-            on_progress: Callable[[Progress], None] | None) -> Run:
+            on_progress: Callable[[Progress], None] | None, pareto: bool = True) -> Run:
     """Go on with the search ``state`` (new or from a checkpoint of ``experiment``) in
-    ``folder`` until done or Ctrl-C: checkpoints on the way, the run folder at the end."""
+    ``folder`` until done or Ctrl-C: checkpoints on the way, the run folder at the end
+    (:func:`write_results`; an interrupted run's with its Pareto figure)."""
     state.algorithm.problem.experiment = experiment  # same key: same content, new source
     store.write_config(folder, experiment)
 
@@ -398,7 +403,7 @@ def _search(experiment: Experiment, folder: Path, state: State,
                        on_edge=on_progress)
     if not complete:
         store.save_checkpoint(folder, state)
-    write_results(folder, state, complete)
+    write_results(folder, state, complete, pareto or not complete)
     if complete:
         store.remove_checkpoint(folder)
     return load_run(folder)
@@ -407,7 +412,8 @@ def _search(experiment: Experiment, folder: Path, state: State,
 def explorer_run(experiment: Experiment, folder: str | Path | None = None, *,
                  resume: bool | None = None, force: bool = False,
                  on_progress: Callable[[Progress], None] | None = None,
-                 say: Callable[[str], None] | None = None) -> tuple[Run, str]:
+                 say: Callable[[str], None] | None = None, pareto: bool = True
+                 ) -> tuple[Run, str]:
     """The explorer run of ``experiment`` in ``folder`` (default: its ``output``), reused,
     resumed or computed, and which of the three: ``"reused"``, ``"resumed"``, ``"computed"``.
 
@@ -430,12 +436,12 @@ def explorer_run(experiment: Experiment, folder: str | Path | None = None, *,
     ``resume=False`` computes, never reusing a finished run and refusing a checkpoint.
     ``on_progress`` gets each generation's :class:`Progress` and each edge solve's
     :class:`EdgeProgress`; ``say`` (by the folder's rule only) one sentence before any work:
-    what the folder holds and what is done.
+    what the folder holds and what is done; ``pareto``: as :func:`run_explorer` takes it.
     """
     folder = Path(folder) if folder is not None else experiment.output_dir
     if resume is not None or force:
         run = run_explorer(experiment, folder, resume=bool(resume), force=force,
-                           on_progress=on_progress)
+                           on_progress=on_progress, pareto=pareto)
         return run, "resumed" if resume else "computed"
     say = say or (lambda line: None)
     done, why = store.reuse(folder, experiment, "explorer")
@@ -446,7 +452,8 @@ def explorer_run(experiment: Experiment, folder: str | Path | None = None, *,
         return load_run(folder), "reused"
     if not (folder / store.CHECKPOINT).exists():
         say(why)
-        return run_explorer(experiment, folder, on_progress=on_progress), "computed"
+        return run_explorer(experiment, folder, on_progress=on_progress,
+                            pareto=pareto), "computed"
     try:
         state = store.load_checkpoint(folder, experiment)
     except ConfigError as exc:
@@ -457,4 +464,4 @@ def explorer_run(experiment: Experiment, folder: str | Path | None = None, *,
                           "--resume), replace it (--force instead of --resume), or remove "
                           "the file") from exc
     say(f"continuing the interrupted run in {folder}")
-    return _search(experiment, folder, state, on_progress), "resumed"
+    return _search(experiment, folder, state, on_progress, pareto), "resumed"

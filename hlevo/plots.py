@@ -3,6 +3,11 @@
 from __future__ import annotations
 
 import io
+import multiprocessing
+import os
+import sys
+import warnings
+from collections.abc import Callable
 from pathlib import Path
 
 import matplotlib
@@ -18,7 +23,7 @@ from .config import Experiment  # noqa: E402
 from .quantities import DISPLAY, DOMINANCE_TOL, display_value  # noqa: E402
 from .store import write_atomic  # noqa: E402
 
-__all__ = ["attainment_figure", "axis_label", "braking_pack_power", "by_weight_figure",
+__all__ = ["Drawing", "attainment_figure", "axis_label", "braking_pack_power", "by_weight_figure",
            "compare_figure", "epsilon_figure", "front_metrics_figure", "hypervolume_figure",
            "panel_scale", "pareto_figure", "place_labels", "profiles_figure", "save",
            "summary_figure", "sweep_figure", "t_avg_colours", "weighted_sum_figure", "zoom_km"]
@@ -55,6 +60,54 @@ def save(fig, folder: Path, name: str) -> list[Path]:
         paths.append(path)
     plt.close(fig)
     return paths
+
+
+class Drawing:
+    """Figures drawn and saved (:func:`save`) in child processes while this one goes on:
+    a report's figures take most of its time, and each is independent of the others.
+
+    The children are forked: they have this process's data as it was, nothing is pickled,
+    and they only draw (what ``make`` reads must be in memory: the kernel's and Arrow's
+    threads are not there to run). Where the system cannot fork, each figure is drawn at
+    once instead. Leaving the ``with`` block waits for every child and raises if one
+    failed (its traceback is printed above)."""
+
+    _fork = (multiprocessing.get_context("fork")
+             if "fork" in multiprocessing.get_all_start_methods() else None)
+
+    def __init__(self):
+        self._children: list = []
+
+    def save(self, folder: Path, name: str, make: Callable[[], object]) -> None:
+        """Write the figure ``make()`` returns as ``name`` into ``folder``."""
+        if self._fork is None:
+            save(make(), folder, name)
+            return
+        child = self._fork.Process(target=self._draw, args=(folder, name, make), name=name)
+        sys.stdout.flush()  # what is buffered here would be written again by the child
+        sys.stderr.flush()
+        with warnings.catch_warnings():  # (Python >= 3.12, for the kernel's idle threads)
+            warnings.filterwarnings("ignore", r"This process .* is multi-threaded",
+                                    DeprecationWarning)
+            child.start()
+        self._children.append(child)
+
+    @staticmethod
+    def _draw(folder, name, make):
+        os.nice(5)  # below this process, which goes on with what the figures do not need
+        save(make(), folder, name)
+
+    def __enter__(self) -> Drawing:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for child in self._children:
+            child.join()
+        failed = [c.name for c in self._children if c.exitcode != 0]
+        self._children = []
+        if failed and exc[0] is None:
+            raise RuntimeError(f"drawing the figure {', '.join(failed)} failed (the traceback "
+                               "is above)")
 
 
 #: Offsets [points] tried for a label around its point, nearest first (then farther out).

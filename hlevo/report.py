@@ -635,22 +635,26 @@ def write_report(path: str | Path, weights=None, base: str | Path | None | bool 
     table, _ = pick_table(run, weights, designs)
     sims = {d.label: d.simulation for d in designs}
     marks = {d.label: d.row for d in designs}
-    if run.has_archive:
-        plots.save(plots.pareto_figure(exp, run.evaluations, front, picks=marks), run.path,
-                   "pareto")
-    plots.save(plots.profiles_figure(exp, sims), run.path, "profiles")
-    plots.save(plots.front_metrics_figure(exp, front, marks), run.path, "front_metrics")
-    along = front_designs(run)
-    bound = binding_along_front(run, along)
-    title = html.review_title(run, "Summary")
-    sections = summary_sections(run, designs, bound, base)
-    plots.save(plots.summary_figure(exp, front, marks, title, sections), run.path, "summary")
-    write_atomic(run.path / "summary.md", summary_text(title, sections))
-    out = run.path / "report.md"
-    write_atomic(out, _report_text(run, designs, bound, base, weights))
-    write_frame_csv(run.path / "picks.csv", table)
-    html.write_report_html(run, designs, along, table, bound,
-                           None if base is None else base_text(run, base, weights))
+    with plots.Drawing() as figures:  # drawn beside the rest
+        if run.has_archive:
+            evaluations = run.evaluations
+            figures.save(run.path, "pareto",
+                         lambda: plots.pareto_figure(exp, evaluations, front, picks=marks))
+        figures.save(run.path, "profiles", lambda: plots.profiles_figure(exp, sims))
+        figures.save(run.path, "front_metrics",
+                     lambda: plots.front_metrics_figure(exp, front, marks))
+        along = front_designs(run)
+        bound = binding_along_front(run, along)
+        title = html.review_title(run, "Summary")
+        sections = summary_sections(run, designs, bound, base)
+        figures.save(run.path, "summary",
+                     lambda: plots.summary_figure(exp, front, marks, title, sections))
+        write_atomic(run.path / "summary.md", summary_text(title, sections))
+        out = run.path / "report.md"
+        write_atomic(out, _report_text(run, designs, bound, base, weights))
+        write_frame_csv(run.path / "picks.csv", table)
+        html.write_report_html(run, designs, along, table, bound,
+                               None if base is None else base_text(run, base, weights))
     return out
 
 

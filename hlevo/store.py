@@ -300,26 +300,21 @@ def _strip_docstrings(tree: ast.AST) -> ast.AST:
 
 
 @cache
-def _module_digest(module: str) -> str:
-    """SHA-256 of a module's code: its syntax tree without docstrings, so that comments,
-    docstrings and layout do not count, and every change of what it computes does."""
-    tree = _strip_docstrings(ast.parse(_source(module)))
-    return hashlib.sha256(ast.dump(tree).encode()).hexdigest()
+def _parsed(module: str) -> tuple[frozenset[str], str]:
+    """A module's code, parsed once: the hlevo modules it imports anywhere in it (``from .
+    import x``, ``from .x import y``), and the SHA-256 of its syntax tree without
+    docstrings, so that comments, docstrings and layout do not count, and every change of
+    what it computes does."""
+    tree = ast.parse(_source(module))
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.level == 1:
+            found.update([node.module] if node.module else [a.name for a in node.names])
+    return frozenset(found), hashlib.sha256(ast.dump(_strip_docstrings(tree)).encode()).hexdigest()
 
 
 def _source(module: str) -> str:
     return Path(importlib.util.find_spec(f"hlevo.{module}").origin).read_text(encoding="utf-8")
-
-
-@cache
-def _imports(module: str) -> frozenset[str]:
-    """The hlevo modules that ``module`` imports anywhere in its code (``from . import x``,
-    ``from .x import y``)."""
-    found = set()
-    for node in ast.walk(ast.parse(_source(module))):
-        if isinstance(node, ast.ImportFrom) and node.level == 1:
-            found.update([node.module] if node.module else [a.name for a in node.names])
-    return frozenset(found)
 
 
 @cache
@@ -331,7 +326,7 @@ def stage_modules(stage: str) -> tuple[str, ...]:
         module = todo.pop()
         if module not in seen:
             seen.add(module)
-            todo.extend(_imports(module))
+            todo.extend(_parsed(module)[0])
     return tuple(sorted(seen))
 
 
@@ -339,7 +334,7 @@ def stage_modules(stage: str) -> tuple[str, ...]:
 def code_version(stage: str) -> str:
     """A short hash of the code that computes ``stage``'s results (:func:`stage_modules`
     and the version of the package it relies on): it changes whenever those results could."""
-    parts = [_module_digest(m) for m in stage_modules(stage)]
+    parts = [_parsed(m)[1] for m in stage_modules(stage)]
     for name in _STAGE_CODE[stage][1]:
         try:
             parts.append(f"{name} {metadata.version(name)}")

@@ -223,3 +223,21 @@ def test_force_replaces_an_interrupted_run(gz, tmp_path, capsys):
                  "--quiet"]) == 2
     assert "is not a run folder (no run.json or checkpoint.pkl): not clearing it" in (
         capsys.readouterr().err)
+
+
+@pytest.mark.parametrize("report", [True, False])
+def test_the_pareto_figure_is_drawn_once(gz, tmp_path, monkeypatch, report):
+    """``hlevo.run`` draws it once: with the report's picks marked, or without a report as
+    the explorer's own."""
+    log = tmp_path / "drawn.txt"  # (the report draws in child processes: a file sees it)
+    original = explore.plots.pareto_figure
+
+    def counted(*args, **kwargs):
+        with log.open("a") as f:
+            f.write(f"{kwargs.get('picks') is not None}\n")
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(explore.plots, "pareto_figure", counted)
+    hlevo.run(small(gz, population=16, generations=3), tmp_path / "run", report=report)
+    assert log.read_text().split() == [str(report)]
+    assert (tmp_path / "run" / "pareto.png").stat().st_size > 0

@@ -181,6 +181,32 @@ def test_report_figures_are_written(tiny):
         assert (tiny.path / f"{name}.png").stat().st_size > 10_000
 
 
+def test_figures_drawn_beside_the_report_are_the_ones_drawn_here(tmp_path, capfd):
+    """A figure drawn in a child process is the one drawn in this process, pixel for pixel;
+    one that fails is named, after every other figure has been written."""
+
+    def make():
+        fig, ax = matplotlib.pyplot.subplots()
+        ax.plot([0, 1, 4], [2, 3, 1], "o-")
+        return fig
+
+    def broken():
+        raise ValueError("no such column")
+
+    plots.save(make(), tmp_path, "here")
+    with pytest.raises(RuntimeError, match="drawing the figure broken failed"):
+        with plots.Drawing() as figures:
+            figures.save(tmp_path, "beside", make)
+            figures.save(tmp_path, "broken", broken)
+            figures.save(tmp_path, "after", make)
+    here = matplotlib.pyplot.imread(tmp_path / "here.png")
+    for name in ("beside", "after"):
+        assert np.array_equal(matplotlib.pyplot.imread(tmp_path / f"{name}.png"), here)
+        assert (tmp_path / f"{name}.svg").stat().st_size > 1_000
+    assert not (tmp_path / "broken.png").exists()
+    assert "ValueError: no such column" in capfd.readouterr().err
+
+
 def test_report_numbers_match_simulate(gz, tmp_path):
     run = run_explorer(small(gz, population=40, generations=10), tmp_path / "run")
     table, designs = pick_table(run)

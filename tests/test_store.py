@@ -140,12 +140,12 @@ def test_the_code_version_covers_every_module_a_stage_imports(monkeypatch):
     sources = {"explore": "from .edge import x\n", "edge": "def f():\n    from . import extra\n",
                "extra": "import numpy\n"}
     monkeypatch.setattr(store, "_source", sources.__getitem__)
-    store._imports.cache_clear()
+    store._parsed.cache_clear()
     store.stage_modules.cache_clear()
     try:
         assert store.stage_modules("explorer") == ("edge", "explore", "extra")
     finally:
-        store._imports.cache_clear()
+        store._parsed.cache_clear()
         store.stage_modules.cache_clear()
 
 
