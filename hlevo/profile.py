@@ -38,7 +38,7 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 from scipy.interpolate import BSpline
 
 from . import model
@@ -313,12 +313,14 @@ def _blend(U, left, right, w, share):
             share[b, j] = min(max(x, 0.0), 1.0)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def _arc_shares(X, zone_start, zone_steps, zone_arcs, share):
     """Fill ``share`` (designs, propelled steps) from the arcs' genes of ``X`` (start,
     length, current per arc, zone by zone, each clipped to [0, 1]): an arc covers the
     steps ``[floor(start n), first + ceil(length (n - first)))`` of its zone's ``n``."""
-    for b in prange(X.shape[0]):
+    # one thread: 0.29 against 0.19 ms for a population of 300 on Geneva-Zurich (0.04 s of
+    # a run's 400 generations), where a parallel loop added 0.45 s to compiling it
+    for b in range(X.shape[0]):
         share[b, :] = 0.0
         col = 0
         for z in range(zone_start.shape[0]):
