@@ -207,6 +207,18 @@ def test_figures_drawn_beside_the_report_are_the_ones_drawn_here(tmp_path, capfd
     assert "ValueError: no such column" in capfd.readouterr().err
 
 
+def test_figures_are_drawn_at_once_where_the_system_cannot_fork(tmp_path, monkeypatch):
+    def broken():
+        raise ValueError("no such column")
+
+    monkeypatch.setattr(plots.Drawing, "_fork", None)
+    with plots.Drawing() as figures:
+        figures.save(tmp_path, "here", lambda: matplotlib.pyplot.subplots()[0])
+        assert (tmp_path / "here.png").stat().st_size > 0  # before the block ends
+        with pytest.raises(ValueError, match="no such column"):  # raised where it happens
+            figures.save(tmp_path, "broken", broken)
+
+
 def test_report_numbers_match_simulate(gz, tmp_path):
     run = run_explorer(small(gz, population=40, generations=10), tmp_path / "run")
     table, designs = pick_table(run)
