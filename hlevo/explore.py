@@ -278,8 +278,8 @@ def evaluations_frame(state: State) -> pd.DataFrame:
     nsga_genes, edge_genes = problem.space.names[:-1], problem.edge_space.names[:-1]
     columns = [*nsga_genes, *edge_genes, "n_parallel", *experiment.objectives.columns,
                *(f"g:{name}" for name in CONSTRAINTS)]
-    # one block of every column, filled in place: the edge stage's 82 genes are columns of
-    # all 120,000 rows, and frames concatenated and reordered copied them three times
+    # one block of every column, filled in place: the edge stage's genes (82 on Geneva-Zurich)
+    # are columns of every row, which frames concatenated and reordered copied three times
     n, n_nsga, n_edge = len(X) + len(edge.X), len(X), len(nsga_genes) + len(edge_genes)
     block = np.full((n, len(columns)), np.nan)
     block[:n_nsga, :len(nsga_genes)] = X[:, :-1]
