@@ -10,7 +10,8 @@ genes drawn as the edge stage samples them, taken into the edge family, at the m
 the pack's bounds; the first feasible one):
 
 1. the forward-difference gradient, as the edge stage evaluates it (all threads);
-2. the design alone (its primal pass: one design, one thread's worth);
+2. the design alone (its primal pass: one design in one kernel call, with the Python
+   around the call, as the edge stage evaluates a line-search point);
 3. the tangent updates alone, on one thread: per step, each of ``n_state`` state tangents
    from two others and each of ``n_acc`` result tangents by one multiply-add, all of them
    vectors over the genes, with made-up coefficients. This leaves out the partial
