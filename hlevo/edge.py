@@ -45,7 +45,7 @@ from threadpoolctl import threadpool_limits
 
 from .nsga import violation
 
-__all__ = ["EdgeSolve", "Evaluations", "polish", "search_edge"]
+__all__ = ["EdgeSolve", "Evaluations", "Gradient", "polish", "search_edge"]
 
 #: NSGA-II's designs at Np, Np + 1, ... that start a solve at Np.
 NEAR = 2
@@ -94,6 +94,9 @@ class Evaluations:
 
 #: Design vectors (designs, genes + Np) -> their evaluations with margins, one kernel call.
 Evaluator = Callable[[np.ndarray], Evaluations]
+#: A design vector and objective k -> the derivatives by its genes of F[k] (genes,) and of
+#: its margins (genes, margins).
+Gradient = Callable[[np.ndarray, int], tuple[np.ndarray, np.ndarray]]
 
 
 @dataclass(frozen=True)
@@ -141,15 +144,16 @@ def _best(e: Evaluations, k: int) -> float | None:
     return float(e.F[ok, k].min()) if ok.any() else None
 
 
-def polish(evaluator: Evaluator, x0: np.ndarray, k: int, iterations: int
-           ) -> tuple[Evaluations, int]:
+def polish(evaluator: Evaluator, x0: np.ndarray, k: int, iterations: int,
+           gradient: Gradient | None = None) -> tuple[Evaluations, int]:
     """SLSQP from the design vector ``x0`` (genes in [0, 1], Np last and fixed): minimise
     objective ``k`` with every margin at least :data:`MARGIN_TOL`. From an infeasible
     ``x0`` it first seeks a feasible design alone (the objective left out, at most
     :data:`RESTORE` iterations, and no more than ``iterations``; where SLSQP stops short of
     them without one, once more asking :data:`RESTORE_TOL`) and ends there if it finds
-    none. Returns every design it
-    evaluated (not its difference steps) and the iterations it took."""
+    none. ``gradient``: the derivatives (default: forward differences of ``evaluator``, one
+    kernel call of every gene's step). Returns every design it evaluated (not its
+    difference steps) and the iterations it took."""
     n_parallel = x0[-1]
     seen: list[Evaluations] = []
     last: dict[bytes, Evaluations] = {}
@@ -166,13 +170,17 @@ def polish(evaluator: Evaluator, x0: np.ndarray, k: int, iterations: int
             seen.append(last[key])
         return last[key]
 
-    def grad(u):  # forward differences, every gene in one kernel call
+    def grad(u):
         key = u.tobytes()
         if key not in grads:
-            step = np.where(u + STEP <= 1.0, STEP, -STEP)
-            e, base = evaluator(full(u + np.diag(step))), at(u)
             grads.clear()
-            grads[key] = ((e.F[:, k] - base.F[0, k]) / step, (e.M - base.M[0]) / step[:, None])
+            if gradient is not None:
+                grads[key] = gradient(full(u[None])[0], k)
+            else:  # forward differences, every gene in one kernel call
+                step = np.where(u + STEP <= 1.0, STEP, -STEP)
+                e, base = evaluator(full(u + np.diag(step))), at(u)
+                grads[key] = ((e.F[:, k] - base.F[0, k]) / step,
+                              (e.M - base.M[0]) / step[:, None])
         return grads[key]
 
     def slsqp(u, objective, gradient, maxiter, tol):
@@ -211,14 +219,14 @@ def search_edge(evaluator: Evaluator, into_family: Callable[[np.ndarray, int], n
                 archive: Evaluations, k: int, n_parallel_min: int, n_parallel_max: int,
                 packs: int, iterations: int, stop: Callable[[], bool] = lambda: False,
                 on_solve: Callable[[EdgeSolve], None] | None = None,
-                sample: Callable[[int], Evaluations] | None = None, sampled: int = 0
-                ) -> list[EdgeSolve] | None:
+                sample: Callable[[int], Evaluations] | None = None, sampled: int = 0,
+                gradient: Gradient | None = None) -> list[EdgeSolve] | None:
     """The edge stage over NSGA-II's evaluations ``archive``, for objective ``k``
     (minimised, as pymoo minimises). ``evaluator`` takes design vectors of the stage's
     family; ``into_family(X, n)`` turns NSGA-II's design vectors into them at Np ``n``.
     ``sample(n)``: designs of NSGA-II's family at Np ``n``, evaluated; the ``sampled`` best
-    of them start solves too. Returns the solves in order, or None when ``stop()`` said so
-    between two of them."""
+    of them start solves too; ``gradient``: as :func:`polish` takes it. Returns the solves
+    in order, or None when ``stop()`` said so between two of them."""
     ok = archive.feasible
     if not ok.any() or packs == 0:
         return []
@@ -243,7 +251,7 @@ def search_edge(evaluator: Evaluator, into_family: Callable[[np.ndarray, int], n
         starts[:, -1] = n
         parts, its = [], 0
         for x0 in starts:
-            e, nit = polish(evaluator, x0, k, iterations)
+            e, nit = polish(evaluator, x0, k, iterations, gradient)
             parts.append(e)
             its += nit
         e = Evaluations.join(parts)

@@ -25,7 +25,7 @@ from pymoo.core.sampling import Sampling
 from . import plots, store
 from .config import Experiment
 from .dominance import front_indices
-from .edge import EdgeSolve, Evaluations, search_edge
+from .edge import STEP, EdgeSolve, Evaluations, search_edge
 from .model import Evaluation
 from .nsga import ArrayNSGA2
 from .profile import BlendSpace, design_space
@@ -35,6 +35,11 @@ from .schema import ConfigError
 
 __all__ = ["CapsuleProblem", "EdgeProgress", "ProfileSampling", "Progress", "State", "WholeNp",
            "explore", "explorer_run", "make_algorithm", "run_edge", "run_explorer"]
+
+
+#: The genes' step of the central differences through the metrics' algebra that turn the
+#: kernel's derivatives into those of F and the margins (:meth:`CapsuleProblem.edge_gradient`).
+LINEAR_STEP = 1e-6
 
 
 class CapsuleProblem(Problem):
@@ -66,6 +71,17 @@ class CapsuleProblem(Problem):
         return Evaluations(X, self.experiment.objectives.F(result.metrics),
                            constraint_matrix(self.experiment, result.violations),
                            margin_matrix(self.experiment, result.metrics))
+
+    def edge_gradient(self, x, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """The derivatives by the genes of the edge stage's design vector ``x`` of its
+        objective ``k`` (genes,) and its margins (genes, margins), by forward mode in one
+        kernel pass (:meth:`BlendSpace.linearised`); from below for the genes within
+        :data:`hlevo.edge.STEP` of 1, as the forward differences it replaces take them."""
+        m = self.edge_space.linearised(x, LINEAR_STEP, x[:-1] + STEP > 1.0)
+        F, M = self.experiment.objectives.F(m), margin_matrix(self.experiment, m)
+        n = len(F) // 2
+        return ((F[:n, k] - F[n:, k]) / (2 * LINEAR_STEP),
+                (M[:n] - M[n:]) / (2 * LINEAR_STEP))
 
     def sample_at(self, n_parallel: int) -> Evaluations:
         """``search.edge_samples`` designs of NSGA-II's family at Np ``n_parallel``
@@ -258,7 +274,8 @@ def run_edge(state: State, stop: Callable[[], bool] = lambda: False,
         solves = search_edge(problem.edge_evaluations, problem.into_edge_space,
                              Evaluations(X, F, G), k, experiment.pack.n_parallel_min,
                              experiment.pack.n_parallel_max, s.edge_packs, s.edge_iterations,
-                             stop, report, problem.sample_at, s.edge_starts)
+                             stop, report, problem.sample_at, s.edge_starts,
+                             problem.edge_gradient)
         if solves is None:
             return
     if solves:

@@ -1,6 +1,6 @@
 """Numba forward model of one capsule trip (docs/model.md). Private to hlevo: use hlevo.model.
 
-Two entry points on the same step loop :func:`simulate_block`:
+Two entry points on the same step loop :func:`simulate_block`, and its derivatives:
 
 * batch mode, :func:`batch`: a population (one row of per-step accelerations each) ->
   raw results and constraint violations, parallel over blocks of designs; the rows may be
@@ -8,7 +8,9 @@ Two entry points on the same step loop :func:`simulate_block`:
   current stays at a given share of I_max (and within the cut-off voltage and the
   propulsion's ratings), from the state the step starts in; or a share of the way from the
   lower bound to it (the edge stage's profiles); or the shares that give a design back;
-* profile mode, :func:`simulate_block` on one design with a trace array -> per-step arrays.
+* profile mode, :func:`simulate_block` on one design with a trace array -> per-step arrays;
+* tangent mode, :func:`blend_tangents`: one design of BLEND shares, its raw results and
+  their derivatives by its genes, by forward mode (the edge stage's gradients).
 
 Nothing here returns NaN or inf: a capsule that stops, or a power demand beyond what the
 cell can deliver, gives finite values and a positive violation amount.
@@ -151,18 +153,24 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
     moving = np.ones(n_des, dtype=np.bool_)
     voc_worst = 0.0
     w_top = np.full(n_des, -1.0)  # the last decoded step's u - v at the limit (-1: none)
-    raw[:, :, :] = 0.0
-    viol[:, :, :] = 0.0
-    if not decode:  # (decoded: set as the first step is)
-        raw[:, 0, _PEAK_A] = accel[:, 0]
-    raw[:, 0, _STEPS] = n_steps
-    raw[:, :, _MIN_V] = ocv_V(soc_start, ocv_soc, ocv_v, ocv_slope, seg[0, 0])[0]  # at rest
-    raw[:, :, _PEAK_T] = t_start if thermal else np.nan
+    v_rest = ocv_V(soc_start, ocv_soc, ocv_v, ocv_slope, seg[0, 0])[0]
+    for b in range(n_des):  # (loops: a slice assignment compiles its error messages, seconds)
+        for s in range(n_scen):
+            for k in range(raw.shape[2]):
+                raw[b, s, k] = 0.0
+            for k in range(viol.shape[2]):
+                viol[b, s, k] = 0.0
+            raw[b, s, _MIN_V] = v_rest  # at rest
+            raw[b, s, _PEAK_T] = t_start if thermal else np.nan
+        raw[b, 0, _STEPS] = n_steps
+        if not decode:  # (decoded: set as the first step is)
+            raw[b, 0, _PEAK_A] = accel[b, 0]
     for j in range(n_steps):
         braking = j >= n_prop
         if j == n_prop:  # braking zone: uniform deceleration from v_q to rest
             for b in range(n_des):
-                raw[b, :, _SOC_CRUISE] = soc[:, b]
+                for s in range(n_scen):
+                    raw[b, s, _SOC_CRUISE] = soc[s, b]
                 a_brake[b] = -v_prev[b] * v_prev[b] / (2.0 * (n_steps - n_prop) * dx)
         for b in range(n_des):
             if not moving[b]:
@@ -375,3 +383,314 @@ def _largest_accel(lo, hi, share, v, voc, mass, dx, half_rho_s_cd, inv_eta_cells
         a = max(lo, a - back)
         back *= 2.0
     return lo, w
+
+
+# Forward-mode derivatives of the BLEND pass: the edge stage's gradients.
+#
+# The edge stage's gradient method needs every result of a design of the edge family
+# (hlevo.profile.BlendSpace) differentiated by each of its genes. Forward differences
+# simulate the design once per gene; blend_tangents simulates it once and carries, next to
+# each state of the step loop (speed, each cell's SoC and temperature), its derivative by
+# every gene: a vector over the genes, updated by the chain rule of the step's equations
+# (docs/model.md), several genes per instruction. Its values are simulate_block's in BLEND
+# mode, the same operations on the same numbers: the same bits (tests/test_tangent.py).
+#
+# The derivatives are those of the side of a kink the design is on (a step's limit changing
+# from the traction power to the thrust or the zone's bound, the OCV table's next segment),
+# as a forward difference with a small step sees them. The root w of the power's cubic is
+# differentiated implicitly: dw = (dp_max - dP/dv dv) / P'(w). A peak that several steps
+# tie for (the current held at its limit) has, as a forward difference sees it, the largest
+# of their derivatives, and a difference stepping down the smallest.
+
+_N_RAW = len(RAW)
+#: Relative distance within which a step's value ties with the peak so far: rounding, as
+#: where the decoded steps hold the current at its limit.
+TIE = 1e-12
+#: The peaks (maxima over the steps) and the minimum among the results.
+_MAXIMA = (_PEAK_V, _PEAK_A, _PEAK_P, _PEAK_F, _PEAK_I, _PEAK_T)
+
+
+@njit(cache=True)
+def _versus(x, peak):
+    """2: ``x`` is a new maximum; 1: it ties with ``peak`` (:data:`TIE`); 0: below."""
+    if x > peak + TIE * abs(peak):
+        return 2.0
+    return 1.0 if x >= peak - TIE * abs(peak) else 0.0
+
+
+@njit(cache=True)
+def _merge(flag, d, high, low):
+    """A peak's derivatives ``(high, low)``, the largest and the smallest of the steps that
+    tie for it, after a step of derivative ``d`` that is a new peak (``flag`` 2), ties
+    with it (1) or not (0)."""
+    if flag == 2.0:
+        return d, d
+    if flag == 1.0:
+        return max(high, d), min(low, d)
+    return high, low
+
+
+@njit(cache=True)
+def _top_slopes(lo, hi, top, w, v, voc, mass, dx, half_rho_s_cd, inv_eta_cells, r_cell, i_max,
+                p_tr_max, f_max, v_cutoff):
+    """``(d top / d v, d top / d voc)`` of :func:`hlevo.kernel._largest_accel`'s ``top``
+    (share 1) and its power's root ``w``: zero where ``top`` is a zone's bound; the thrust
+    cap's slope where that binds; else the power cap's, ``w`` differentiated implicitly."""
+    if top >= hi or top <= lo:
+        return 0.0, 0.0
+    c = half_rho_s_cd
+    a_p = w * (2.0 * v + w) / (2.0 * dx)
+    a_f = (f_max * CURRENT_MARGIN - c * v * v) / (mass + 2.0 * c * dx)
+    if a_f < a_p:
+        return -2.0 * c * v / (mass + 2.0 * c * dx), 0.0
+    by_cutoff = (voc - v_cutoff) / r_cell < i_max
+    cur = ((voc - v_cutoff) / r_cell if by_cutoff else i_max) * CURRENT_MARGIN
+    dcur = CURRENT_MARGIN / r_cell if by_cutoff else 0.0
+    p_cell = (voc - r_cell * cur) * cur / inv_eta_cells
+    dp_max = 0.0
+    if p_cell <= p_tr_max * CURRENT_MARGIN:
+        dp_max = ((1.0 - r_cell * dcur) * cur + (voc - r_cell * cur) * dcur) / inv_eta_cells
+    k = 0.5 * mass / dx + c
+    q = 0.5 * mass * v * v / dx
+    dp_dw = (3.0 * k * w + 6.0 * k * v) * w + 3.0 * k * v * v - q
+    dp_dv = (3.0 * k * w + 6.0 * k * v - mass * v / dx) * w + 3.0 * c * v * v
+    if dp_dw <= 0.0:
+        return 0.0, 0.0
+    da_dw = (v + w) / dx
+    return da_dw * (-dp_dv / dp_dw) + w / dx, da_dw * dp_max / dp_dw
+
+
+
+@njit(cache=True)
+def _copy(src, dst):
+    """``dst[:] = src`` as a loop (a slice assignment compiles its shape checks' error
+    messages: seconds of compilation)."""
+    for g in range(src.shape[0]):
+        dst[g] = src[g]
+
+
+@njit(cache=True, nogil=True)
+def blend_tangents(u, down, left, right, wts, g0, n_cells, mass, n_steps, dx, v_max, v_mean_min,
+                   half_rho_s_cd, eta, r_cell, i_max, i_charge_max, capacity_As, soc_start,
+                   soc_min, ocv_soc, ocv_v, ocv_slope, time_limit, p_tr_max, f_max, v_cutoff,
+                   v_charge_max, heat_capacity, g_th, t_coolant, t_start, t_max, n_scen,
+                   eol_r_cell, eol_capacity_As, a_lo, a_hi, decode_v_cutoff, raw, draw, dres,
+                   dlow, tan, cell_tan, cells, seg):
+    """One design of BLEND shares of the genes ``u`` (step j's share
+    ``u[left[j]] (1 - wts[j]) + u[right[j]] wts[j]``, clipped to [0, 1]; ``down``: the
+    genes differentiated from below, at a tie for a peak): fills ``raw``
+    (scenarios, RAW) with its raw results, as :func:`hlevo.kernel.simulate_block` computes
+    them, and ``draw`` (genes, scenarios, RAW) with their derivatives by the genes
+    ``g0, g0 + 1, ...``, one row each (the kernel's parameters as
+    :func:`hlevo.kernel.batch` takes them; the limits are not checked here). ``raw`` and
+    the scratch arrays come in zeroed, from the caller (allocating or filling an array
+    here compiles its error messages: seconds of compilation): ``dres`` and ``dlow``
+    (scenarios, RAW, genes), ``tan`` (6, genes), ``cell_tan`` (2, scenarios, genes), ``cells`` (11,
+    scenarios), ``seg`` (scenarios,) integers."""
+    n_g, n_prop = draw.shape[0], a_lo.shape[0]
+    worst = n_scen - 1
+    thermal = heat_capacity > 0.0
+    c = half_rho_s_cd
+    inv_eta = 1.0 / eta
+    inv_eta_cells = 1.0 / (eta * n_cells)
+    r_worst = eol_r_cell if worst else r_cell
+    rs, inv_caps = (r_cell, eol_r_cell), (1.0 / capacity_As, 1.0 / eol_capacity_As)
+    last = ocv_soc.shape[0] - 1
+    # each cell's state and its step's quantities, and flags (1: a new peak)
+    soc, temp, vocs, slopes, cur, heat = cells[0], cells[1], cells[2], cells[3], cells[4], cells[5]
+    ci_voc, ci_p, new_i, new_vmin, new_t = cells[6], cells[7], cells[8], cells[9], cells[10]
+    # the derivatives by the chunk's genes: states, the step's quantities, results
+    dv, da, dab, dvn, ddt, dpc = tan[0], tan[1], tan[2], tan[3], tan[4], tan[5]
+    dsoc, dtemp = cell_tan[0], cell_tan[1]
+    v_rest = ocv_V(soc_start, ocv_soc, ocv_v, ocv_slope, last - 1)[0]
+    for s in range(n_scen):
+        soc[s], temp[s], seg[s] = soc_start, t_start, last - 1
+        raw[s, _MIN_V] = v_rest
+        raw[s, _PEAK_T] = t_start if thermal else np.nan
+    raw[0, _STEPS] = n_steps
+    vp, w_top, a_brake, moving = 0.0, -1.0, 0.0, True
+    for j in range(n_steps):
+        braking = j >= n_prop
+        if j == n_prop:  # braking zone: uniform deceleration from v_q to rest
+            for s in range(n_scen):
+                raw[s, _SOC_CRUISE] = soc[s]
+                _copy(dsoc[s], dres[s, _SOC_CRUISE])
+            a_brake = -vp * vp / (2.0 * (n_steps - n_prop) * dx)
+            for g in range(n_g):
+                dab[g] = (-vp / ((n_steps - n_prop) * dx)) * dv[g]
+        for s in range(n_scen):  # each cell's OCV at the step's start, and its slope
+            vocs[s], seg[s] = ocv_V(soc[s], ocv_soc, ocv_v, ocv_slope, seg[s])
+            slopes[s] = ocv_slope[seg[s]] if ocv_soc[0] < soc[s] < ocv_soc[last] else 0.0
+        if braking:
+            a = a_brake
+            v = max(step_speed_m_s(vp, a, dx), 0.0) if j < n_steps - 1 else 0.0
+            _copy(dab, da)
+        else:
+            lo, hi = a_lo[j], a_hi[j]
+            share = min(max(u[left[j]] * (1.0 - wts[j]) + u[right[j]] * wts[j], 0.0), 1.0)
+            a, t_v, t_voc, span = lo, 0.0, 0.0, 0.0
+            if hi > lo:
+                # the largest acceleration, also where the share is 0 (its derivative by
+                # the share is top - lo), without moving the kernel's guess there
+                top, w = _largest_accel(lo, hi, 1.0, vp, vocs[worst], mass, dx, c,
+                                        inv_eta_cells, r_worst, i_max, p_tr_max, f_max,
+                                        decode_v_cutoff, w_top)
+                if share > 0.0:
+                    w_top = w
+                    a = lo + min(share, 1.0) * (top - lo)
+                t_v, t_voc = _top_slopes(lo, hi, top, w, vp, vocs[worst], mass, dx, c,
+                                         inv_eta_cells, r_worst, i_max, p_tr_max, f_max,
+                                         decode_v_cutoff)
+                span = top - lo
+            # a = lo + share (top - lo): top moves with the speed and the worst cell's OCV
+            cv, cs = share * t_v, share * t_voc * slopes[worst]
+            for g in range(n_g):
+                da[g] = cv * dv[g] + cs * dsoc[worst, g]
+            if 0 <= left[j] - g0 < n_g:
+                da[left[j] - g0] += (1.0 - wts[j]) * span
+            if 0 <= right[j] - g0 < n_g:
+                da[right[j] - g0] += wts[j] * span
+            if j == 0:
+                raw[0, _PEAK_A] = a
+                _copy(da, dres[0, _PEAK_A])
+                _copy(da, dlow[0, _PEAK_A])
+            v = step_speed_m_s(vp, a, dx)
+        if v < 0.0 or vp + v <= 0.0:  # stops within the step, or never moves
+            moving = False
+            raw[0, _STEPS] = j
+            break
+        dt = step_time_s(vp, v, dx)
+        # v = sqrt(vp^2 + 2 a dx), dt = 2 dx / (vp + v)
+        cvp, cva = (vp / v, dx / v) if v > 0.0 else (0.0, 0.0)
+        cdt = -dt / (vp + v)
+        f_drag = drag_force_N(v, c)
+        if braking:
+            regen = -mass * a - f_drag
+            p_regen = eta * max(0.0, regen) * 0.5 * (vp + v)
+            # d p_regen = k_a d a + k_v d v + k_vp d vp
+            k_a = k_v = k_vp = 0.0
+            if regen > 0.0:
+                k_a, k_v = -eta * mass * 0.5 * (vp + v), eta * (-c * v * (vp + v) + 0.5 * regen)
+                k_vp = 0.5 * eta * regen
+            for g in range(n_g):
+                dvn[g] = cvp * dv[g] + cva * da[g]
+                ddt[g] = cdt * (dv[g] + dvn[g])
+                dpc[g] = k_a * da[g] + k_v * dvn[g] + k_vp * dv[g]
+                dres[0, _TIME, g] += ddt[g]
+                dres[0, _SUM_V, g] += dvn[g]
+        else:
+            f_tr = thrust_N(mass, a, v, c)
+            p_tr = f_tr * v
+            new_f, new_a = _versus(f_tr, raw[0, _PEAK_F]), _versus(a, raw[0, _PEAK_A])
+            new_v, new_p = _versus(v, raw[0, _PEAK_V]), _versus(p_tr, raw[0, _PEAK_P])
+            raw[0, _PEAK_F] = max(raw[0, _PEAK_F], f_tr)
+            raw[0, _E_OUT] += p_tr * inv_eta * dt
+            raw[0, _A2] += a * a
+            raw[0, _PEAK_A] = max(raw[0, _PEAK_A], a)
+            raw[0, _PEAK_V] = max(raw[0, _PEAK_V], v)
+            raw[0, _PEAK_P] = max(raw[0, _PEAK_P], p_tr)
+            for g in range(n_g):
+                dvn[g] = cvp * dv[g] + cva * da[g]
+                ddt[g] = cdt * (dv[g] + dvn[g])
+                df = mass * da[g] + 2.0 * c * v * dvn[g]
+                dp = df * v + f_tr * dvn[g]
+                dpc[g] = dp * inv_eta_cells
+                dres[0, _TIME, g] += ddt[g]
+                dres[0, _SUM_V, g] += dvn[g]
+                dres[0, _E_OUT, g] += inv_eta * (dp * dt + p_tr * ddt[g])
+                dres[0, _A2, g] += 2.0 * a * da[g]
+                dres[0, _PEAK_F, g], dlow[0, _PEAK_F, g] = _merge(
+                    new_f, df, dres[0, _PEAK_F, g], dlow[0, _PEAK_F, g])
+                dres[0, _PEAK_A, g], dlow[0, _PEAK_A, g] = _merge(
+                    new_a, da[g], dres[0, _PEAK_A, g], dlow[0, _PEAK_A, g])
+                dres[0, _PEAK_V, g], dlow[0, _PEAK_V, g] = _merge(
+                    new_v, dvn[g], dres[0, _PEAK_V, g], dlow[0, _PEAK_V, g])
+                dres[0, _PEAK_P, g], dlow[0, _PEAK_P, g] = _merge(
+                    new_p, dp, dres[0, _PEAK_P, g], dlow[0, _PEAK_P, g])
+        raw[0, _TIME] += dt
+        raw[0, _SUM_V] += v
+        for s in range(n_scen):
+            r, voc = rs[s], vocs[s]
+            ci_voc[s], ci_p[s] = 0.0, 0.0  # d i = ci_voc d voc + ci_p d p_cell
+            if braking:  # regenerative charging, up to i_charge_max and v_charge_max
+                p_cap = p_regen / (n_cells * voc)
+                lim = regen_current_limit_A(voc, r, v_charge_max)
+                i = -min(min(i_charge_max, p_cap), lim)
+                if p_cap <= i_charge_max and p_cap <= lim:
+                    ci_voc[s], ci_p[s] = p_cap / voc, -1.0 / (n_cells * voc)
+                elif lim < i_charge_max and 0.0 < lim < p_cap:
+                    ci_voc[s] = 1.0 / r
+                raw[s, _E_IN] -= n_cells * (voc - r * i) * i * dt
+            else:
+                p_cell = p_tr * inv_eta_cells
+                i, radicand = cell_current_A(voc, r, p_cell)
+                if radicand < 0.0:
+                    ci_voc[s] = 0.5 / r
+                elif radicand > 0.0:  # i = 2 p / (voc + S), S = sqrt(voc^2 - 4 r p)
+                    root = math.sqrt(radicand)
+                    den = voc + root
+                    ci_voc[s] = -2.0 * p_cell * (1.0 + voc / root) / (den * den)
+                    ci_p[s] = (2.0 * den + 4.0 * r * p_cell / root) / (den * den)
+                new_vmin[s] = _versus(r * i - voc, -raw[s, _MIN_V])
+                new_i[s] = _versus(i, raw[s, _PEAK_I])
+                raw[s, _MIN_V] = min(raw[s, _MIN_V], voc - r * i)
+                raw[s, _PEAK_I] = max(raw[s, _PEAK_I], i)
+            cur[s] = i
+            soc[s] -= i * dt * inv_caps[s]
+            if thermal:
+                heat[s] = (i * i * r - g_th * (temp[s] - t_coolant)) / heat_capacity
+                temp[s] = cell_temperature_C(temp[s], i, r, dt, g_th, t_coolant, heat_capacity)
+                new_t[s] = _versus(temp[s], raw[s, _PEAK_T])
+                raw[s, _PEAK_T] = max(raw[s, _PEAK_T], temp[s])
+        for s in range(n_scen):
+            r, voc, i, sl = rs[s], vocs[s], cur[s], slopes[s]
+            cvo, cp, inv_cap = ci_voc[s], ci_p[s], inv_caps[s]
+            keep_t = 1.0 - dt * g_th / heat_capacity if thermal else 0.0
+            heat_i = 2.0 * dt * i * r / heat_capacity if thermal else 0.0
+            for g in range(n_g):
+                dvo = sl * dsoc[s, g]
+                di = cvo * dvo + cp * dpc[g]
+                if braking:
+                    dres[s, _E_IN, g] -= n_cells * ((dvo - r * di) * i * dt
+                                                    + (voc - r * i) * (di * dt + i * ddt[g]))
+                else:
+                    dres[s, _MIN_V, g], dlow[s, _MIN_V, g] = _merge(
+                        new_vmin[s], dvo - r * di, dres[s, _MIN_V, g], dlow[s, _MIN_V, g])
+                    dres[s, _PEAK_I, g], dlow[s, _PEAK_I, g] = _merge(
+                        new_i[s], di, dres[s, _PEAK_I, g], dlow[s, _PEAK_I, g])
+                dsoc[s, g] -= (di * dt + i * ddt[g]) * inv_cap
+                if thermal:
+                    dtemp[s, g] = keep_t * dtemp[s, g] + ddt[g] * heat[s] + heat_i * di
+                    dres[s, _PEAK_T, g], dlow[s, _PEAK_T, g] = _merge(
+                        new_t[s], dtemp[s, g], dres[s, _PEAK_T, g], dlow[s, _PEAK_T, g])
+        _copy(dvn, dv)
+        vp = v
+    # at a tie, a peak's derivative as a forward difference sees it: the largest of the
+    # tied steps' (the smallest for the minimum), or the other one for the genes ``down``
+    # (a difference that steps down, as at a gene's upper bound)
+    for s in range(n_scen):
+        for g in range(n_g):
+            for k in _MAXIMA:
+                if down[g0 + g]:
+                    dres[s, k, g] = dlow[s, k, g]
+            if not down[g0 + g]:
+                dres[s, _MIN_V, g] = dlow[s, _MIN_V, g]
+    # the results at the end, as the kernel finishes them
+    a2 = math.sqrt(raw[0, _A2])
+    if a2 > 0.0:
+        for g in range(n_g):
+            dres[0, _A2, g] /= 2.0 * a2
+    raw[0, _A2] = a2
+    raw[0, _ARRIVED] = 1.0 if moving else 0.0
+    for s in range(n_scen):
+        for k in _KINEMATIC:
+            raw[s, k] = raw[0, k]
+            _copy(dres[0, k], dres[s, k])
+        if raw[s, _STEPS] <= n_prop:  # stopped before braking
+            raw[s, _SOC_CRUISE] = soc[s]
+            _copy(dsoc[s], dres[s, _SOC_CRUISE])
+        raw[s, _SOC_FINAL] = soc[s]
+        _copy(dsoc[s], dres[s, _SOC_FINAL])
+        for k in range(_N_RAW):
+            for g in range(n_g):
+                draw[g, s, k] = dres[s, k, g]

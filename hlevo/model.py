@@ -10,8 +10,11 @@ optionally Ns; by default Ns comes from the pack voltage target).
 
 from __future__ import annotations
 
+import functools
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 import pandas as pd
 
@@ -21,8 +24,8 @@ from .quantities import CELL_STATE
 from .schema import UserError
 
 __all__ = ["METRICS", "NEVER_ARRIVES_S", "Evaluation", "Simulation",
-           "blend_shares", "current_limited_accel", "evaluate", "evaluate_shares",
-           "kernel_params", "simulate"]
+           "blend_linearised", "blend_shares", "current_limited_accel", "evaluate",
+           "evaluate_shares", "kernel_params", "simulate"]
 
 #: Travel time [s] reported for a capsule that never reaches the end of the route.
 NEVER_ARRIVES_S = 1e12
@@ -251,6 +254,82 @@ def _batch(experiment, accel, n_series, n_parallel, n_cells, mass, share, mode) 
     kernel.batch(accel, n_cells, mass, *params, raw, viol, share, lo, hi, mode,
                  _decode_v_cutoff(experiment, params))
     return _finish(experiment, raw, viol, n_series, n_parallel)
+
+
+@functools.cache
+def _threads() -> ThreadPoolExecutor:
+    """Threads for :func:`blend_linearised`'s chunks (its kernel releases the GIL)."""
+    return ThreadPoolExecutor(max(1, numba.get_num_threads()))
+
+
+def blend_linearised(experiment: Experiment, genes, knots, n_parallel, step: float,
+                     down=None, n_series=None) -> dict[str, np.ndarray]:
+    """One design of BLEND shares (:func:`evaluate_shares`), its metrics linearised in its
+    genes by forward mode (:func:`hlevo.kernel.blend_tangents`): one kernel pass, not one a gene.
+
+    Parameters
+    ----------
+    genes : (genes,) the design's genes, clipped to [0, 1].
+    knots : ``(left, right, weight)``, one entry per propelled step: step j's share is
+        ``genes[left[j]] (1 - weight[j]) + genes[right[j]] weight[j]``, clipped to [0, 1]
+        (:class:`hlevo.profile.BlendSpace`).
+    n_parallel, n_series : the pack size.
+    step : the genes' step of the difference below.
+    down : (genes,) booleans, the genes differentiated from below (default: those at 1):
+        where a result is the largest (or smallest) of several steps that tie with it (as
+        where the decoded current is at its limit), its derivative by a gene is the
+        largest of theirs (the smallest for the minimum cell voltage) from above, as a
+        forward difference sees it, and the other one from below.
+
+    Returns the metrics (as :func:`evaluate` gives them) of 2 x genes designs: in row ``g``
+    the kernel's raw results moved by ``+step`` times their derivative by gene ``g``, in
+    row ``genes + g`` by ``-step``. The difference of the two halves over ``2 step`` is
+    every metric's derivative by every gene: exact in the kernel, a central difference in
+    the metrics' own algebra (ratios and sums of the results: error O(step^2)).
+    """
+    u = np.clip(np.asarray(genes, dtype=float), 0.0, 1.0)
+    left, right, weight = (np.ascontiguousarray(k) for k in knots)
+    n_prop = experiment.route.n_propelled
+    if u.ndim != 1 or not np.all(np.isfinite(u)):
+        raise UserError(f"genes must be one finite vector, got shape {u.shape}")
+    if any(len(k) != n_prop for k in (left, right, weight)) or len(u) == 0 or (
+            min(left.min(), right.min()) < 0 or max(left.max(), right.max()) >= len(u)):
+        raise UserError(f"knots must give each of {experiment.route.name}'s {n_prop} "
+                         f"propelled steps two of the {len(u)} genes")
+    n_series, n_parallel, n_cells, mass = _pack(experiment, 1, n_parallel, n_series)
+    down = u >= 1.0 if down is None else np.broadcast_to(np.asarray(down, dtype=bool), u.shape)
+    raw, draw = _blend_tangents(experiment, u, np.ascontiguousarray(down),
+                                (left, right, weight), n_cells[0], mass[0])
+    moved = np.concatenate([raw + step * draw, raw - step * draw])
+    n = len(moved)
+    return _metrics(experiment, moved, np.repeat(n_series, n), np.repeat(n_parallel, n))
+
+
+def _blend_tangents(experiment, u, down, knots, n_cells, mass
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """The raw results (scenarios, RAW) of one design of BLEND shares of validated genes
+    ``u``, and their derivatives (genes, scenarios, RAW): the genes in a chunk a thread,
+    each chunk one simulation (:func:`hlevo.kernel.blend_tangents`)."""
+    params = kernel_params(experiment)
+    n_scen, n_raw = params.n_scenarios, len(kernel.RAW)
+    raw = np.zeros((n_scen, n_raw))
+    draw = np.empty((len(u), n_scen, n_raw))
+    bounds = experiment.route.accel_bounds_m_s2()
+    v_cut = _decode_v_cutoff(experiment, params)
+    left, right, weight = knots
+    knots = left.astype(np.int64), right.astype(np.int64), weight.astype(float)
+
+    def chunk(genes: range):
+        n = len(genes)
+        out = raw if genes.start == 0 else np.zeros_like(raw)
+        scratch = (np.zeros((n_scen, n_raw, n)), np.zeros((n_scen, n_raw, n)), np.zeros((6, n)),
+                   np.zeros((2, n_scen, n)), np.zeros((11, n_scen)), np.zeros(n_scen, np.int64))
+        kernel.blend_tangents(u, down, *knots, genes.start, n_cells, mass, *params, *bounds,
+                              v_cut, out, draw[genes.start:genes.stop], *scratch)
+
+    edges = np.linspace(0, len(u), min(len(u), numba.get_num_threads()) + 1).astype(int)
+    list(_threads().map(chunk, [range(a, b) for a, b in zip(edges[:-1], edges[1:])]))
+    return raw, draw
 
 
 def _decode_v_cutoff(experiment: Experiment, params: kernel.Params) -> float:

@@ -287,6 +287,15 @@ class BlendSpace(_KnotsPerZone):
         return model.evaluate_shares(self.experiment, self.shares(X), self.n_parallel(X),
                                      blend=True)
 
+    def linearised(self, x, step: float, down=None) -> dict[str, np.ndarray]:
+        """The metrics of the design vector ``x`` linearised in its genes
+        (:func:`hlevo.model.blend_linearised`): rows ``g`` and ``genes + g`` moved by
+        ``+step`` and ``-step`` along the derivative by gene ``g`` (from below for the
+        genes ``down``)."""
+        x = np.asarray(x, dtype=float)
+        return model.blend_linearised(self.experiment, x[:-1], self._interpolation,
+                                      self.n_parallel(x[None])[0], step, down)
+
     def genes_of(self, accel_m_s2, n_parallel) -> np.ndarray:
         """Design vectors of this family near given designs (designs, propelled steps) at
         ``n_parallel``: their shares (:func:`hlevo.model.blend_shares`), least squares on

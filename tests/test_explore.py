@@ -18,26 +18,32 @@ from hlevo.runs import load_run
 
 
 def test_population_is_evaluated_in_one_kernel_call(gz, monkeypatch):
-    calls = []
-    original = explore.CapsuleProblem.evaluate_designs
+    calls, gradients = [], []
+    problem = explore.CapsuleProblem
+    original, gradient = problem.evaluate_designs, problem.edge_gradient
 
     def counted(self, X, space=None):  # each a kernel call (hlevo.profile's evaluate)
         calls.append(len(X))
         return original(self, X, space)
 
+    def counted_gradient(self, x, k):  # each one pass of the tangent kernel
+        gradients.append(len(x))
+        return gradient(self, x, k)
+
     monkeypatch.setattr(explore.CapsuleProblem, "evaluate_designs", counted)
+    monkeypatch.setattr(explore.CapsuleProblem, "edge_gradient", counted_gradient)
     algorithm = explore.make_algorithm(small(gz))
     state = explore.State(algorithm, {})
     assert explore.explore(state)
     assert calls[:8] == [24] * 8  # NSGA-II's generations
     # the edge stage: per pack its sampled designs a population at a time, then its
-    # solves: a design, or the difference steps of all its genes at once
-    n_genes = state.algorithm.problem.edge_space.n_var - 1
+    # solves: a design at a time, and a gradient in one pass
     samples, rows = small(gz).search.edge_samples, small(gz).search.population_size
     batches = [min(rows, samples - i) for i in range(0, samples, rows)]  # 24, ..., 24, 4
-    assert len(calls) > 8 and set(calls[8:]) == {1, n_genes, *batches}
-    assert calls.count(batches[-1]) == len(state.edge)  # (4: neither 1 nor n_genes)
+    assert len(calls) > 8 and set(calls[8:]) == {1, *batches}
+    assert calls.count(batches[-1]) == len(state.edge)  # (4: not 1)
     assert calls.count(1) == len(state.edge_evaluations.X) == state.n_eval - 8 * 24
+    assert len(gradients) > 0 and set(gradients) == {state.algorithm.problem.edge_space.n_var}
     gen, X, F, G = state.arrays()
     assert np.all(X[:, -1] == np.round(X[:, -1]))  # whole Np throughout
     assert np.all((X[:, -1] >= 1) & (X[:, -1] <= gz.pack.n_parallel_max))
