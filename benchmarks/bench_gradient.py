@@ -1,21 +1,20 @@
-"""What an edge-stage gradient costs, and what one by forward mode would cost at least.
+"""What an edge-stage gradient costs: forward differences against forward mode.
 
     python benchmarks/bench_gradient.py [--experiment FILE]
 
-The edge stage's gradient is a forward difference of all the edge family's genes: one
-kernel call of genes + 1 designs (``CapsuleProblem.edge_evaluations``). Forward mode would
-simulate the design once and carry each state's and each result's derivative with respect
-to every gene through the step loop. This times, best of 20, on one edge design (NSGA-II
-genes drawn as the edge stage samples them, taken into the edge family, at the middle of
-the pack's bounds; the first feasible one):
+The edge stage's gradient of its objective and margins by all the edge family's genes, on
+one edge design (NSGA-II genes drawn as the edge stage samples them, taken into the edge
+family, at the middle of the pack's bounds; the first feasible one), best of 20:
 
-1. the forward-difference gradient, as the edge stage evaluates it (all threads);
-2. the design alone (its primal pass: one design in one kernel call, with the Python
-   around the call, as the edge stage evaluates a line-search point);
-3. the tangent updates alone, on one thread: per step, each of ``n_state`` state tangents
-   from two others and each of ``n_acc`` result tangents by one multiply-add, all of them
-   vectors over the genes, with made-up coefficients. This leaves out the partial
-   derivatives each step needs (about a second primal step), so it is a lower bound.
+1. forward differences, as the edge stage took them before forward mode: one kernel call
+   of genes + 1 designs (``CapsuleProblem.edge_evaluations``), all threads;
+2. forward mode, as the edge stage takes them (``CapsuleProblem.edge_gradient``): one
+   simulation per thread, each carrying its share of the genes' derivatives
+   (``hlevo.kernel.blend_tangents``), then the objective's and margins' derivatives from
+   the results' (central differences of the metrics' algebra);
+3. the tangent pass of 2 alone (``hlevo.model._blend_tangents``);
+4. the design alone (one design in one kernel call, with the Python around the call, as
+   the edge stage evaluates a line-search point).
 """
 
 import argparse
@@ -23,29 +22,13 @@ import time
 from pathlib import Path
 
 import numpy as np
-from numba import njit
 
 import hlevo
+from hlevo import model
+from hlevo.edge import STEP
 from hlevo.explore import CapsuleProblem, ProfileSampling
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-@njit(cache=True)
-def tangent_pass(coef, n_steps, n_genes, n_state, n_acc):
-    S, A = np.zeros((n_state, n_genes)), np.zeros((n_acc, n_genes))
-    tmp = np.empty(n_genes)
-    for j in range(n_steps):
-        c = coef[j % coef.shape[0]]
-        for s in range(n_state):
-            a, b, s2 = c[s], c[s + n_state], (s + 1) % n_state
-            for g in range(n_genes):
-                tmp[g] = a * S[s, g] + b * S[s2, g]
-            S[s] = tmp
-        for k in range(n_acc):
-            for g in range(n_genes):
-                A[k, g] += c[k] * S[k % n_state, g]
-    return A.sum()
 
 
 def best(f, repeat=20) -> float:
@@ -70,18 +53,24 @@ def main() -> None:
     feasible = problem.evaluate_designs(U, problem.edge_space).metrics["feasible"]
     u = U[np.argmax(feasible)][None]  # one that arrives: every step simulated
     n_genes, n_steps = u.shape[1] - 1, exp.route.n_steps
-    step = np.where(u[0, :-1] + 1e-6 <= 1.0, 1e-6, -1e-6)
+    step = np.where(u[0, :-1] + STEP <= 1.0, STEP, -STEP)
     perturbed = np.vstack([u, u + np.pad(np.diag(step), ((0, 0), (0, 1)))])
-    coef = np.random.default_rng(0).random((64, 40)) * 0.01
+    k = exp.objectives.at_fixed_pack
+    n_cells = float(exp.n_series * n_parallel)
+    mass = float(exp.capsule_mass_kg(np.array([n_cells]))[0])
+    genes, down = u[0, :-1], u[0, :-1] + STEP > 1.0
     print(f"{exp.route.name}, {n_steps} steps, {n_genes} genes, Np {n_parallel}")
     fd = best(lambda: problem.edge_evaluations(perturbed))
-    print(f"  forward difference ({len(perturbed)} designs, one kernel call)  {fd * 1e3:6.2f} ms")
+    print(f"  forward differences ({len(perturbed)} designs, one kernel call) {fd * 1e3:6.2f} ms")
+    fm = best(lambda: problem.edge_gradient(u[0], k))
+    print(f"  forward mode (edge_gradient)                       {fm * 1e3:6.2f} ms"
+          f"  ({fd / fm:.1f}x)")
+    tangents = best(lambda: model._blend_tangents(exp, genes, down,
+                                                  problem.edge_space._interpolation,
+                                                  n_cells, mass))
+    print(f"    of which the tangent pass                        {tangents * 1e3:6.2f} ms")
     alone = best(lambda: problem.edge_evaluations(u))
-    print(f"  the design alone                                  {alone * 1e3:6.2f} ms")
-    for n_state, n_acc in ((6, 14), (8, 20)):
-        t = best(lambda s=n_state, a=n_acc: tangent_pass(coef, n_steps, n_genes, s, a))
-        print(f"  tangent updates alone, {n_state} states and {n_acc} results    "
-              f"{t * 1e3:6.2f} ms")
+    print(f"  the design alone                                   {alone * 1e3:6.2f} ms")
 
 
 if __name__ == "__main__":

@@ -7,7 +7,9 @@ For each experiment (default: Geneva-Zurich, its own budget), after a short warm
 (compilation excluded): the search loop's wall time (run.json's ``wall_time_s``, NSGA-II's
 generations and the edge stage) with the batch kernel wrapped in a wall-clock timer: the
 one pass that decodes the genes into per-step accelerations and simulates the designs;
-the kernel's time in NSGA-II's generations and in the edge stage apart.
+and the edge stage's gradients, each one pass of the tangent kernel on its threads
+(``hlevo.model._blend_tangents``); the kernel's time in NSGA-II's generations and in the
+edge stage apart.
 The loop's ratio to the kernel's time for the same evaluations is its distance to the
 kernel's pace. No profiler runs: cProfile would slow the many small Python calls and
 overstate their share, not the kernel's.
@@ -34,7 +36,7 @@ from pymoo.operators.mutation.pm import PM
 from pymoo.optimize import minimize
 
 import hlevo
-from hlevo import explore, kernel
+from hlevo import explore, kernel, model
 from hlevo.dominance import front_indices
 from hlevo.explore import ProfileSampling, WholeNp, run_explorer
 from hlevo.model import kernel_params
@@ -54,29 +56,33 @@ def budget(exp, generations):
 
 def profile(exp, generations):
     """The explorer's loop with its kernel timed: (run, loop s, kernel s in NSGA-II's
-    generations and in the edge stage)."""
+    generations, in the edge stage's evaluations and in its gradients)."""
     run_explorer(budget(exp, 2), tempfile.mkdtemp())  # compile or load the cache
-    in_kernel = {"nsga2": 0.0, "edge": 0.0}
+    in_kernel = {"nsga2": 0.0, "edge": 0.0, "gradients": 0.0}
     stage = "nsga2"
-    batch, run_edge = kernel.batch, explore.run_edge
+    batch, run_edge, tangents = kernel.batch, explore.run_edge, model._blend_tangents
 
-    def timed(*args):
-        t0 = time.perf_counter()
-        try:
-            return batch(*args)
-        finally:
-            in_kernel[stage] += time.perf_counter() - t0
+    def timer(f, part=None):
+        def timed(*args):
+            t0 = time.perf_counter()
+            try:
+                return f(*args)
+            finally:
+                in_kernel[part or stage] += time.perf_counter() - t0
+        return timed
 
     def edge_stage(*args, **kwargs):
         nonlocal stage
         stage = "edge"
         return run_edge(*args, **kwargs)
 
-    kernel.batch, explore.run_edge = timed, edge_stage  # called through these modules
+    # called through these modules; the gradients' pass on its threads, as one call
+    kernel.batch, explore.run_edge = timer(batch), edge_stage
+    model._blend_tangents = timer(tangents, "gradients")
     try:
         run = run_explorer(budget(exp, generations), tempfile.mkdtemp())
     finally:
-        kernel.batch, explore.run_edge = batch, run_edge
+        kernel.batch, explore.run_edge, model._blend_tangents = batch, run_edge, tangents
     return run, run.info["wall_time_s"], in_kernel
 
 
@@ -145,9 +151,11 @@ def main():
         print(f"  NSGA-II's generations            {loop - seconds:7.2f} s  "
               f"{100 * (loop - seconds) / loop:5.1f} %  (kernel {by_stage['nsga2']:.2f} s)")
         if edge:
+            edge_kernel = by_stage["edge"] + by_stage["gradients"]
             print(f"  the edge stage                   {seconds:7.2f} s  "
-                  f"{100 * seconds / loop:5.1f} %  (kernel {by_stage['edge']:.2f} s; "
-                  f"{len(edge)} pack sizes, {sum(e['n_eval'] for e in edge):,} designs kept)")
+                  f"{100 * seconds / loop:5.1f} %  (kernel {edge_kernel:.2f} s, of which "
+                  f"gradients {by_stage['gradients']:.2f} s; {len(edge)} pack sizes, "
+                  f"{sum(e['n_eval'] for e in edge):,} designs kept)")
         print(f"  loop / kernel: {loop / in_kernel:.2f}x")
         if args.numpy:
             wall, F = numpy_alternative(exp, generations)

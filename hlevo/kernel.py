@@ -420,14 +420,15 @@ def _versus(x, peak):
 
 @njit(cache=True)
 def _merge(flag, d, high, low):
-    """A peak's derivatives ``(high, low)``, the largest and the smallest of the steps that
-    tie for it, after a step of derivative ``d`` that is a new peak (``flag`` 2), ties
-    with it (1) or not (0)."""
+    """A peak's derivatives ``high`` and ``low`` (genes,), the largest and the smallest of
+    the steps that tie for it, after a step of derivatives ``d`` that is a new peak
+    (``flag`` 2), ties with it (1) or neither (0)."""
     if flag == 2.0:
-        return d, d
-    if flag == 1.0:
-        return max(high, d), min(low, d)
-    return high, low
+        for g in range(d.shape[0]):
+            high[g] = low[g] = d[g]
+    elif flag == 1.0:
+        for g in range(d.shape[0]):
+            high[g], low[g] = max(high[g], d[g]), min(low[g], d[g])
 
 
 @njit(cache=True)
@@ -485,7 +486,7 @@ def blend_tangents(u, down, left, right, wts, g0, n_cells, mass, n_steps, dx, v_
     :func:`hlevo.kernel.batch` takes them; the limits are not checked here). ``raw`` and
     the scratch arrays come in zeroed, from the caller (allocating or filling an array
     here compiles its error messages: seconds of compilation): ``dres`` and ``dlow``
-    (scenarios, RAW, genes), ``tan`` (6, genes), ``cell_tan`` (2, scenarios, genes), ``cells`` (11,
+    (scenarios, RAW, genes), ``tan`` (10, genes), ``cell_tan`` (2, scenarios, genes), ``cells`` (11,
     scenarios), ``seg`` (scenarios,) integers."""
     n_g, n_prop = draw.shape[0], a_lo.shape[0]
     worst = n_scen - 1
@@ -501,6 +502,7 @@ def blend_tangents(u, down, left, right, wts, g0, n_cells, mass, n_steps, dx, v_
     ci_voc, ci_p, new_i, new_vmin, new_t = cells[6], cells[7], cells[8], cells[9], cells[10]
     # the derivatives by the chunk's genes: states, the step's quantities, results
     dv, da, dab, dvn, ddt, dpc = tan[0], tan[1], tan[2], tan[3], tan[4], tan[5]
+    df, dp, di, dvt = tan[6], tan[7], tan[8], tan[9]  # thrust, power, current, voltage
     dsoc, dtemp = cell_tan[0], cell_tan[1]
     v_rest = ocv_V(soc_start, ocv_soc, ocv_v, ocv_slope, last - 1)[0]
     for s in range(n_scen):
@@ -592,21 +594,17 @@ def blend_tangents(u, down, left, right, wts, g0, n_cells, mass, n_steps, dx, v_
             for g in range(n_g):
                 dvn[g] = cvp * dv[g] + cva * da[g]
                 ddt[g] = cdt * (dv[g] + dvn[g])
-                df = mass * da[g] + 2.0 * c * v * dvn[g]
-                dp = df * v + f_tr * dvn[g]
-                dpc[g] = dp * inv_eta_cells
+                df[g] = mass * da[g] + 2.0 * c * v * dvn[g]
+                dp[g] = df[g] * v + f_tr * dvn[g]
+                dpc[g] = dp[g] * inv_eta_cells
                 dres[0, _TIME, g] += ddt[g]
                 dres[0, _SUM_V, g] += dvn[g]
-                dres[0, _E_OUT, g] += inv_eta * (dp * dt + p_tr * ddt[g])
+                dres[0, _E_OUT, g] += inv_eta * (dp[g] * dt + p_tr * ddt[g])
                 dres[0, _A2, g] += 2.0 * a * da[g]
-                dres[0, _PEAK_F, g], dlow[0, _PEAK_F, g] = _merge(
-                    new_f, df, dres[0, _PEAK_F, g], dlow[0, _PEAK_F, g])
-                dres[0, _PEAK_A, g], dlow[0, _PEAK_A, g] = _merge(
-                    new_a, da[g], dres[0, _PEAK_A, g], dlow[0, _PEAK_A, g])
-                dres[0, _PEAK_V, g], dlow[0, _PEAK_V, g] = _merge(
-                    new_v, dvn[g], dres[0, _PEAK_V, g], dlow[0, _PEAK_V, g])
-                dres[0, _PEAK_P, g], dlow[0, _PEAK_P, g] = _merge(
-                    new_p, dp, dres[0, _PEAK_P, g], dlow[0, _PEAK_P, g])
+            _merge(new_f, df, dres[0, _PEAK_F], dlow[0, _PEAK_F])
+            _merge(new_a, da, dres[0, _PEAK_A], dlow[0, _PEAK_A])
+            _merge(new_v, dvn, dres[0, _PEAK_V], dlow[0, _PEAK_V])
+            _merge(new_p, dp, dres[0, _PEAK_P], dlow[0, _PEAK_P])
         raw[0, _TIME] += dt
         raw[0, _SUM_V] += v
         for s in range(n_scen):
@@ -649,20 +647,19 @@ def blend_tangents(u, down, left, right, wts, g0, n_cells, mass, n_steps, dx, v_
             heat_i = 2.0 * dt * i * r / heat_capacity if thermal else 0.0
             for g in range(n_g):
                 dvo = sl * dsoc[s, g]
-                di = cvo * dvo + cp * dpc[g]
+                di[g] = cvo * dvo + cp * dpc[g]
+                dvt[g] = dvo - r * di[g]  # the terminal voltage's
                 if braking:
-                    dres[s, _E_IN, g] -= n_cells * ((dvo - r * di) * i * dt
-                                                    + (voc - r * i) * (di * dt + i * ddt[g]))
-                else:
-                    dres[s, _MIN_V, g], dlow[s, _MIN_V, g] = _merge(
-                        new_vmin[s], dvo - r * di, dres[s, _MIN_V, g], dlow[s, _MIN_V, g])
-                    dres[s, _PEAK_I, g], dlow[s, _PEAK_I, g] = _merge(
-                        new_i[s], di, dres[s, _PEAK_I, g], dlow[s, _PEAK_I, g])
-                dsoc[s, g] -= (di * dt + i * ddt[g]) * inv_cap
+                    dres[s, _E_IN, g] -= n_cells * (dvt[g] * i * dt
+                                                    + (voc - r * i) * (di[g] * dt + i * ddt[g]))
+                dsoc[s, g] -= (di[g] * dt + i * ddt[g]) * inv_cap
                 if thermal:
-                    dtemp[s, g] = keep_t * dtemp[s, g] + ddt[g] * heat[s] + heat_i * di
-                    dres[s, _PEAK_T, g], dlow[s, _PEAK_T, g] = _merge(
-                        new_t[s], dtemp[s, g], dres[s, _PEAK_T, g], dlow[s, _PEAK_T, g])
+                    dtemp[s, g] = keep_t * dtemp[s, g] + ddt[g] * heat[s] + heat_i * di[g]
+            if not braking:
+                _merge(new_vmin[s], dvt, dres[s, _MIN_V], dlow[s, _MIN_V])
+                _merge(new_i[s], di, dres[s, _PEAK_I], dlow[s, _PEAK_I])
+            if thermal:
+                _merge(new_t[s], dtemp[s], dres[s, _PEAK_T], dlow[s, _PEAK_T])
         _copy(dvn, dv)
         vp = v
     # at a tie, a peak's derivative as a forward difference sees it: the largest of the

@@ -322,7 +322,7 @@ def _blend_tangents(experiment, u, down, knots, n_cells, mass
     def chunk(genes: range):
         n = len(genes)
         out = raw if genes.start == 0 else np.zeros_like(raw)
-        scratch = (np.zeros((n_scen, n_raw, n)), np.zeros((n_scen, n_raw, n)), np.zeros((6, n)),
+        scratch = (np.zeros((n_scen, n_raw, n)), np.zeros((n_scen, n_raw, n)), np.zeros((10, n)),
                    np.zeros((2, n_scen, n)), np.zeros((11, n_scen)), np.zeros(n_scen, np.int64))
         kernel.blend_tangents(u, down, *knots, genes.start, n_cells, mass, *params, *bounds,
                               v_cut, out, draw[genes.start:genes.stop], *scratch)
