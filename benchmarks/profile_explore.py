@@ -36,7 +36,7 @@ from pymoo.operators.mutation.pm import PM
 from pymoo.optimize import minimize
 
 import hlevo
-from hlevo import explore, kernel, model
+from hlevo import edge, explore, kernel, model
 from hlevo.dominance import front_indices
 from hlevo.explore import ProfileSampling, WholeNp, run_explorer
 from hlevo.model import kernel_params
@@ -56,11 +56,24 @@ def budget(exp, generations):
 
 def profile(exp, generations):
     """The explorer's loop with its kernel timed: (run, loop s, kernel s in NSGA-II's
-    generations, in the edge stage's evaluations and in its gradients)."""
+    generations, in the edge stage's evaluations and in its gradients, and the seconds of
+    SciPy's SLSQP less the evaluations and gradients it asked for)."""
     run_explorer(budget(exp, 2), tempfile.mkdtemp())  # compile or load the cache
     in_kernel = {"nsga2": 0.0, "edge": 0.0, "gradients": 0.0}
     stage = "nsga2"
     batch, run_edge, tangents = kernel.batch, explore.run_edge, model._blend_tangents
+    problem, minimize_ = explore.CapsuleProblem, edge.minimize
+    solver = {"minimize": 0.0, "asked": 0.0}
+    asked = (problem.edge_evaluations, problem.edge_gradient)
+
+    def in_solver(f, part):
+        def timed(*args, **kwargs):
+            t0 = time.perf_counter()
+            try:
+                return f(*args, **kwargs)
+            finally:
+                solver[part] += time.perf_counter() - t0
+        return timed
 
     def timer(f, part=None):
         def timed(*args):
@@ -79,11 +92,16 @@ def profile(exp, generations):
     # called through these modules; the gradients' pass on its threads, as one call
     kernel.batch, explore.run_edge = timer(batch), edge_stage
     model._blend_tangents = timer(tangents, "gradients")
+    edge.minimize = in_solver(minimize_, "minimize")
+    problem.edge_evaluations, problem.edge_gradient = (in_solver(f, "asked") for f in asked)
     try:
         run = run_explorer(budget(exp, generations), tempfile.mkdtemp())
     finally:
         kernel.batch, explore.run_edge, model._blend_tangents = batch, run_edge, tangents
-    return run, run.info["wall_time_s"], in_kernel
+        edge.minimize = minimize_
+        problem.edge_evaluations, problem.edge_gradient = asked
+    # (the one evaluation of each start before its solve counts as asked: a few dozen)
+    return run, run.info["wall_time_s"], in_kernel, solver["minimize"] - solver["asked"]
 
 
 class NumpyProblem(Problem):
@@ -137,7 +155,7 @@ def main():
     for path in args.experiment:
         exp = hlevo.load_experiment(path)
         generations = args.generations or exp.search.generations
-        run, loop, by_stage = profile(exp, generations)
+        run, loop, by_stage, slsqp = profile(exp, generations)
         in_kernel = sum(by_stage.values())
         n_eval = run.info["n_eval"]
         print(f"{exp.name}, population {exp.search.population_size}, {generations} "
@@ -156,6 +174,7 @@ def main():
                   f"{100 * seconds / loop:5.1f} %  (kernel {edge_kernel:.2f} s, of which "
                   f"gradients {by_stage['gradients']:.2f} s; {len(edge)} pack sizes, "
                   f"{sum(e['n_eval'] for e in edge):,} designs kept)")
+            print(f"    SciPy's SLSQP, less the designs and gradients it asked for {slsqp:.2f} s")
         print(f"  loop / kernel: {loop / in_kernel:.2f}x")
         if args.numpy:
             wall, F = numpy_alternative(exp, generations)

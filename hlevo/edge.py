@@ -21,14 +21,15 @@ may not be the best), all taken into the family at `Np`
 (:meth:`~hlevo.profile.BlendSpace.genes_of`). Each solve is SciPy's SLSQP: maximise the
 performance objective (the second; the first is the pack size) subject to every margin of
 :func:`hlevo.quantities.margin_matrix` being at least :data:`MARGIN_TOL`, in at most
-``search.edge_iterations`` iterations, with gradients by forward differences in one kernel
-call per iteration. From an infeasible start it first seeks a feasible design alone. The
-pack size's design is the best feasible one that any of its solves evaluated; a pack whose
-solves find none ends the stage. This is a local method: that no solve found a design at a
-pack is not a proof that none exists (docs/results.md checks it against the gradient
-method's relaxed bound).
+``search.edge_iterations`` iterations, with gradients by forward mode: one pass of the
+tangent kernel an iteration (:meth:`hlevo.explore.CapsuleProblem.edge_gradient`; forward
+differences where no gradient is given). From an infeasible start it first seeks a
+feasible design alone. The pack size's design is the best feasible one that any of its
+solves evaluated; a pack whose solves find none ends the stage. This is a local method:
+that no solve found a design at a pack is not a proof that none exists (docs/results.md
+checks it against the gradient method's relaxed bound).
 
-Every design a solve evaluates (not its difference steps) joins the run's archive: the
+Every design a solve evaluates (not its gradients' passes) joins the run's archive: the
 front is the non-dominated set of all. The stage is deterministic: a run stopped during it
 does it again whole.
 """
@@ -153,7 +154,7 @@ def polish(evaluator: Evaluator, x0: np.ndarray, k: int, iterations: int,
     them without one, once more asking :data:`RESTORE_TOL`) and ends there if it finds
     none. ``gradient``: the derivatives (default: forward differences of ``evaluator``, one
     kernel call of every gene's step). Returns every design it evaluated (not its
-    difference steps) and the iterations it took."""
+    gradients' designs) and the iterations it took."""
     n_parallel = x0[-1]
     seen: list[Evaluations] = []
     last: dict[bytes, Evaluations] = {}
