@@ -406,7 +406,7 @@ _N_RAW = len(RAW)
 #: Relative distance within which a step's value ties with the peak so far: rounding, as
 #: where the decoded steps hold the current at its limit.
 TIE = 1e-12
-#: The peaks (maxima over the steps) and the minimum among the results.
+#: The results that are maxima over the steps (``min_voltage``, the one minimum, apart).
 _MAXIMA = (_PEAK_V, _PEAK_A, _PEAK_P, _PEAK_F, _PEAK_I, _PEAK_T)
 
 
@@ -434,7 +434,7 @@ def _merge(flag, d, high, low):
 @njit(cache=True)
 def _top_slopes(lo, hi, top, w, v, voc, mass, dx, half_rho_s_cd, inv_eta_cells, r_cell, i_max,
                 p_tr_max, f_max, v_cutoff):
-    """``(d top / d v, d top / d voc)`` of :func:`hlevo.kernel._largest_accel`'s ``top``
+    """``(d top / d v, d top / d voc)`` of :func:`_largest_accel`'s ``top``
     (share 1) and its power's root ``w``: zero where ``top`` is a zone's bound; the thrust
     cap's slope where that binds; else the power cap's, ``w`` differentiated implicitly."""
     if top >= hi or top <= lo:
@@ -461,7 +461,6 @@ def _top_slopes(lo, hi, top, w, v, voc, mass, dx, half_rho_s_cd, inv_eta_cells, 
     return da_dw * (-dp_dv / dp_dw) + w / dx, da_dw * dp_max / dp_dw
 
 
-
 @njit(cache=True)
 def _copy(src, dst):
     """``dst[:] = src`` as a loop (a slice assignment compiles its shape checks' error
@@ -480,14 +479,14 @@ def blend_tangents(u, down, left, right, wts, g0, n_cells, mass, n_steps, dx, v_
     """One design of BLEND shares of the genes ``u`` (step j's share
     ``u[left[j]] (1 - wts[j]) + u[right[j]] wts[j]``, clipped to [0, 1]; ``down``: the
     genes differentiated from below, at a tie for a peak): fills ``raw``
-    (scenarios, RAW) with its raw results, as :func:`hlevo.kernel.simulate_block` computes
-    them, and ``draw`` (genes, scenarios, RAW) with their derivatives by the genes
-    ``g0, g0 + 1, ...``, one row each (the kernel's parameters as
-    :func:`hlevo.kernel.batch` takes them; the limits are not checked here). ``raw`` and
-    the scratch arrays come in zeroed, from the caller (allocating or filling an array
-    here compiles its error messages: seconds of compilation): ``dres`` and ``dlow``
-    (scenarios, RAW, genes), ``tan`` (10, genes), ``cell_tan`` (2, scenarios, genes), ``cells`` (11,
-    scenarios), ``seg`` (scenarios,) integers."""
+    (scenarios, RAW) with its raw results, as :func:`simulate_block` computes them, and
+    ``draw`` (genes, scenarios, RAW) with their derivatives by the genes ``g0, g0 + 1,
+    ...``, one row each (the kernel's parameters as :func:`batch` takes them; the limits
+    are not checked here). ``raw`` and the scratch arrays come in zeroed, from the caller
+    (allocating or filling an array here compiles its error messages: seconds of
+    compilation): ``dres`` and ``dlow`` (scenarios, RAW, genes), ``tan`` (10, genes),
+    ``cell_tan`` (2, scenarios, genes), ``cells`` (11, scenarios), ``seg`` (scenarios,)
+    integers."""
     n_g, n_prop = draw.shape[0], a_lo.shape[0]
     worst = n_scen - 1
     thermal = heat_capacity > 0.0
@@ -497,7 +496,7 @@ def blend_tangents(u, down, left, right, wts, g0, n_cells, mass, n_steps, dx, v_
     r_worst = eol_r_cell if worst else r_cell
     rs, inv_caps = (r_cell, eol_r_cell), (1.0 / capacity_As, 1.0 / eol_capacity_As)
     last = ocv_soc.shape[0] - 1
-    # each cell's state and its step's quantities, and flags (1: a new peak)
+    # each cell's state and its step's quantities, and flags (:func:`_versus`)
     soc, temp, vocs, slopes, cur, heat = cells[0], cells[1], cells[2], cells[3], cells[4], cells[5]
     ci_voc, ci_p, new_i, new_vmin, new_t = cells[6], cells[7], cells[8], cells[9], cells[10]
     # the derivatives by the chunk's genes: states, the step's quantities, results
