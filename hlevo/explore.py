@@ -38,7 +38,8 @@ __all__ = ["CapsuleProblem", "EdgeProgress", "ProfileSampling", "Progress", "Sta
 
 
 #: The genes' step of the central differences through the metrics' algebra that turn the
-#: kernel's derivatives into those of F and the margins (:meth:`CapsuleProblem.edge_gradient`).
+#: kernel's derivatives into those of F and the margins (:meth:`CapsuleProblem.edge_gradient`):
+#: their rounding is about 1e-9 of each derivative's largest, their truncation below it.
 LINEAR_STEP = 1e-6
 
 

@@ -285,7 +285,8 @@ def blend_linearised(experiment: Experiment, genes, knots, n_parallel, step: flo
     the kernel's raw results moved by ``+step`` times their derivative by gene ``g``, in
     row ``genes + g`` by ``-step``. The difference of the two halves over ``2 step`` is
     every metric's derivative by every gene: exact in the kernel, a central difference in
-    the metrics' own algebra (ratios and sums of the results: error O(step^2)).
+    the metrics' own algebra (ratios and sums of the results: error O(step^2), and
+    rounding O(1e-16 / step)).
     """
     u = np.clip(np.asarray(genes, dtype=float), 0.0, 1.0)
     left, right, weight = (np.ascontiguousarray(k) for k in knots)
