@@ -395,17 +395,19 @@ def _largest_accel(lo, hi, share, v, voc, mass, dx, half_rho_s_cd, inv_eta_cells
 # (docs/model.md), several genes per instruction. Its values are simulate_block's in BLEND
 # mode, the same operations on the same numbers: the same bits (tests/test_tangent.py).
 #
-# The derivatives are those of the side of a kink the design is on (a step's limit changing
-# from the traction power to the thrust or the zone's bound, the OCV table's next segment),
-# as a forward difference with a small step sees them. The root w of the power's cubic is
+# At a kink (a step's limit changing from the traction power to the thrust or the zone's
+# bound, the OCV table's next segment, regeneration's limits) the derivatives are those of
+# the side the design is on. The root w of the power's cubic is
 # differentiated implicitly: dw = (dp_max - dP/dv dv) / P'(w). A peak that several steps
 # tie for (the current held at its limit) has, as a forward difference sees it, the largest
 # of their derivatives, and a difference stepping down the smallest.
 
 _N_RAW = len(RAW)
-#: Relative distance within which a step's value ties with the peak so far: rounding, as
-#: where the decoded steps hold the current at its limit.
-TIE = 1e-12
+#: Relative distance within which a step's value ties with the peak so far: the decoded
+#: steps that hold a limit hold it to rounding (the current at I_max) or to
+#: 1 - CURRENT_MARGIN of the step's headroom (the terminal voltage at the cut-off: 1e-10 of
+#: it from step to step), far below what a forward difference's step of 1e-6 moves.
+TIE = 1e-8
 #: The results that are maxima over the steps (``min_voltage``, the one minimum, apart).
 _MAXIMA = (_PEAK_V, _PEAK_A, _PEAK_P, _PEAK_F, _PEAK_I, _PEAK_T)
 

@@ -281,12 +281,12 @@ def blend_linearised(experiment: Experiment, genes, knots, n_parallel, step: flo
         largest of theirs (the smallest for the minimum cell voltage) from above, as a
         forward difference sees it, and the other one from below.
 
-    Returns the metrics (as :func:`evaluate` gives them) of 2 x genes designs: in row ``g``
-    the kernel's raw results moved by ``+step`` times their derivative by gene ``g``, in
-    row ``genes + g`` by ``-step``. The difference of the two halves over ``2 step`` is
-    every metric's derivative by every gene: exact in the kernel, a central difference in
-    the metrics' own algebra (ratios and sums of the results: error O(step^2), and
-    rounding O(1e-16 / step)).
+    Returns the metrics (as :func:`evaluate` gives them, but ``feasible``) of 2 x genes
+    designs: in row ``g`` the kernel's raw results moved by ``+step`` times their
+    derivative by gene ``g``, in row ``genes + g`` by ``-step``. The difference of the two
+    halves over ``2 step`` is every metric's derivative by every gene: exact in the
+    kernel, a central difference in the metrics' own algebra (ratios and sums of the
+    results: error O(step^2), and rounding O(1e-16 / step)).
     """
     u = np.clip(np.asarray(genes, dtype=float), 0.0, 1.0)
     left, right, weight = (np.ascontiguousarray(k) for k in knots)
@@ -298,7 +298,10 @@ def blend_linearised(experiment: Experiment, genes, knots, n_parallel, step: flo
         raise UserError(f"knots must give each of {experiment.route.name}'s {n_prop} "
                          f"propelled steps two of the {len(u)} genes")
     n_series, n_parallel, n_cells, mass = _pack(experiment, 1, n_parallel, n_series)
-    down = u >= 1.0 if down is None else np.broadcast_to(np.asarray(down, dtype=bool), u.shape)
+    down = u >= 1.0 if down is None else np.asarray(down, dtype=bool)
+    if down.shape != u.shape:
+        raise UserError(f"down must give each of the {len(u)} genes a flag, got shape "
+                         f"{down.shape}")
     raw, draw = _blend_tangents(experiment, u, np.ascontiguousarray(down),
                                 (left, right, weight), n_cells[0], mass[0])
     moved = np.concatenate([raw + step * draw, raw - step * draw])
