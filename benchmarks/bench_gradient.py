@@ -25,8 +25,7 @@ import numpy as np
 
 import hlevo
 from hlevo import model
-from hlevo.edge import STEP
-from hlevo.explore import CapsuleProblem, ProfileSampling
+from hlevo.explore import STEP, CapsuleProblem, ProfileSampling
 
 ROOT = Path(__file__).resolve().parents[1]
 

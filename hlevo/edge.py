@@ -22,12 +22,11 @@ may not be the best), all taken into the family at `Np`
 performance objective (the second; the first is the pack size) subject to every margin of
 :func:`hlevo.quantities.margin_matrix` being at least :data:`MARGIN_TOL`, in at most
 ``search.edge_iterations`` iterations, with gradients by forward mode: one pass of the
-tangent kernel an iteration (:meth:`hlevo.explore.CapsuleProblem.edge_gradient`; forward
-differences where no gradient is given). From an infeasible start it first seeks a
-feasible design alone. The pack size's design is the best feasible one that any of its
-solves evaluated; a pack whose solves find none ends the stage. This is a local method:
-that no solve found a design at a pack is not a proof that none exists (docs/results.md
-checks it against the gradient method's relaxed bound).
+tangent kernel an iteration (:meth:`hlevo.explore.CapsuleProblem.edge_gradient`). From
+an infeasible start it first seeks a feasible design alone. The pack size's design is the
+best feasible one that any of its solves evaluated; a pack whose solves find none ends the
+stage. This is a local method: that no solve found a design at a pack is not a proof that
+none exists (docs/results.md checks it against the gradient method's relaxed bound).
 
 Every design a solve evaluates (not its gradients' passes) joins the run's archive: the
 front is the non-dominated set of all. The stage is deterministic: a run stopped during it
@@ -61,8 +60,6 @@ MARGIN_TOL = 1e-9
 RESTORE_TOL = 1e-10
 #: SLSQP's exit status at its iteration limit.
 _ITERATION_LIMIT = 9
-#: Forward-difference step of the genes, which lie in [0, 1].
-STEP = 1e-6
 #: SLSQP's tolerance on the relative change of the objective.
 FTOL = 1e-9
 #: Iterations a solve from an infeasible design spends on finding a feasible one.
@@ -145,16 +142,15 @@ def _best(e: Evaluations, k: int) -> float | None:
     return float(e.F[ok, k].min()) if ok.any() else None
 
 
-def polish(evaluator: Evaluator, x0: np.ndarray, k: int, iterations: int,
-           gradient: Gradient | None = None) -> tuple[Evaluations, int]:
+def polish(evaluator: Evaluator, gradient: Gradient, x0: np.ndarray, k: int, iterations: int
+           ) -> tuple[Evaluations, int]:
     """SLSQP from the design vector ``x0`` (genes in [0, 1], Np last and fixed): minimise
     objective ``k`` with every margin at least :data:`MARGIN_TOL`. From an infeasible
     ``x0`` it first seeks a feasible design alone (the objective left out, at most
     :data:`RESTORE` iterations, and no more than ``iterations``; where SLSQP stops short of
     them without one, once more asking :data:`RESTORE_TOL`) and ends there if it finds
-    none. ``gradient``: the derivatives (default: forward differences of ``evaluator``, one
-    kernel call of every gene's step). Returns every design it evaluated (not its
-    gradients' designs) and the iterations it took."""
+    none. ``gradient`` gives the derivatives. Returns every design it evaluated and the
+    iterations it took."""
     n_parallel = x0[-1]
     seen: list[Evaluations] = []
     last: dict[bytes, Evaluations] = {}
@@ -171,17 +167,11 @@ def polish(evaluator: Evaluator, x0: np.ndarray, k: int, iterations: int,
             seen.append(last[key])
         return last[key]
 
-    def grad(u):
+    def grad(u):  # the derivatives at u, computed once
         key = u.tobytes()
         if key not in grads:
             grads.clear()
-            if gradient is not None:
-                grads[key] = gradient(full(u[None])[0], k)
-            else:  # forward differences, every gene in one kernel call
-                step = np.where(u + STEP <= 1.0, STEP, -STEP)
-                e, base = evaluator(full(u + np.diag(step))), at(u)
-                grads[key] = ((e.F[:, k] - base.F[0, k]) / step,
-                              (e.M - base.M[0]) / step[:, None])
+            grads[key] = gradient(full(u[None])[0], k)
         return grads[key]
 
     def slsqp(u, objective, gradient, maxiter, tol):
@@ -216,18 +206,19 @@ def _best_at(e: Evaluations, k: int, m: int, count: int) -> np.ndarray:
     return here.X[_rank(here, k)[:count]]
 
 
-def search_edge(evaluator: Evaluator, into_family: Callable[[np.ndarray, int], np.ndarray],
+def search_edge(evaluator: Evaluator, gradient: Gradient,
+                into_family: Callable[[np.ndarray, int], np.ndarray],
                 archive: Evaluations, k: int, n_parallel_min: int, n_parallel_max: int,
                 packs: int, iterations: int, stop: Callable[[], bool] = lambda: False,
                 on_solve: Callable[[EdgeSolve], None] | None = None,
-                sample: Callable[[int], Evaluations] | None = None, sampled: int = 0,
-                gradient: Gradient | None = None) -> list[EdgeSolve] | None:
+                sample: Callable[[int], Evaluations] | None = None, sampled: int = 0
+                ) -> list[EdgeSolve] | None:
     """The edge stage over NSGA-II's evaluations ``archive``, for objective ``k``
     (minimised, as pymoo minimises). ``evaluator`` takes design vectors of the stage's
-    family; ``into_family(X, n)`` turns NSGA-II's design vectors into them at Np ``n``.
-    ``sample(n)``: designs of NSGA-II's family at Np ``n``, evaluated; the ``sampled`` best
-    of them start solves too; ``gradient``: as :func:`polish` takes it. Returns the solves
-    in order, or None when ``stop()`` said so between two of them."""
+    family, ``gradient`` their derivatives (:func:`polish`); ``into_family(X, n)`` turns
+    NSGA-II's design vectors into them at Np ``n``. ``sample(n)``: designs of NSGA-II's
+    family at Np ``n``, evaluated; the ``sampled`` best of them start solves too. Returns
+    the solves in order, or None when ``stop()`` said so between two of them."""
     ok = archive.feasible
     if not ok.any() or packs == 0:
         return []
@@ -252,7 +243,7 @@ def search_edge(evaluator: Evaluator, into_family: Callable[[np.ndarray, int], n
         starts[:, -1] = n
         parts, its = [], 0
         for x0 in starts:
-            e, nit = polish(evaluator, x0, k, iterations, gradient)
+            e, nit = polish(evaluator, gradient, x0, k, iterations)
             parts.append(e)
             its += nit
         e = Evaluations.join(parts)

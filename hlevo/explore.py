@@ -25,7 +25,7 @@ from pymoo.core.sampling import Sampling
 from . import plots, store
 from .config import Experiment
 from .dominance import front_indices
-from .edge import STEP, EdgeSolve, Evaluations, search_edge
+from .edge import EdgeSolve, Evaluations, search_edge
 from .model import Evaluation
 from .nsga import ArrayNSGA2
 from .profile import BlendSpace, design_space
@@ -41,6 +41,9 @@ __all__ = ["CapsuleProblem", "EdgeProgress", "ProfileSampling", "Progress", "Sta
 #: kernel's derivatives into those of F and the margins (:meth:`CapsuleProblem.edge_gradient`):
 #: their rounding is about 1e-9 of each derivative's largest, their truncation below it.
 LINEAR_STEP = 1e-6
+#: The step of the forward differences the edge stage's gradients replaced: a gene within
+#: it of 1 is differentiated from below, as they stepped down there.
+STEP = 1e-6
 
 
 class CapsuleProblem(Problem):
@@ -77,7 +80,7 @@ class CapsuleProblem(Problem):
         """The derivatives by the genes of the edge stage's design vector ``x`` of its
         objective ``k`` (genes,) and its margins (genes, margins), by forward mode in one
         kernel pass (:meth:`BlendSpace.linearised`); from below for the genes within
-        :data:`hlevo.edge.STEP` of 1, as the forward differences it replaces take them."""
+        :data:`STEP` of 1."""
         m = self.edge_space.linearised(x, LINEAR_STEP, x[:-1] + STEP > 1.0)
         F, M = self.experiment.objectives.F(m), margin_matrix(self.experiment, m)
         n = len(F) // 2
@@ -272,11 +275,11 @@ def run_edge(state: State, stop: Callable[[], bool] = lambda: False,
         report = None if on_edge is None else (
             lambda s: on_edge(EdgeProgress(s, goal.metric, goal.sign)))
         s = experiment.search
-        solves = search_edge(problem.edge_evaluations, problem.into_edge_space,
-                             Evaluations(X, F, G), k, experiment.pack.n_parallel_min,
-                             experiment.pack.n_parallel_max, s.edge_packs, s.edge_iterations,
-                             stop, report, problem.sample_at, s.edge_starts,
-                             problem.edge_gradient)
+        solves = search_edge(problem.edge_evaluations, problem.edge_gradient,
+                             problem.into_edge_space, Evaluations(X, F, G), k,
+                             experiment.pack.n_parallel_min, experiment.pack.n_parallel_max,
+                             s.edge_packs, s.edge_iterations, stop, report, problem.sample_at,
+                             s.edge_starts)
         if solves is None:
             return
     if solves:

@@ -1,6 +1,7 @@
 """Numba forward model of one capsule trip (docs/model.md). Private to hlevo: use hlevo.model.
 
-Two entry points on the same step loop :func:`simulate_block`, and its derivatives:
+Two entry points on the same step loop :func:`simulate_block`, and a third for its
+derivatives:
 
 * batch mode, :func:`batch`: a population (one row of per-step accelerations each) ->
   raw results and constraint violations, parallel over blocks of designs; the rows may be

@@ -289,7 +289,8 @@ def blend_linearised(experiment: Experiment, genes, knots, n_parallel, step: flo
     results: error O(step^2), and rounding O(1e-16 / step)).
     """
     u = np.clip(np.asarray(genes, dtype=float), 0.0, 1.0)
-    left, right, weight = (np.ascontiguousarray(k) for k in knots)
+    left, right, weight = (np.ascontiguousarray(k, dtype=t)
+                           for k, t in zip(knots, (np.int64, np.int64, float)))
     n_prop = experiment.route.n_propelled
     if u.ndim != 1 or not np.all(np.isfinite(u)):
         raise UserError(f"genes must be one finite vector, got shape {u.shape}")
@@ -312,16 +313,15 @@ def blend_linearised(experiment: Experiment, genes, knots, n_parallel, step: flo
 def _blend_tangents(experiment, u, down, knots, n_cells, mass
                     ) -> tuple[np.ndarray, np.ndarray]:
     """The raw results (scenarios, RAW) of one design of BLEND shares of validated genes
-    ``u``, and their derivatives (genes, scenarios, RAW): the genes in a chunk a thread,
-    each chunk one simulation (:func:`hlevo.kernel.blend_tangents`)."""
+    ``u`` and ``knots`` (contiguous, of the kernel's types), and their derivatives (genes,
+    scenarios, RAW): the genes in a chunk a thread, each chunk one simulation
+    (:func:`hlevo.kernel.blend_tangents`)."""
     params = kernel_params(experiment)
     n_scen, n_raw = params.n_scenarios, len(kernel.RAW)
     raw = np.zeros((n_scen, n_raw))
     draw = np.empty((len(u), n_scen, n_raw))
     bounds = experiment.route.accel_bounds_m_s2()
     v_cut = _decode_v_cutoff(experiment, params)
-    left, right, weight = knots
-    knots = left.astype(np.int64), right.astype(np.int64), weight.astype(float)
 
     def chunk(genes: range):
         n = len(genes)

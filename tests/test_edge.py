@@ -26,7 +26,8 @@ def test_edge_stage_reaches_smaller_packs_and_reports_what_it_evaluated(gz):
     _, X, F, G = state.arrays()
     ok = np.all(G <= 0, axis=1)
     n0 = int(X[ok, -1].min())
-    solves = search_edge(problem.edge_evaluations, problem.into_edge_space,
+    solves = search_edge(problem.edge_evaluations, problem.edge_gradient,
+                         problem.into_edge_space,
                          Evaluations(X, F, G), 1, gz.pack.n_parallel_min,
                          gz.pack.n_parallel_max, 3, 30)
     front = [s.n_parallel for s in solves if s.phase == "front"]
@@ -57,7 +58,7 @@ def test_polish_finds_a_feasible_design_from_an_infeasible_start_and_improves_it
     ok = np.all(G <= 0, axis=1)
     x0 = np.append(np.ones(problem.edge_space.n_var - 1), X[ok, -1].min() + 1)
     assert not problem.edge_evaluations(x0[None]).feasible[0]
-    e, nit = polish(problem.edge_evaluations, x0, 1, 20)
+    e, nit = polish(problem.edge_evaluations, problem.edge_gradient, x0, 1, 20)
     assert nit > 0 and e.feasible.any()
     first = np.flatnonzero(e.feasible)[0]
     assert e.F[e.feasible, 1].min() < e.F[first, 1]  # minimised: -accel_norm

@@ -9,8 +9,7 @@ from conftest import ROOT
 
 import hlevo
 from hlevo import model
-from hlevo.edge import STEP
-from hlevo.explore import CapsuleProblem, ProfileSampling
+from hlevo.explore import STEP, CapsuleProblem, ProfileSampling
 from hlevo.schema import UserError
 
 
@@ -101,8 +100,7 @@ def test_a_pack_too_small_for_the_zones_bounds_has_the_kernels_derivatives(gz):
     power on those steps)."""
     problem = CapsuleProblem(gz)
     x = np.append(np.full(problem.edge_space.n_var - 1, 0.5), 2.0)
-    raw_power = problem.evaluate_designs(x[None], problem.edge_space)
-    assert raw_power.violations["power"][0] > 0
+    assert problem.evaluate_designs(x[None], problem.edge_space).violations["power"][0] > 0
     _check_against_differences(problem, x)
 
 
