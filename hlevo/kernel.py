@@ -99,23 +99,174 @@ _SPEED, _CURRENT, _POWER, _SOC, _T_AVG, _T_TRIP, _P_RATED, _F_RATED, _V_CUT, _TE
 _KINEMATIC = (_A2, _PEAK_V, _PEAK_A, _PEAK_P, _SUM_V, _TIME, _E_OUT, _ARRIVED, _STEPS, _PEAK_F)
 #: Params.time_limit of a limit on the trip time.
 TRIP = 1
-#: Designs simulated in lockstep by one thread: their independent step chains overlap in
-#: the CPU, which hides the latency of each step's square roots and divisions.
-BLOCK = 4
+#: Designs simulated side by side by one thread, one SIMD lane each: the step's arithmetic
+#: runs in loops over them, free of branches, which compile to vector instructions (four
+#: designs an instruction with AVX2). Fewer pay the loops' fixed costs more often: a late
+#: Geneva-Zurich population took 1.2 times the time a design with 16, 1.6 times with 8.
+BLOCK = 32
+#: Propelled steps of the designs' accelerations or shares copied at a time, transposed,
+#: so that a step's values for the block's designs lie side by side.
+_TILE = 64
 #: Modes of :func:`batch`: what ``share`` means (:func:`simulate_block`; ACCEL: nothing, the
 #: accelerations are given).
 SHARE, BLEND, FRACTIONS, ACCEL = 0, 1, 2, 3
 
+# simulate_block's state: rows of BLOCK designs, laid end to end in a flat array, each row
+# named by its offset (``kin[_K_V + b]``: design b's speed). Offsets fixed at compile time
+# let the compiler see that a loop's stores overlap none of its loads; otherwise it checks
+# at every loop's start, hundreds of cycles, or gives up on SIMD.
+# The motion's (``kin``): speed, moving (1/0), acceleration, duration, traction and
+# regenerative power of the step; the kinematic results so far; the design's mass, cells
+# and 1 / (eta Ns Np); the decoding's last root (-1: none).
+_K_V, _K_GO, _K_ACC, _K_DT, _K_PTR, _K_PREG, _K_A2, _K_PEAK_V, _K_PEAK_A, _K_PEAK_P, \
+    _K_PEAK_F, _K_E_OUT, _K_TIME, _K_SUM_V, _K_STEPS, _K_MASS, _K_CELLS, _K_IEC, _K_W = \
+    range(0, 19 * BLOCK, BLOCK)
+_N_K = 19 * BLOCK
+# Each scenario of the cell's (``cel``): SoC, its lowest while propelled, temperature, the
+# per-scenario results, the SoC at the braking zone, the step's OCV and current, and the
+# OCV table's segment the SoC is in: V_oc = v0 + slope (SoC - x0) for lo <= SoC < hi.
+_C_SOC, _C_LOW, _C_TEMP, _C_MIN_V, _C_PEAK_I, _C_E_IN, _C_PEAK_T, _C_POWER, _C_CRUISE, \
+    _C_VOC, _C_CUR, _C_X0, _C_V0, _C_SLOPE, _C_LO, _C_HI = range(0, 16 * BLOCK, BLOCK)
+_N_C = 16 * BLOCK
 
-@njit(cache=True)
+
+@njit(cache=True, error_model="numpy")
+def _segment(cel, b, ocv_soc, ocv_v, ocv_slope):
+    """Put design ``b``'s OCV table segment, of a scenario's cells ``cel``, where its SoC
+    is, and its OCV: :func:`hlevo.physics.ocv_V`'s value, bit for bit (clamped outside the
+    table: a segment of slope 0)."""
+    x, last = cel[_C_SOC + b], ocv_soc.shape[0] - 1
+    if x < ocv_soc[0]:
+        x0, v0, slope, lo, hi = ocv_soc[0], ocv_v[0], 0.0, -np.inf, ocv_soc[0]
+    elif x >= ocv_soc[last]:
+        x0, v0, slope, lo, hi = ocv_soc[last], ocv_v[last], 0.0, ocv_soc[last], np.inf
+    else:  # ocv_soc[k] <= x < ocv_soc[k + 1]
+        k = np.searchsorted(ocv_soc, x, side="right") - 1
+        x0, v0, slope, lo, hi = ocv_soc[k], ocv_v[k], ocv_slope[k], ocv_soc[k], ocv_soc[k + 1]
+    cel[_C_X0 + b], cel[_C_V0 + b], cel[_C_SLOPE + b] = x0, v0, slope
+    cel[_C_LO + b], cel[_C_HI + b] = lo, hi
+    cel[_C_VOC + b] = v0 + slope * (x - x0)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _ocv(cel, n, ocv_soc, ocv_v, ocv_slope):
+    """Every design's OCV at its SoC, of a scenario's cells ``cel``: from the segment it
+    was in, and a table lookup for the few designs whose SoC has left it."""
+    left = 0
+    for b in range(n):
+        x = cel[_C_SOC + b]
+        cel[_C_VOC + b] = cel[_C_V0 + b] + cel[_C_SLOPE + b] * (x - cel[_C_X0 + b])
+        left += (x < cel[_C_LO + b]) | (x >= cel[_C_HI + b])
+    if left:
+        for b in range(n):
+            x = cel[_C_SOC + b]
+            if x < cel[_C_LO + b] or x >= cel[_C_HI + b]:
+                _segment(cel, b, ocv_soc, ocv_v, ocv_slope)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _propel(kin, n, j, dx, half_rho_s_cd, inv_eta):
+    """A propelled step of every design at its acceleration: speed, duration, thrust and
+    traction power, the kinematic results. A design that stops within the step, or never
+    moves, keeps its state and the step's number; every later step leaves it as it is."""
+    for b in range(n):
+        vp, a, m = kin[_K_V + b], kin[_K_ACC + b], kin[_K_MASS + b]
+        v = step_speed_m_s(vp, a, dx)
+        was = kin[_K_GO + b] != 0.0
+        go = was & (not ((v < 0.0) | (vp + v <= 0.0)))
+        kin[_K_STEPS + b] = j if was & (not go) else kin[_K_STEPS + b]
+        kin[_K_GO + b] = 1.0 if go else 0.0
+        dt = step_time_s(vp, v, dx)
+        f_tr = thrust_N(m, a, v, half_rho_s_cd)
+        p_tr = f_tr * v  # traction_power_W
+        kin[_K_PEAK_F + b] = max(kin[_K_PEAK_F + b], f_tr) if go else kin[_K_PEAK_F + b]
+        kin[_K_E_OUT + b] = kin[_K_E_OUT + b] + p_tr * inv_eta * dt if go else kin[_K_E_OUT + b]
+        kin[_K_A2 + b] = kin[_K_A2 + b] + a * a if go else kin[_K_A2 + b]
+        kin[_K_PEAK_A + b] = max(kin[_K_PEAK_A + b], a) if go else kin[_K_PEAK_A + b]
+        kin[_K_PEAK_V + b] = max(kin[_K_PEAK_V + b], v) if go else kin[_K_PEAK_V + b]
+        kin[_K_PEAK_P + b] = max(kin[_K_PEAK_P + b], p_tr) if go else kin[_K_PEAK_P + b]
+        kin[_K_TIME + b] = kin[_K_TIME + b] + dt if go else kin[_K_TIME + b]
+        kin[_K_SUM_V + b] = kin[_K_SUM_V + b] + v if go else kin[_K_SUM_V + b]
+        kin[_K_V + b] = v if go else vp
+        kin[_K_DT + b], kin[_K_PTR + b] = dt, p_tr
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _brake(kin, n, j, last, dx, half_rho_s_cd, eta):
+    """A braking step of every design (:func:`_propel`): its regenerative power."""
+    for b in range(n):
+        vp, a, m = kin[_K_V + b], kin[_K_ACC + b], kin[_K_MASS + b]
+        # at rest at the end by construction: sqrt of the last radicand is rounding
+        # noise; below zero before that only from rounding too
+        v = 0.0 if last else max(step_speed_m_s(vp, a, dx), 0.0)
+        was = kin[_K_GO + b] != 0.0
+        go = was & (not ((v < 0.0) | (vp + v <= 0.0)))
+        kin[_K_STEPS + b] = j if was & (not go) else kin[_K_STEPS + b]
+        kin[_K_GO + b] = 1.0 if go else 0.0
+        dt = step_time_s(vp, v, dx)
+        f_drag = drag_force_N(v, half_rho_s_cd)
+        kin[_K_PREG + b] = eta * max(0.0, -m * a - f_drag) * 0.5 * (vp + v)
+        kin[_K_TIME + b] = kin[_K_TIME + b] + dt if go else kin[_K_TIME + b]
+        kin[_K_SUM_V + b] = kin[_K_SUM_V + b] + v if go else kin[_K_SUM_V + b]
+        kin[_K_V + b] = v if go else vp
+        kin[_K_DT + b], kin[_K_PTR + b] = dt, (m * a + f_drag) * v
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _discharge(kin, cel, n, r, inv_cap):
+    """A scenario's cells ``cel`` in a propelled step: current, terminal voltage,
+    SoC."""
+    for b in range(n):
+        go = kin[_K_GO + b] != 0.0
+        voc, dt = cel[_C_VOC + b], kin[_K_DT + b]
+        i, radicand = cell_current_A(voc, r, kin[_K_PTR + b] * kin[_K_IEC + b])
+        cel[_C_POWER + b] = (max(cel[_C_POWER + b], -radicand) if go & (radicand < 0.0)
+                               else cel[_C_POWER + b])
+        cel[_C_MIN_V + b] = min(cel[_C_MIN_V + b], voc - r * i) if go \
+            else cel[_C_MIN_V + b]
+        cel[_C_PEAK_I + b] = max(cel[_C_PEAK_I + b], i) if go else cel[_C_PEAK_I + b]
+        soc = cel[_C_SOC + b] - i * dt * inv_cap
+        cel[_C_SOC + b] = soc if go else cel[_C_SOC + b]
+        cel[_C_LOW + b] = min(cel[_C_LOW + b], soc) if go else cel[_C_LOW + b]
+        cel[_C_CUR + b] = i
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _charge(kin, cel, n, r, inv_cap, i_charge_max, v_charge_max):
+    """A scenario's cells ``cel`` in a braking step: regenerative charging, up to
+    ``i_charge_max`` and the current that keeps the terminal voltage at ``v_charge_max``."""
+    for b in range(n):
+        go = kin[_K_GO + b] != 0.0
+        voc, dt, cells = cel[_C_VOC + b], kin[_K_DT + b], kin[_K_CELLS + b]
+        i = -min(min(i_charge_max, kin[_K_PREG + b] / (cells * voc)),
+                 regen_current_limit_A(voc, r, v_charge_max))
+        cel[_C_E_IN + b] = cel[_C_E_IN + b] - cells * (voc - r * i) * i * dt if go \
+            else cel[_C_E_IN + b]
+        soc = cel[_C_SOC + b] - i * dt * inv_cap
+        cel[_C_SOC + b] = soc if go else cel[_C_SOC + b]
+        cel[_C_CUR + b] = i
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _heat(kin, cel, n, r, g_th, t_coolant, heat_capacity):
+    """A scenario's cells' temperature (``cel``) at the end of the step."""
+    for b in range(n):
+        go = kin[_K_GO + b] != 0.0
+        t = cell_temperature_C(cel[_C_TEMP + b], cel[_C_CUR + b], r, kin[_K_DT + b], g_th,
+                               t_coolant, heat_capacity)
+        cel[_C_TEMP + b] = t if go else cel[_C_TEMP + b]
+        cel[_C_PEAK_T + b] = max(cel[_C_PEAK_T + b], t) if go else cel[_C_PEAK_T + b]
+
+
+@njit(cache=True, error_model="numpy")
 def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half_rho_s_cd, eta,
                    r_cell, i_max, i_charge_max, capacity_As, soc_start, soc_min, ocv_soc, ocv_v,
                    ocv_slope, time_limit, p_tr_max, f_max, v_cutoff, v_charge_max, heat_capacity,
                    g_th, t_coolant, t_start, t_max, n_scen, eol_r_cell, eol_capacity_As, raw,
                    viol, trace, share, a_lo, a_hi, mode, decode_v_cutoff):
-    """Simulate the designs ``accel[b]`` (a few rows) in lockstep, step by step, for each
-    scenario ``s`` of the cell (0: new; 1: end of life, when ``n_scen`` is 2): the motion
-    is the same in both, the cells' current, SoC and temperature are each scenario's.
+    """Simulate the designs ``accel[b]`` (at most BLOCK rows) side by side, step by step,
+    for each scenario ``s`` of the cell (0: new; 1: end of life, when ``n_scen`` is 2): the
+    motion is the same in both, the cells' current, SoC and temperature are each scenario's.
 
     Fills ``raw[b, s]`` (see RAW), ``viol[b, s]`` (see VIOLATIONS) and, if its last axis is
     not empty, ``trace[b, s]`` (TRACE x n_steps, end-of-step values).
@@ -135,166 +286,159 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
       the lower bound to the largest acceleration the limits allow;
     * FRACTIONS: ``accel`` holds a design on entry; it is clipped to ``[a_lo, top]`` and
       ``share`` receives its BLEND shares, so that BLEND gives it back.
+
+    Each step runs as SIMD loops over the block's designs (:func:`_ocv`, :func:`_propel`
+    or :func:`_brake`, :func:`_discharge` or :func:`_charge`, :func:`_heat`); the decoding,
+    a few designs' table lookups and the trace go design by design.
     """
-    n_des, n_prop = raw.shape[0], a_lo.shape[0]
+    n, n_prop = raw.shape[0], a_lo.shape[0]
     record = trace.shape[3] > 0
     decode = mode != ACCEL
     keep = accel.shape[1] > 0  # the decoded accelerations are wanted
-    worst = n_scen - 1
+    r_worst = eol_r_cell if n_scen > 1 else r_cell
     thermal = heat_capacity > 0.0
     inv_eta = 1.0 / eta
-    inv_cap, eol_inv_cap = 1.0 / capacity_As, 1.0 / eol_capacity_As
-    v_prev = np.zeros(n_des)
-    soc = np.full((n_scen, n_des), soc_start)
-    soc_low = np.full((n_scen, n_des), soc_start)
-    temp = np.full((n_scen, n_des), t_start)
-    seg = np.full((n_scen, n_des), ocv_soc.shape[0] - 2)  # OCV table segment of the SoC
-    inv_eta_cells = 1.0 / (eta * n_cells)        # pack traction power -> cell power
-    a_brake = np.zeros(n_des)
-    moving = np.ones(n_des, dtype=np.bool_)
-    voc_worst = 0.0
-    w_top = np.full(n_des, -1.0)  # the last decoded step's u - v at the limit (-1: none)
-    v_rest = ocv_V(soc_start, ocv_soc, ocv_v, ocv_slope, seg[0, 0])[0]
-    for b in range(n_des):  # (loops: a slice assignment compiles its error messages, seconds)
+    given = accel if mode == ACCEL or mode == FRACTIONS else share  # read a tile at a time
+    tile = np.zeros((_TILE, BLOCK))
+    kin, cells = np.zeros(_N_K), np.zeros((n_scen, _N_C))
+    new, worst = cells[0], cells[n_scen - 1]
+    resistance = np.array((r_cell, eol_r_cell))  # each scenario's cell
+    inv_capacity = 1.0 / np.array((capacity_As, eol_capacity_As))
+    for b in range(n):
+        kin[_K_MASS + b], kin[_K_CELLS + b] = mass_kg[b], n_cells[b]
+        kin[_K_IEC + b] = 1.0 / (eta * n_cells[b])  # pack traction power -> cell power
+        kin[_K_GO + b], kin[_K_STEPS + b], kin[_K_W + b] = 1.0, n_steps, -1.0
         for s in range(n_scen):
-            for k in range(raw.shape[2]):
-                raw[b, s, k] = 0.0
-            for k in range(viol.shape[2]):
-                viol[b, s, k] = 0.0
-            raw[b, s, _MIN_V] = v_rest  # at rest
-            raw[b, s, _PEAK_T] = t_start if thermal else np.nan
-        raw[b, 0, _STEPS] = n_steps
-        if not decode:  # (decoded: set as the first step is)
-            raw[b, 0, _PEAK_A] = accel[b, 0]
+            cel = cells[s]
+            cel[_C_SOC + b], cel[_C_LOW + b], cel[_C_TEMP + b] = soc_start, soc_start, t_start
+            cel[_C_PEAK_T + b] = t_start if thermal else np.nan
+            _segment(cel, b, ocv_soc, ocv_v, ocv_slope)
+            cel[_C_MIN_V + b] = cel[_C_VOC + b]  # at rest
     for j in range(n_steps):
         braking = j >= n_prop
-        if j == n_prop:  # braking zone: uniform deceleration from v_q to rest
-            for b in range(n_des):
-                for s in range(n_scen):
-                    raw[b, s, _SOC_CRUISE] = soc[s, b]
-                a_brake[b] = -v_prev[b] * v_prev[b] / (2.0 * (n_steps - n_prop) * dx)
-        for b in range(n_des):
-            if not moving[b]:
-                if decode and not braking:  # never moves: the rest at a_lo
-                    if keep:
-                        accel[b, j] = a_lo[j]
-                    if mode == FRACTIONS:
-                        share[b, j] = 0.0
-                continue
-            vp = v_prev[b]
-            if decode and not braking:
-                voc, seg[worst, b] = ocv_V(soc[worst, b], ocv_soc, ocv_v, ocv_slope,
-                                           seg[worst, b])
-                voc_worst = voc  # the scenario loop's too: the same SoC
-                lo, hi = a_lo[j], a_hi[j]
-                a = lo
-                if hi > lo and (mode == FRACTIONS or share[b, j] > 0.0):
-                    top, w_top[b] = _largest_accel(
-                        lo, hi, share[b, j] if mode == SHARE else 1.0, vp, voc, mass_kg[b],
-                        dx, half_rho_s_cd, inv_eta_cells[b], eol_r_cell if worst else r_cell,
-                        i_max, p_tr_max, f_max, decode_v_cutoff, w_top[b])
-                    if mode == SHARE:
-                        a = top
-                    elif mode == BLEND:
-                        a = lo + min(share[b, j], 1.0) * (top - lo)
-                    else:  # FRACTIONS: the given design, within [lo, top], and its share
-                        a = min(max(accel[b, j], lo), top)
-                        share[b, j] = (a - lo) / (top - lo) if top > lo else 0.0
-                elif mode == FRACTIONS:
-                    share[b, j] = 0.0
-                if keep:
-                    accel[b, j] = a
-                if j == 0:
-                    raw[b, 0, _PEAK_A] = a
-            if braking:
-                a = a_brake[b]
-                # at rest at the end by construction: sqrt of the last radicand is rounding
-                # noise; below zero before that only from rounding too
-                v = max(step_speed_m_s(vp, a, dx), 0.0) if j < n_steps - 1 else 0.0
-            else:
-                if not decode:
-                    a = accel[b, j]
-                v = step_speed_m_s(vp, a, dx)
-            if v < 0.0 or vp + v <= 0.0:  # stops within the step, or never moves
-                moving[b] = False
-                raw[b, 0, _STEPS] = j
-                continue
-            dt = step_time_s(vp, v, dx)
-            if braking:  # regenerative charging, up to i_charge_max and v_charge_max
-                f_drag = drag_force_N(v, half_rho_s_cd)
-                p_regen = eta * max(0.0, -mass_kg[b] * a - f_drag) * 0.5 * (vp + v)
-                p_tr = (mass_kg[b] * a + f_drag) * v
-            else:
-                f_tr = thrust_N(mass_kg[b], a, v, half_rho_s_cd)
-                p_tr = f_tr * v  # traction_power_W
-                raw[b, 0, _PEAK_F] = max(raw[b, 0, _PEAK_F], f_tr)
-                raw[b, 0, _E_OUT] += p_tr * inv_eta * dt
-                raw[b, 0, _A2] += a * a
-                raw[b, 0, _PEAK_A] = max(raw[b, 0, _PEAK_A], a)
-                raw[b, 0, _PEAK_V] = max(raw[b, 0, _PEAK_V], v)
-                raw[b, 0, _PEAK_P] = max(raw[b, 0, _PEAK_P], p_tr)
-            raw[b, 0, _TIME] += dt
-            raw[b, 0, _SUM_V] += v
-            for s in range(n_scen):
-                r = r_cell if s == 0 else eol_r_cell
-                if decode and not braking and s == worst:
-                    voc = voc_worst
-                else:
-                    voc, seg[s, b] = ocv_V(soc[s, b], ocv_soc, ocv_v, ocv_slope, seg[s, b])
-                if braking:
-                    i = -min(min(i_charge_max, p_regen / (n_cells[b] * voc)),
-                             regen_current_limit_A(voc, r, v_charge_max))
-                    raw[b, s, _E_IN] -= n_cells[b] * (voc - r * i) * i * dt
-                else:
-                    i, radicand = cell_current_A(voc, r, p_tr * inv_eta_cells[b])
-                    if radicand < 0.0:
-                        viol[b, s, _POWER] = max(viol[b, s, _POWER], -radicand)
-                    raw[b, s, _MIN_V] = min(raw[b, s, _MIN_V], voc - r * i)
-                    raw[b, s, _PEAK_I] = max(raw[b, s, _PEAK_I], i)
-                soc[s, b] -= i * dt * (inv_cap if s == 0 else eol_inv_cap)
-                if not braking:
-                    soc_low[s, b] = min(soc_low[s, b], soc[s, b])
-                if thermal:
-                    temp[s, b] = cell_temperature_C(temp[s, b], i, r, dt, g_th, t_coolant,
-                                                    heat_capacity)
-                    raw[b, s, _PEAK_T] = max(raw[b, s, _PEAK_T], temp[s, b])
-                if record:
-                    trace[b, s, 0, j] = (j + 1) * dx
-                    trace[b, s, 1, j] = raw[b, 0, _TIME]
-                    trace[b, s, 2, j] = v
-                    trace[b, s, 3, j] = a
-                    trace[b, s, 4, j] = p_tr
-                    trace[b, s, 5, j] = i
-                    trace[b, s, 6, j] = voc - r * i
-                    trace[b, s, 7, j] = soc[s, b]
-                    trace[b, s, 8, j] = temp[s, b] if thermal else np.nan
-            v_prev[b] = v
-    for b in range(n_des):
-        raw[b, 0, _A2] = np.sqrt(raw[b, 0, _A2])
-        raw[b, 0, _ARRIVED] = 1.0 if moving[b] else 0.0
         for s in range(n_scen):
-            for k in _KINEMATIC:
-                raw[b, s, k] = raw[b, 0, k]
-            if raw[b, s, _STEPS] <= n_prop:  # stopped before braking
-                raw[b, s, _SOC_CRUISE] = soc[s, b]
-            raw[b, s, _SOC_FINAL] = soc[s, b]
-            viol[b, s, _SPEED] = max(0.0, raw[b, s, _PEAK_V] - v_max)
-            viol[b, s, _CURRENT] = max(0.0, raw[b, s, _PEAK_I] - i_max)
-            viol[b, s, _SOC] = max(0.0, soc_min - soc_low[s, b])
-            if time_limit == TRIP:
-                viol[b, s, _T_TRIP] = (max(0.0, v_mean_min - n_steps * dx / raw[b, s, _TIME])
-                                       if moving[b] else v_mean_min)
+            _ocv(cells[s], n, ocv_soc, ocv_v, ocv_slope)
+        if j == n_prop:  # braking zone: uniform deceleration from v_q to rest
+            for b in range(n):
+                new[_C_CRUISE + b], worst[_C_CRUISE + b] = new[_C_SOC + b], worst[_C_SOC + b]
+                kin[_K_ACC + b] = -kin[_K_V + b] * kin[_K_V + b] / (2.0 * (n_steps - n_prop) * dx)
+        if not braking:
+            t = j % _TILE
+            if t == 0:  # the next tile of the designs' accelerations or shares
+                for b in range(n):
+                    for k in range(min(_TILE, n_prop - j)):
+                        tile[k, b] = given[b, j + k]
+            lo, hi = a_lo[j], a_hi[j]
+            if decode:
+                wanted = 0  # designs with a positive share (the rest: lo)
+                for b in range(n):
+                    kin[_K_ACC + b] = lo
+                    wanted += tile[t, b] > 0.0
+                every = keep or mode == FRACTIONS  # every design's outputs are written
+                if every or (hi > lo and wanted):
+                    for b in range(n):
+                        if every or (tile[t, b] > 0.0 and kin[_K_GO + b] != 0.0):
+                            _decode(kin, worst, b, j, tile[t, b], lo, hi, accel, share,
+                                    mode, keep, r_worst, dx, half_rho_s_cd, i_max, p_tr_max,
+                                    f_max, decode_v_cutoff)
             else:
-                viol[b, s, _T_AVG] = (max(0.0, v_mean_min - raw[b, s, _SUM_V] / n_steps)
-                                      if moving[b] else v_mean_min)
-            viol[b, s, _P_RATED] = max(0.0, raw[b, s, _PEAK_P] - p_tr_max)
-            viol[b, s, _F_RATED] = max(0.0, raw[b, s, _PEAK_F] - f_max)
-            viol[b, s, _V_CUT] = max(0.0, v_cutoff - raw[b, s, _MIN_V])
+                for b in range(n):
+                    kin[_K_ACC + b] = tile[t, b]
+            if j == 0:
+                for b in range(n):
+                    kin[_K_PEAK_A + b] = kin[_K_ACC + b]
+            _propel(kin, n, j, dx, half_rho_s_cd, inv_eta)
+        else:
+            _brake(kin, n, j, j == n_steps - 1, dx, half_rho_s_cd, eta)
+        for s in range(n_scen):  # the cells, scenario by scenario
+            cel, r = cells[s], resistance[s]
+            if braking:
+                _charge(kin, cel, n, r, inv_capacity[s], i_charge_max, v_charge_max)
+            else:
+                _discharge(kin, cel, n, r, inv_capacity[s])
             if thermal:
-                viol[b, s, _TEMP] = max(0.0, raw[b, s, _PEAK_T] - t_max)
+                _heat(kin, cel, n, r, g_th, t_coolant, heat_capacity)
+        if record:
+            for b in range(n):
+                if kin[_K_GO + b] != 0.0:
+                    for s in range(n_scen):
+                        cel, r = cells[s], resistance[s]
+                        trace[b, s, 0, j] = (j + 1) * dx
+                        trace[b, s, 1, j] = kin[_K_TIME + b]
+                        trace[b, s, 2, j] = kin[_K_V + b]
+                        trace[b, s, 3, j] = kin[_K_ACC + b]
+                        trace[b, s, 4, j] = kin[_K_PTR + b]
+                        trace[b, s, 5, j] = cel[_C_CUR + b]
+                        trace[b, s, 6, j] = cel[_C_VOC + b] - r * cel[_C_CUR + b]
+                        trace[b, s, 7, j] = cel[_C_SOC + b]
+                        trace[b, s, 8, j] = cel[_C_TEMP + b] if thermal else np.nan
+    for b in range(n):  # (loops: a slice assignment compiles its error messages, seconds)
+        arrived = kin[_K_GO + b] != 0.0
+        for s in range(n_scen):
+            cel, out = cells[s], raw[b, s]
+            out[_A2], out[_PEAK_V], out[_PEAK_A] = \
+                np.sqrt(kin[_K_A2 + b]), kin[_K_PEAK_V + b], kin[_K_PEAK_A + b]
+            out[_PEAK_P], out[_PEAK_F], out[_E_OUT] = \
+                kin[_K_PEAK_P + b], kin[_K_PEAK_F + b], kin[_K_E_OUT + b]
+            out[_SUM_V], out[_TIME] = kin[_K_SUM_V + b], kin[_K_TIME + b]
+            out[_ARRIVED], out[_STEPS] = 1.0 if arrived else 0.0, kin[_K_STEPS + b]
+            out[_PEAK_I], out[_MIN_V] = cel[_C_PEAK_I + b], cel[_C_MIN_V + b]
+            out[_PEAK_T], out[_E_IN] = cel[_C_PEAK_T + b], cel[_C_E_IN + b]
+            out[_SOC_FINAL] = cel[_C_SOC + b]
+            # stopped before braking: the SoC where it stopped
+            out[_SOC_CRUISE] = cel[(_C_SOC if out[_STEPS] <= n_prop else _C_CRUISE) + b]
+            for k in range(viol.shape[2]):
+                viol[b, s, k] = 0.0
+            viol[b, s, _POWER] = cel[_C_POWER + b]
+            viol[b, s, _SPEED] = max(0.0, out[_PEAK_V] - v_max)
+            viol[b, s, _CURRENT] = max(0.0, out[_PEAK_I] - i_max)
+            viol[b, s, _SOC] = max(0.0, soc_min - cel[_C_LOW + b])
+            if time_limit == TRIP:
+                viol[b, s, _T_TRIP] = (max(0.0, v_mean_min - n_steps * dx / out[_TIME])
+                                       if arrived else v_mean_min)
+            else:
+                viol[b, s, _T_AVG] = (max(0.0, v_mean_min - out[_SUM_V] / n_steps)
+                                      if arrived else v_mean_min)
+            viol[b, s, _P_RATED] = max(0.0, out[_PEAK_P] - p_tr_max)
+            viol[b, s, _F_RATED] = max(0.0, out[_PEAK_F] - f_max)
+            viol[b, s, _V_CUT] = max(0.0, v_cutoff - out[_MIN_V])
+            if thermal:
+                viol[b, s, _TEMP] = max(0.0, out[_PEAK_T] - t_max)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, error_model="numpy")
+def _decode(kin, worst, b, j, given, lo, hi, accel, share, mode, keep, r_worst, dx,
+            half_rho_s_cd, i_max, p_tr_max, f_max, v_cutoff):
+    """Design ``b``'s acceleration in propelled step ``j`` from ``given`` (its share, or in
+    FRACTIONS its acceleration), by ``mode`` (:func:`simulate_block`), into its row of
+    ``kin``; ``worst`` is the worst scenario's cells."""
+    if kin[_K_GO + b] == 0.0:  # never moves: the rest at a_lo
+        if keep:
+            accel[b, j] = lo
+        if mode == FRACTIONS:
+            share[b, j] = 0.0
+        return
+    a = lo
+    if hi > lo and (mode == FRACTIONS or given > 0.0):
+        top, kin[_K_W + b] = _largest_accel(
+            lo, hi, given if mode == SHARE else 1.0, kin[_K_V + b], worst[_C_VOC + b],
+            kin[_K_MASS + b], dx, half_rho_s_cd, kin[_K_IEC + b], r_worst, i_max, p_tr_max, f_max,
+            v_cutoff, kin[_K_W + b])
+        if mode == SHARE:
+            a = top
+        elif mode == BLEND:
+            a = lo + min(given, 1.0) * (top - lo)
+        else:  # FRACTIONS: the given design, within [lo, top], and its share
+            a = min(max(given, lo), top)
+            share[b, j] = (a - lo) / (top - lo) if top > lo else 0.0
+    elif mode == FRACTIONS:
+        share[b, j] = 0.0
+    if keep:
+        accel[b, j] = a
+    kin[_K_ACC + b] = a
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
 def batch(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half_rho_s_cd, eta, r_cell,
           i_max, i_charge_max, capacity_As, soc_start, soc_min, ocv_soc, ocv_v, ocv_slope,
           time_limit, p_tr_max, f_max, v_cutoff, v_charge_max, heat_capacity, g_th, t_coolant,
@@ -324,7 +468,7 @@ def batch(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half_rho_s_cd
 CURRENT_MARGIN = 1.0 - 1e-9
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _demand(a, v_prev, mass, dx, half_rho_s_cd):
     """Thrust [N] and traction power [W] of acceleration ``a`` from ``v_prev`` (both grow
     with ``a``), computed as in :func:`simulate_block`."""
@@ -333,7 +477,7 @@ def _demand(a, v_prev, mass, dx, half_rho_s_cd):
     return f, f * v
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _largest_accel(lo, hi, share, v, voc, mass, dx, half_rho_s_cd, inv_eta_cells, r_cell,
                    i_max, p_tr_max, f_max, v_cutoff, guess):
     """The largest acceleration in ``[lo, hi]`` whose cell current from speed ``v`` and OCV
@@ -413,7 +557,7 @@ TIE = 1e-8
 _MAXIMA = (_PEAK_V, _PEAK_A, _PEAK_P, _PEAK_F, _PEAK_I, _PEAK_T)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _versus(x, peak):
     """2: ``x`` is a new maximum; 1: it ties with ``peak`` (:data:`TIE`); 0: below."""
     if x > peak + TIE * abs(peak):
@@ -421,7 +565,7 @@ def _versus(x, peak):
     return 1.0 if x >= peak - TIE * abs(peak) else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _merge(flag, d, high, low):
     """A peak's derivatives ``high`` and ``low`` (genes,), the largest and the smallest of
     the steps that tie for it, after a step of derivatives ``d`` that is a new peak
@@ -434,7 +578,7 @@ def _merge(flag, d, high, low):
             high[g], low[g] = max(high[g], d[g]), min(low[g], d[g])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _top_slopes(lo, hi, top, w, v, voc, mass, dx, half_rho_s_cd, inv_eta_cells, r_cell, i_max,
                 p_tr_max, f_max, v_cutoff):
     """``(d top / d v, d top / d voc)`` of :func:`_largest_accel`'s ``top``
@@ -464,7 +608,7 @@ def _top_slopes(lo, hi, top, w, v, voc, mass, dx, half_rho_s_cd, inv_eta_cells, 
     return da_dw * (-dp_dv / dp_dw) + w / dx, da_dw * dp_max / dp_dw
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _copy(src, dst):
     """``dst[:] = src`` as a loop (a slice assignment compiles its shape checks' error
     messages: seconds of compilation)."""
@@ -472,7 +616,7 @@ def _copy(src, dst):
         dst[g] = src[g]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def blend_tangents(u, down, left, right, wts, g0, n_cells, mass, n_steps, dx, v_max, v_mean_min,
                    half_rho_s_cd, eta, r_cell, i_max, i_charge_max, capacity_As, soc_start,
                    soc_min, ocv_soc, ocv_v, ocv_slope, time_limit, p_tr_max, f_max, v_cutoff,

@@ -80,43 +80,42 @@ def capsule_mass_kg(n_cells, passive_mass_kg, cell_mass_kg, p_max_cell_W, k_kg_p
     return passive_mass_kg + n_cells * (cell_mass_kg + p_max_cell_W * k_kg_per_W / efficiency)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def step_speed_m_s(v_prev_m_s, accel_m_s2, dx_m):
     """Speed at the end of a uniformly accelerated step ``sqrt(v^2 + 2 a dx)`` [m/s].
 
     Returns -1.0 when the radicand is negative (the capsule stops within the step).
     """
     radicand = v_prev_m_s * v_prev_m_s + 2.0 * accel_m_s2 * dx_m
-    if radicand < 0.0:
-        return -1.0
-    return math.sqrt(radicand)
+    root = math.sqrt(max(radicand, 0.0))  # (no branch: a loop of these is SIMD)
+    return root if radicand >= 0.0 else -1.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def step_time_s(v_prev_m_s, v_m_s, dx_m):
     """Duration of a uniformly accelerated step ``2 dx / (v_prev + v)`` [s] (no 1/a)."""
     return 2.0 * dx_m / (v_prev_m_s + v_m_s)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def drag_force_N(v_m_s, half_rho_s_cd_kg_m):
     """Aerodynamic drag ``1/2 S Cd rho v^2`` [N], paper (10); pass ``1/2 S Cd rho`` [kg/m]."""
     return half_rho_s_cd_kg_m * v_m_s * v_m_s
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def thrust_N(mass_kg, accel_m_s2, v_m_s, half_rho_s_cd_kg_m):
     """Propulsion force ``m a + F_drag`` [N] accelerating the capsule at ``a`` at speed ``v``."""
     return mass_kg * accel_m_s2 + drag_force_N(v_m_s, half_rho_s_cd_kg_m)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def traction_power_W(mass_kg, accel_m_s2, v_m_s, half_rho_s_cd_kg_m):
     """Traction power ``(m a + F_drag) v`` [W], paper (13): the thrust times the speed."""
     return thrust_N(mass_kg, accel_m_s2, v_m_s, half_rho_s_cd_kg_m) * v_m_s
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def cell_current_A(v_ocv_V, r_cell_ohm, p_cell_W):
     """Cell current [A] delivering terminal power ``p_cell`` from an OCV source behind R.
 
@@ -127,12 +126,11 @@ def cell_current_A(v_ocv_V, r_cell_ohm, p_cell_W):
     power) is returned so the simulation can go on with finite values.
     """
     radicand = v_ocv_V * v_ocv_V - 4.0 * r_cell_ohm * p_cell_W
-    if radicand < 0.0:
-        return v_ocv_V / (2.0 * r_cell_ohm), radicand
-    return 2.0 * p_cell_W / (v_ocv_V + math.sqrt(radicand)), radicand
+    i = 2.0 * p_cell_W / (v_ocv_V + math.sqrt(max(radicand, 0.0)))  # (no branch: SIMD)
+    return (i if radicand >= 0.0 else v_ocv_V / (2.0 * r_cell_ohm)), radicand
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def ocv_V(soc, soc_table, v_table, slope_table, k):
     """Open-circuit voltage [V] at ``soc`` [-], linear in the table and clamped outside.
 
@@ -151,7 +149,7 @@ def ocv_V(soc, soc_table, v_table, slope_table, k):
     return v_table[k] + slope_table[k] * (soc - soc_table[k]), k
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def regen_current_limit_A(v_ocv_V, r_cell_ohm, v_charge_max_V):
     """Largest charging current [A] that keeps the cell's terminal voltage
     ``V_oc + R I`` at or below its charge-voltage limit ``v_charge_max`` [V]."""
@@ -160,7 +158,7 @@ def regen_current_limit_A(v_ocv_V, r_cell_ohm, v_charge_max_V):
     return max(0.0, (v_charge_max_V - v_ocv_V) / r_cell_ohm)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def cell_temperature_C(t_prev_C, i_cell_A, r_cell_ohm, dt_s, g_th_W_K, t_coolant_C,
                        heat_capacity_J_K):
     """Cell temperature [degC] at the end of a step of ``dt`` [s] at current ``I`` [A]:
