@@ -323,11 +323,13 @@ class Route(FromDict):
     def propelled_zones(self) -> tuple[Zone, ...]:
         return self.zones[:-1]
 
-    @property
+    @cached_property
     def zone_steps(self) -> np.ndarray:
-        """Number of steps of each propelled zone."""
+        """Number of steps of each propelled zone (read-only: computed once)."""
         ends = np.round(np.array([z.end_km for z in self.propelled_zones]) * 1000 / self.dx_m)
-        return np.diff(ends, prepend=0).astype(np.int64)
+        steps = np.diff(ends, prepend=0).astype(np.int64)
+        steps.setflags(write=False)
+        return steps
 
     def zone_slices(self) -> list[slice]:
         """The propelled steps of each propelled zone, as slices of the step index."""
@@ -348,11 +350,14 @@ class Route(FromDict):
         return self.t_max_min * 60.0
 
     def accel_bounds_m_s2(self) -> tuple[np.ndarray, np.ndarray]:
-        """Per propelled step lower and upper acceleration bounds [m/s^2]."""
+        """Per propelled step lower and upper acceleration bounds [m/s^2] (new arrays)."""
+        return self._accel_bounds[0].copy(), self._accel_bounds[1].copy()
+
+    @cached_property
+    def _accel_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         g = self.gravity_m_s2
-        lo = np.repeat([z.a_min_g * g for z in self.propelled_zones], self.zone_steps)
-        hi = np.repeat([z.a_max_g * g for z in self.propelled_zones], self.zone_steps)
-        return lo, hi
+        return tuple(np.repeat([getattr(z, bound) * g for z in self.propelled_zones],
+                               self.zone_steps) for bound in ("a_min_g", "a_max_g"))
 
     def braking_speed_fractions(self) -> np.ndarray:
         """``v_j / v_q`` over the braking steps: uniform deceleration to rest,

@@ -128,6 +128,13 @@ _N_K = 19 * BLOCK
 _C_SOC, _C_LOW, _C_TEMP, _C_MIN_V, _C_PEAK_I, _C_E_IN, _C_PEAK_T, _C_POWER, _C_CRUISE, \
     _C_VOC, _C_CUR, _C_X0, _C_V0, _C_SLOPE, _C_LO, _C_HI = range(0, 16 * BLOCK, BLOCK)
 _N_C = 16 * BLOCK
+# The decoding's (:func:`_decode_lanes`): the caps, what the step takes (0: the lower bound,
+# no decoding; 1: the upper bound; 2: the lower bound, no power; 3: the power's root), the
+# cubic's coefficients, the root and whether its iterations go on, the root's acceleration
+# and whether it keeps the caps.
+_D_P_MAX, _D_F_CAP, _D_CASE, _D_K, _D_C1, _D_C0, _D_Q, _D_W, _D_ON, _D_TOP, _D_OK = \
+    range(0, 11 * BLOCK, BLOCK)
+_N_D = 11 * BLOCK
 
 
 @njit(cache=True, error_model="numpy")
@@ -300,7 +307,7 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
     inv_eta = 1.0 / eta
     given = accel if mode == ACCEL or mode == FRACTIONS else share  # read a tile at a time
     tile = np.zeros((_TILE, BLOCK))
-    kin, cells = np.zeros(_N_K), np.zeros((n_scen, _N_C))
+    kin, cells, dec = np.zeros(_N_K), np.zeros((n_scen, _N_C)), np.zeros(_N_D)
     new, worst = cells[0], cells[n_scen - 1]
     resistance = np.array((r_cell, eol_r_cell))  # each scenario's cell
     inv_capacity = 1.0 / np.array((capacity_As, eol_capacity_As))
@@ -334,13 +341,14 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
                 for b in range(n):
                     kin[_K_ACC + b] = lo
                     wanted += tile[t, b] > 0.0
-                every = keep or mode == FRACTIONS  # every design's outputs are written
-                if every or (hi > lo and wanted):
+                if keep or mode == FRACTIONS:  # every design's outputs are written
                     for b in range(n):
-                        if every or (tile[t, b] > 0.0 and kin[_K_GO + b] != 0.0):
-                            _decode(kin, worst, b, j, tile[t, b], lo, hi, accel, share,
-                                    mode, keep, r_worst, dx, half_rho_s_cd, i_max, p_tr_max,
-                                    f_max, decode_v_cutoff)
+                        _decode(kin, worst, b, j, tile[t, b], lo, hi, accel, share, mode,
+                                keep, r_worst, dx, half_rho_s_cd, i_max, p_tr_max, f_max,
+                                decode_v_cutoff)
+                elif hi > lo and wanted:
+                    _decode_lanes(kin, worst, dec, tile, t, n, lo, hi, mode == SHARE, r_worst,
+                                  dx, half_rho_s_cd, i_max, p_tr_max, f_max, decode_v_cutoff)
             else:
                 for b in range(n):
                     kin[_K_ACC + b] = tile[t, b]
@@ -406,7 +414,67 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
                 viol[b, s, _TEMP] = max(0.0, out[_PEAK_T] - t_max)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
+def _decode_lanes(kin, worst, dec, tile, t, n, lo, hi, by_share, r_worst, dx, half_rho_s_cd,
+                  i_max, p_tr_max, f_max, v_cutoff):
+    """The accelerations of a propelled step of every moving design with a positive share
+    ``tile[t, b]`` (SHARE with ``by_share``, else BLEND; the rest keep ``lo``), side by
+    side: :func:`_largest_accel`'s steps, the same bits, as SIMD loops. The caps and the
+    upper bound's fit of every design; Newton's iterations on the designs whose power's
+    root is wanted, until the last one converges; its fit. Design by design only the first
+    guesses (a cube root) and the rare root that rounding put over a cap."""
+    roots = 0
+    for b in range(n):
+        given, v, m = tile[t, b], kin[_K_V + b], kin[_K_MASS + b]
+        p_max, f_cap = _caps(given if by_share else 1.0, worst[_C_VOC + b], kin[_K_IEC + b],
+                             r_worst, i_max, p_tr_max, f_max, v_cutoff)
+        case = 0.0 if not ((kin[_K_GO + b] != 0.0) & (given > 0.0)) else (
+            1.0 if _fits(hi, v, m, dx, half_rho_s_cd, p_max, f_cap) else
+            2.0 if p_max <= 0.0 else 3.0)
+        k, c1, c0, q = _cubic(v, m, dx, half_rho_s_cd, p_max)
+        dec[_D_P_MAX + b], dec[_D_F_CAP + b], dec[_D_CASE + b] = p_max, f_cap, case
+        dec[_D_K + b], dec[_D_C1 + b], dec[_D_C0 + b], dec[_D_Q + b] = k, c1, c0, q
+        dec[_D_W + b], dec[_D_ON + b] = kin[_K_W + b], 1.0 if case == 3.0 else 0.0
+        roots += case == 3.0
+    if roots:
+        for b in range(n):  # the first guess where there is none from the step before
+            v = kin[_K_V + b]
+            if dec[_D_CASE + b] == 3.0 and not (v > 0.0 and dec[_D_W + b] >= 0.0):
+                k = dec[_D_K + b]
+                dec[_D_W + b] = (math.sqrt(dec[_D_Q + b] / k)
+                                 + math.pow(dec[_D_P_MAX + b] / k, 1 / 3) - v)
+        for _ in range(60):
+            going = 0
+            for b in range(n):
+                w, on = dec[_D_W + b], dec[_D_ON + b] != 0.0
+                step = _newton(w, kin[_K_V + b], dec[_D_K + b], dec[_D_C1 + b], dec[_D_C0 + b])
+                x = w - step
+                on = on & (not (abs(step) <= 1e-15 * abs(x)))
+                dec[_D_W + b] = x if dec[_D_ON + b] != 0.0 else w
+                dec[_D_ON + b] = 1.0 if on else 0.0
+                going += on
+            if not going:
+                break
+        for b in range(n):
+            v, m, f_cap = kin[_K_V + b], kin[_K_MASS + b], dec[_D_F_CAP + b]
+            a = _root_accel(dec[_D_W + b], v, m, dx, half_rho_s_cd, f_cap, lo, hi)
+            dec[_D_TOP + b] = a
+            dec[_D_OK + b] = 1.0 if (a > lo) & _fits(a, v, m, dx, half_rho_s_cd,
+                                                     dec[_D_P_MAX + b], f_cap) else 0.0
+        for b in range(n):  # rounding put it over: down to the first that passes
+            if dec[_D_CASE + b] == 3.0 and dec[_D_OK + b] == 0.0:
+                dec[_D_TOP + b] = _back_off(dec[_D_TOP + b], lo, kin[_K_V + b],
+                                            kin[_K_MASS + b], dx, half_rho_s_cd,
+                                            dec[_D_P_MAX + b], dec[_D_F_CAP + b])
+    for b in range(n):
+        case = dec[_D_CASE + b]
+        top = hi if case == 1.0 else lo if case == 2.0 else dec[_D_TOP + b]
+        a = top if by_share else lo + min(tile[t, b], 1.0) * (top - lo)
+        kin[_K_ACC + b] = a if case != 0.0 else kin[_K_ACC + b]
+        kin[_K_W + b] = dec[_D_W + b] if case == 3.0 else kin[_K_W + b]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _decode(kin, worst, b, j, given, lo, hi, accel, share, mode, keep, r_worst, dx,
             half_rho_s_cd, i_max, p_tr_max, f_max, v_cutoff):
     """Design ``b``'s acceleration in propelled step ``j`` from ``given`` (its share, or in
@@ -478,6 +546,59 @@ def _demand(a, v_prev, mass, dx, half_rho_s_cd):
 
 
 @njit(cache=True, error_model="numpy")
+def _caps(share, voc, inv_eta_cells, r_cell, i_max, p_tr_max, f_max, v_cutoff):
+    """The traction power [W] and thrust [N] a decoded step may take: the power at
+    ``share * I_max`` or the cut-off's current from OCV ``voc``, within the ratings, each
+    CURRENT_MARGIN below its limit."""
+    cur = min(min(share, 1.0) * i_max, (voc - v_cutoff) / r_cell) * CURRENT_MARGIN
+    return (min((voc - r_cell * cur) * cur / inv_eta_cells, p_tr_max * CURRENT_MARGIN),
+            f_max * CURRENT_MARGIN)
+
+
+@njit(cache=True, error_model="numpy")
+def _fits(a, v, mass, dx, half_rho_s_cd, p_max, f_cap):
+    """Whether acceleration ``a`` from speed ``v`` keeps the caps (:func:`_caps`)."""
+    f, p = _demand(a, v, mass, dx, half_rho_s_cd)
+    return (p <= p_max) & (f <= f_cap)
+
+
+@njit(cache=True, error_model="numpy")
+def _cubic(v, mass, dx, half_rho_s_cd, p_max):
+    """``k`` and the coefficients ``c1``, ``c0`` of the traction power's cubic in the step's
+    speed gain ``w`` less ``p_max`` (:func:`_largest_accel`), and ``q``."""
+    k = 0.5 * mass / dx + half_rho_s_cd
+    q = 0.5 * mass * v * v / dx
+    return k, 3.0 * k * v * v - q, half_rho_s_cd * v * v * v - p_max, q
+
+
+@njit(cache=True, error_model="numpy")
+def _newton(w, v, k, c1, c0):
+    """Newton's step on the power's cubic at ``w``."""
+    return (((k * w + 3.0 * k * v) * w + c1) * w + c0) / ((3.0 * k * w + 6.0 * k * v) * w + c1)
+
+
+@njit(cache=True, error_model="numpy")
+def _root_accel(w, v, mass, dx, half_rho_s_cd, f_cap, lo, hi):
+    """The acceleration of the power's root ``w``, within the thrust's cap and the bounds."""
+    a_p = w * (2.0 * v + w) / (2.0 * dx)
+    a_f = (f_cap - half_rho_s_cd * v * v) / (mass + 2.0 * half_rho_s_cd * dx)
+    return min(max(min(a_p, a_f), lo), hi)
+
+
+@njit(cache=True, error_model="numpy")
+def _back_off(a, lo, v, mass, dx, half_rho_s_cd, p_max, f_cap):
+    """``a`` moved down by growing steps to the first that keeps the caps (rounding had
+    put it over), at least ``lo``."""
+    back = 1e-15 * (abs(a) + abs(lo))
+    while a > lo:
+        if _fits(a, v, mass, dx, half_rho_s_cd, p_max, f_cap):
+            return a
+        a = max(lo, a - back)
+        back *= 2.0
+    return lo
+
+
+@njit(cache=True, error_model="numpy")
 def _largest_accel(lo, hi, share, v, voc, mass, dx, half_rho_s_cd, inv_eta_cells, r_cell,
                    i_max, p_tr_max, f_max, v_cutoff, guess):
     """The largest acceleration in ``[lo, hi]`` whose cell current from speed ``v`` and OCV
@@ -498,36 +619,21 @@ def _largest_accel(lo, hi, share, v, voc, mass, dx, half_rho_s_cd, inv_eta_cells
     above, from there it converges monotonically. The result is checked as
     :func:`simulate_block` computes it and moved down by a few ulps where rounding put it
     over."""
-    cur = min(min(share, 1.0) * i_max, (voc - v_cutoff) / r_cell) * CURRENT_MARGIN
-    # traction at that current, and the propulsion's rating
-    p_max = min((voc - r_cell * cur) * cur / inv_eta_cells, p_tr_max * CURRENT_MARGIN)
-    f_cap = f_max * CURRENT_MARGIN
-    f_hi, p_hi = _demand(hi, v, mass, dx, half_rho_s_cd)
-    if p_hi <= p_max and f_hi <= f_cap:
+    p_max, f_cap = _caps(share, voc, inv_eta_cells, r_cell, i_max, p_tr_max, f_max, v_cutoff)
+    if _fits(hi, v, mass, dx, half_rho_s_cd, p_max, f_cap):
         return hi, guess
     if p_max <= 0.0:  # no current at all: lo (a zone's a_min >= 0 draws power too)
         return lo, guess
-    k = 0.5 * mass / dx + half_rho_s_cd
-    q = 0.5 * mass * v * v / dx
-    c1, c0 = 3.0 * k * v * v - q, half_rho_s_cd * v * v * v - p_max
+    k, c1, c0, q = _cubic(v, mass, dx, half_rho_s_cd, p_max)
     # c1 > 0 for v > 0: the cubic rises from w = 0 on
     w = guess if v > 0.0 and guess >= 0.0 else math.sqrt(q / k) + math.pow(p_max / k, 1 / 3) - v
     for _ in range(60):
-        step = (((k * w + 3.0 * k * v) * w + c1) * w + c0) / ((3.0 * k * w + 6.0 * k * v) * w + c1)
+        step = _newton(w, v, k, c1, c0)
         w -= step
         if abs(step) <= 1e-15 * abs(w):
             break
-    a_p = w * (2.0 * v + w) / (2.0 * dx)
-    a_f = (f_cap - half_rho_s_cd * v * v) / (mass + 2.0 * half_rho_s_cd * dx)
-    a = min(max(min(a_p, a_f), lo), hi)
-    back = 1e-15 * (abs(a) + abs(lo))
-    while a > lo:  # rounding: down by growing steps to the first that passes
-        f_a, p_a = _demand(a, v, mass, dx, half_rho_s_cd)
-        if p_a <= p_max and f_a <= f_cap:
-            return a, w
-        a = max(lo, a - back)
-        back *= 2.0
-    return lo, w
+    a = _root_accel(w, v, mass, dx, half_rho_s_cd, f_cap, lo, hi)
+    return _back_off(a, lo, v, mass, dx, half_rho_s_cd, p_max, f_cap), w
 
 
 # Forward-mode derivatives of the BLEND pass: the edge stage's gradients.

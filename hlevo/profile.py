@@ -93,7 +93,7 @@ class _GenesThenNp:
 
     experiment: Experiment
 
-    @property
+    @cached_property
     def n_var(self) -> int:
         return len(self.names)
 
@@ -138,11 +138,11 @@ class _KnotsPerZone(_GenesThenNp):
     basis per zone from ``basis(n_knots, n_steps)``: a subclass gives ``PREFIX``, ``basis``
     and ``knots``."""
 
-    @property
+    @cached_property
     def genes_per_zone(self) -> list[int]:
         return list(self.knots.values())
 
-    @property
+    @cached_property
     def names(self) -> list[str]:
         """Names of the decision variables: ``M1_<PREFIX>0 ... n_parallel``."""
         return [f"{zone}_{self.PREFIX}{k}" for zone, n in self.knots.items()
@@ -163,7 +163,7 @@ class SplineSpace(_KnotsPerZone):
     PREFIX = "c"
     basis = staticmethod(bspline_basis)
 
-    @property
+    @cached_property
     def knots(self) -> dict[str, int]:
         """Spline coefficients per propelled zone (``search.knots``; 4 where not given)."""
         given = self.experiment.search.knots
@@ -193,17 +193,17 @@ class ArcSpace(_GenesThenNp):
     """The explorer's design vector of current-limited arcs: per zone and arc a start, a
     length and a current share (each in [0, 1]), then Np."""
 
-    @property
+    @cached_property
     def arcs(self) -> dict[str, int]:
         """Arcs per propelled zone (``search.arcs``; 1 where not given)."""
         given = self.experiment.search.arcs
         return {z.name: given.get(z.name, 1) for z in self.experiment.route.propelled_zones}
 
-    @property
+    @cached_property
     def genes_per_zone(self) -> list[int]:
         return [3 * n for n in self.arcs.values()]
 
-    @property
+    @cached_property
     def names(self) -> list[str]:
         """``M1_arc0_start, M1_arc0_length, M1_arc0_current, ..., n_parallel``."""
         return [f"{zone}_arc{k}_{part}" for zone, n in self.arcs.items() for k in range(n)
@@ -243,7 +243,7 @@ class BlendSpace(_KnotsPerZone):
     #: (one per step where it has fewer steps), and of each other zone.
     FIRST, OTHER = 50, 16
 
-    @property
+    @cached_property
     def knots(self) -> dict[str, int]:
         """Knots per propelled zone (``search.edge_knots``; by default one per step of the
         first zone up to :attr:`FIRST`, :attr:`OTHER` in the others), at most a knot per
