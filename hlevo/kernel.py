@@ -131,10 +131,10 @@ _N_C = 16 * BLOCK
 # The decoding's (:func:`_decode_lanes`): the caps, what the step takes (0: the lower bound,
 # no decoding; 1: the upper bound; 2: the lower bound, no power; 3: the power's root), the
 # cubic's coefficients, the root and whether its iterations go on, the root's acceleration
-# and whether it keeps the caps.
-_D_P_MAX, _D_F_CAP, _D_CASE, _D_K, _D_C1, _D_C0, _D_Q, _D_W, _D_ON, _D_TOP, _D_OK = \
-    range(0, 11 * BLOCK, BLOCK)
-_N_D = 11 * BLOCK
+# and whether it keeps the caps, the FRACTIONS mode's share.
+_D_P_MAX, _D_F_CAP, _D_CASE, _D_K, _D_C1, _D_C0, _D_Q, _D_W, _D_ON, _D_TOP, _D_OK, \
+    _D_SHARE = range(0, 12 * BLOCK, BLOCK)
+_N_D = 12 * BLOCK
 
 
 @njit(cache=True, error_model="numpy")
@@ -341,14 +341,16 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
                 for b in range(n):
                     kin[_K_ACC + b] = lo
                     wanted += tile[t, b] > 0.0
-                if keep or mode == FRACTIONS:  # every design's outputs are written
+                if hi > lo and (wanted or mode == FRACTIONS):
+                    _decode_lanes(kin, worst, dec, tile, t, n, lo, hi, mode, r_worst, dx,
+                                  half_rho_s_cd, i_max, p_tr_max, f_max, decode_v_cutoff)
+                if keep or mode == FRACTIONS:  # design by design: accel[b], share[b]
                     for b in range(n):
-                        _decode(kin, worst, b, j, tile[t, b], lo, hi, accel, share, mode,
-                                keep, r_worst, dx, half_rho_s_cd, i_max, p_tr_max, f_max,
-                                decode_v_cutoff)
-                elif hi > lo and wanted:
-                    _decode_lanes(kin, worst, dec, tile, t, n, lo, hi, mode == SHARE, r_worst,
-                                  dx, half_rho_s_cd, i_max, p_tr_max, f_max, decode_v_cutoff)
+                        if keep:
+                            accel[b, j] = kin[_K_ACC + b]
+                        if mode == FRACTIONS:
+                            share[b, j] = dec[_D_SHARE + b] if hi > lo and \
+                                dec[_D_CASE + b] != 0.0 else 0.0
             else:
                 for b in range(n):
                     kin[_K_ACC + b] = tile[t, b]
@@ -415,20 +417,22 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _decode_lanes(kin, worst, dec, tile, t, n, lo, hi, by_share, r_worst, dx, half_rho_s_cd,
+def _decode_lanes(kin, worst, dec, tile, t, n, lo, hi, mode, r_worst, dx, half_rho_s_cd,
                   i_max, p_tr_max, f_max, v_cutoff):
-    """The accelerations of a propelled step of every moving design with a positive share
-    ``tile[t, b]`` (SHARE with ``by_share``, else BLEND; the rest keep ``lo``), side by
-    side: :func:`_largest_accel`'s steps, the same bits, as SIMD loops. The caps and the
-    upper bound's fit of every design; Newton's iterations on the designs whose power's
-    root is wanted, until the last one converges; its fit. Design by design only the first
-    guesses (a cube root) and the rare root that rounding put over a cap."""
+    """The accelerations of propelled step ``t`` of a tile (``hi > lo``) by ``mode``
+    (:func:`simulate_block`) of every moving design with a positive share ``tile[t, b]``
+    (in FRACTIONS every moving design; the rest keep ``lo``) side by side, into ``kin``:
+    :func:`_largest_accel`'s steps as SIMD loops, the same bits. The caps and the upper
+    bound's fit of every design; Newton's iterations on the designs whose power's root is
+    wanted, until the last one converges; its fit. Design by design only the first guesses
+    (a cube root) and the rare root that rounding put over a cap."""
     roots = 0
     for b in range(n):
         given, v, m = tile[t, b], kin[_K_V + b], kin[_K_MASS + b]
-        p_max, f_cap = _caps(given if by_share else 1.0, worst[_C_VOC + b], kin[_K_IEC + b],
-                             r_worst, i_max, p_tr_max, f_max, v_cutoff)
-        case = 0.0 if not ((kin[_K_GO + b] != 0.0) & (given > 0.0)) else (
+        p_max, f_cap = _caps(given if mode == SHARE else 1.0, worst[_C_VOC + b],
+                             kin[_K_IEC + b], r_worst, i_max, p_tr_max, f_max, v_cutoff)
+        wanted = (kin[_K_GO + b] != 0.0) & ((mode == FRACTIONS) | (given > 0.0))
+        case = 0.0 if not wanted else (
             1.0 if _fits(hi, v, m, dx, half_rho_s_cd, p_max, f_cap) else
             2.0 if p_max <= 0.0 else 3.0)
         k, c1, c0, q = _cubic(v, m, dx, half_rho_s_cd, p_max)
@@ -467,43 +471,17 @@ def _decode_lanes(kin, worst, dec, tile, t, n, lo, hi, by_share, r_worst, dx, ha
                                             kin[_K_MASS + b], dx, half_rho_s_cd,
                                             dec[_D_P_MAX + b], dec[_D_F_CAP + b])
     for b in range(n):
-        case = dec[_D_CASE + b]
+        case, given = dec[_D_CASE + b], tile[t, b]
         top = hi if case == 1.0 else lo if case == 2.0 else dec[_D_TOP + b]
-        a = top if by_share else lo + min(tile[t, b], 1.0) * (top - lo)
-        kin[_K_ACC + b] = a if case != 0.0 else kin[_K_ACC + b]
-        kin[_K_W + b] = dec[_D_W + b] if case == 3.0 else kin[_K_W + b]
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _decode(kin, worst, b, j, given, lo, hi, accel, share, mode, keep, r_worst, dx,
-            half_rho_s_cd, i_max, p_tr_max, f_max, v_cutoff):
-    """Design ``b``'s acceleration in propelled step ``j`` from ``given`` (its share, or in
-    FRACTIONS its acceleration), by ``mode`` (:func:`simulate_block`), into its row of
-    ``kin``; ``worst`` is the worst scenario's cells."""
-    if kin[_K_GO + b] == 0.0:  # never moves: the rest at a_lo
-        if keep:
-            accel[b, j] = lo
-        if mode == FRACTIONS:
-            share[b, j] = 0.0
-        return
-    a = lo
-    if hi > lo and (mode == FRACTIONS or given > 0.0):
-        top, kin[_K_W + b] = _largest_accel(
-            lo, hi, given if mode == SHARE else 1.0, kin[_K_V + b], worst[_C_VOC + b],
-            kin[_K_MASS + b], dx, half_rho_s_cd, kin[_K_IEC + b], r_worst, i_max, p_tr_max, f_max,
-            v_cutoff, kin[_K_W + b])
         if mode == SHARE:
             a = top
         elif mode == BLEND:
             a = lo + min(given, 1.0) * (top - lo)
         else:  # FRACTIONS: the given design, within [lo, top], and its share
             a = min(max(given, lo), top)
-            share[b, j] = (a - lo) / (top - lo) if top > lo else 0.0
-    elif mode == FRACTIONS:
-        share[b, j] = 0.0
-    if keep:
-        accel[b, j] = a
-    kin[_K_ACC + b] = a
+            dec[_D_SHARE + b] = (a - lo) / (top - lo) if top > lo else 0.0
+        kin[_K_ACC + b] = a if case != 0.0 else kin[_K_ACC + b]
+        kin[_K_W + b] = dec[_D_W + b] if case == 3.0 else kin[_K_W + b]
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
