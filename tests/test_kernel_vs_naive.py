@@ -9,6 +9,7 @@ from naive import simulate_naive
 
 import hlevo
 from hlevo.config import changed
+from hlevo import model
 from hlevo.model import NEVER_ARRIVES_S, current_limited_accel
 from hlevo.profile import constant_per_zone
 
@@ -195,3 +196,47 @@ def test_profile_equals_naive_and_batch_in_service(gz, r_th_K_W):
         batch = hlevo.evaluate(exp, accel[None, :], [n_parallel])
         for key, value in sim.metrics.items():
             np.testing.assert_array_equal(batch.metrics[key][0], value, err_msg=key)
+
+
+@pytest.mark.parametrize("r_th_K_W", [None, 3.0], ids=["new cell", "in service"])
+def test_designs_side_by_side_are_each_simulated_as_alone(gz, r_th_K_W):
+    """The batch kernel simulates a block of designs side by side, one SIMD lane each: a
+    population of two blocks, the second one partial, gives every design the bits it has
+    alone. Among them designs that never move (the first zone's lower bound 0 and no
+    current), arcs at the limit of tiny packs whose SoC leaves the OCV table, and designs
+    of every share; decoded as arcs, as the edge family and as kept accelerations."""
+    route = gz.route
+    zones = (dataclasses.replace(route.zones[0], a_min_g=0.0), *route.zones[1:])
+    exp = dataclasses.replace(gz, route=dataclasses.replace(route, zones=zones))
+    exp = in_service(exp, r_th_K_W) if r_th_K_W else exp
+    rng = np.random.default_rng(5)
+    n = 37
+    share = np.clip(rng.uniform(-0.5, 1.0, (n, route.n_propelled)), 0.0, None)
+    share[:3] = 0.0  # never move
+    share[3:6] = 1.0  # at the current limit all the way
+    n_parallel = rng.integers(1, 150, n)
+    n_parallel[3:6] = 1
+    lo, hi = exp.route.accel_bounds_m_s2()
+    accel = lo + rng.uniform(0, 1, (n, route.n_propelled)) * (hi - lo)
+
+    def each(evaluate, *rows):
+        together = evaluate(*rows)
+        for d in range(n):
+            alone = evaluate(*(r[d:d + 1] for r in rows))
+            for kind in ("metrics", "violations"):
+                for key, value in getattr(alone, kind).items():
+                    np.testing.assert_array_equal(getattr(together, kind)[key][d:d + 1],
+                                                  value, err_msg=f"design {d}: {key}")
+        return together
+
+    arcs = each(lambda s, p: model.evaluate_shares(exp, s, p), share, n_parallel)
+    each(lambda s, p: model.evaluate_shares(exp, s, p, blend=True), share, n_parallel)
+    each(lambda a, p: hlevo.evaluate(exp, a, p), accel, n_parallel)
+    kept = current_limited_accel(exp, share, n_parallel)
+    for d in range(n):
+        np.testing.assert_array_equal(kept[d:d + 1],
+                                      current_limited_accel(exp, share[d:d + 1],
+                                                            n_parallel[d:d + 1]))
+    arrives = arcs.metrics["travel_time_s"] < NEVER_ARRIVES_S
+    assert not arrives[:3].any() and arrives[3:6].all() and 0 < arrives[6:].sum() < n - 6
+    assert np.all(arcs.metrics["soc_final"][3:6] < exp.cell.ocv_soc[0])
