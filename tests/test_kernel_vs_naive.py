@@ -8,8 +8,8 @@ import pytest
 from naive import simulate_naive
 
 import hlevo
-from hlevo.config import changed
 from hlevo import model
+from hlevo.config import changed
 from hlevo.model import NEVER_ARRIVES_S, current_limited_accel
 from hlevo.profile import constant_per_zone
 
