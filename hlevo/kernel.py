@@ -123,11 +123,12 @@ _K_V, _K_GO, _K_ACC, _K_DT, _K_PTR, _K_PREG, _K_A2, _K_PEAK_V, _K_PEAK_A, _K_PEA
     range(0, 19 * BLOCK, BLOCK)
 _N_K = 19 * BLOCK
 # Each scenario of the cell's (``cel``): SoC, its lowest while propelled, temperature, the
-# per-scenario results, the SoC at the braking zone, the step's OCV and current, and the
-# OCV table's segment the SoC is in: V_oc = v0 + slope (SoC - x0) for lo <= SoC < hi.
+# per-scenario results, the SoC at the braking zone, the OCV at the step's start, the
+# step's current and terminal voltage, and the OCV table's segment the SoC is in:
+# V_oc = v0 + slope (SoC - x0) for lo <= SoC < hi.
 _C_SOC, _C_LOW, _C_TEMP, _C_MIN_V, _C_PEAK_I, _C_E_IN, _C_PEAK_T, _C_POWER, _C_CRUISE, \
-    _C_VOC, _C_CUR, _C_X0, _C_V0, _C_SLOPE, _C_LO, _C_HI = range(0, 16 * BLOCK, BLOCK)
-_N_C = 16 * BLOCK
+    _C_VOC, _C_CUR, _C_VT, _C_X0, _C_V0, _C_SLOPE, _C_LO, _C_HI = range(0, 17 * BLOCK, BLOCK)
+_N_C = 17 * BLOCK
 # The decoding's (:func:`_decode_lanes`): the caps, what the step takes (0: the lower bound,
 # no decoding; 1: the upper bound; 2: the lower bound, no power; 3: the power's root), the
 # cubic's coefficients, the root and whether its iterations go on, the root's acceleration
@@ -155,20 +156,23 @@ def _segment(cel, b, ocv_soc, ocv_v, ocv_slope):
     cel[_C_VOC + b] = v0 + slope * (x - x0)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _ocv(cel, n, ocv_soc, ocv_v, ocv_slope):
-    """Every design's OCV at its SoC, of a scenario's cells ``cel``: from the segment it
-    was in, and a table lookup for the few designs whose SoC has left it."""
-    left = 0
+@njit(cache=True, error_model="numpy")
+def _look_up(cel, n, ocv_soc, ocv_v, ocv_slope):
+    """The OCV table's segment, and the OCV, of the designs of a scenario's cells ``cel``
+    whose SoC has left the segment it was in (:func:`_discharge`, :func:`_charge`)."""
     for b in range(n):
         x = cel[_C_SOC + b]
-        cel[_C_VOC + b] = cel[_C_V0 + b] + cel[_C_SLOPE + b] * (x - cel[_C_X0 + b])
-        left += (x < cel[_C_LO + b]) | (x >= cel[_C_HI + b])
-    if left:
-        for b in range(n):
-            x = cel[_C_SOC + b]
-            if x < cel[_C_LO + b] or x >= cel[_C_HI + b]:
-                _segment(cel, b, ocv_soc, ocv_v, ocv_slope)
+        if x < cel[_C_LO + b] or x >= cel[_C_HI + b]:
+            _segment(cel, b, ocv_soc, ocv_v, ocv_slope)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _next_ocv(cel, b):
+    """Design ``b``'s OCV at its SoC from the OCV table segment it was in (the next step
+    starts from it); 1 where the SoC has left the segment (:func:`_look_up`), else 0."""
+    x = cel[_C_SOC + b]
+    cel[_C_VOC + b] = cel[_C_V0 + b] + cel[_C_SLOPE + b] * (x - cel[_C_X0 + b])
+    return (x < cel[_C_LO + b]) | (x >= cel[_C_HI + b])
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -221,8 +225,10 @@ def _brake(kin, n, j, last, dx, half_rho_s_cd, eta):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _discharge(kin, cel, n, r, inv_cap):
-    """A scenario's cells ``cel`` in a propelled step: current, terminal voltage,
-    SoC."""
+    """A scenario's cells ``cel`` in a propelled step: current, terminal voltage, SoC,
+    and the OCV the next step starts from (:func:`_next_ocv`). Returns how many designs'
+    SoC left its OCV table segment."""
+    left = 0
     for b in range(n):
         go = kin[_K_GO + b] != 0.0
         voc, dt = cel[_C_VOC + b], kin[_K_DT + b]
@@ -235,13 +241,17 @@ def _discharge(kin, cel, n, r, inv_cap):
         soc = cel[_C_SOC + b] - i * dt * inv_cap
         cel[_C_SOC + b] = soc if go else cel[_C_SOC + b]
         cel[_C_LOW + b] = min(cel[_C_LOW + b], soc) if go else cel[_C_LOW + b]
-        cel[_C_CUR + b] = i
+        cel[_C_CUR + b], cel[_C_VT + b] = i, voc - r * i
+        left += _next_ocv(cel, b)
+    return left
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _charge(kin, cel, n, r, inv_cap, i_charge_max, v_charge_max):
     """A scenario's cells ``cel`` in a braking step: regenerative charging, up to
-    ``i_charge_max`` and the current that keeps the terminal voltage at ``v_charge_max``."""
+    ``i_charge_max`` and the current that keeps the terminal voltage at ``v_charge_max``
+    (:func:`_discharge`)."""
+    left = 0
     for b in range(n):
         go = kin[_K_GO + b] != 0.0
         voc, dt, cells = cel[_C_VOC + b], kin[_K_DT + b], kin[_K_CELLS + b]
@@ -251,7 +261,9 @@ def _charge(kin, cel, n, r, inv_cap, i_charge_max, v_charge_max):
             else cel[_C_E_IN + b]
         soc = cel[_C_SOC + b] - i * dt * inv_cap
         cel[_C_SOC + b] = soc if go else cel[_C_SOC + b]
-        cel[_C_CUR + b] = i
+        cel[_C_CUR + b], cel[_C_VT + b] = i, voc - r * i
+        left += _next_ocv(cel, b)
+    return left
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -323,8 +335,6 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
             cel[_C_MIN_V + b] = cel[_C_VOC + b]  # at rest
     for j in range(n_steps):
         braking = j >= n_prop
-        for s in range(n_scen):
-            _ocv(cells[s], n, ocv_soc, ocv_v, ocv_slope)
         if j == n_prop:  # braking zone: uniform deceleration from v_q to rest
             for b in range(n):
                 new[_C_CRUISE + b], worst[_C_CRUISE + b] = new[_C_SOC + b], worst[_C_SOC + b]
@@ -363,9 +373,11 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
         for s in range(n_scen):  # the cells, scenario by scenario
             cel, r = cells[s], resistance[s]
             if braking:
-                _charge(kin, cel, n, r, inv_capacity[s], i_charge_max, v_charge_max)
+                left = _charge(kin, cel, n, r, inv_capacity[s], i_charge_max, v_charge_max)
             else:
-                _discharge(kin, cel, n, r, inv_capacity[s])
+                left = _discharge(kin, cel, n, r, inv_capacity[s])
+            if left:
+                _look_up(cel, n, ocv_soc, ocv_v, ocv_slope)
             if thermal:
                 _heat(kin, cel, n, r, g_th, t_coolant, heat_capacity)
         if record:
@@ -379,7 +391,7 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
                         trace[b, s, 3, j] = kin[_K_ACC + b]
                         trace[b, s, 4, j] = kin[_K_PTR + b]
                         trace[b, s, 5, j] = cel[_C_CUR + b]
-                        trace[b, s, 6, j] = cel[_C_VOC + b] - r * cel[_C_CUR + b]
+                        trace[b, s, 6, j] = cel[_C_VT + b]
                         trace[b, s, 7, j] = cel[_C_SOC + b]
                         trace[b, s, 8, j] = cel[_C_TEMP + b] if thermal else np.nan
     for b in range(n):  # (loops: a slice assignment compiles its error messages, seconds)
@@ -471,17 +483,23 @@ def _decode_lanes(kin, worst, dec, tile, t, n, lo, hi, mode, r_worst, dx, half_r
                                             kin[_K_MASS + b], dx, half_rho_s_cd,
                                             dec[_D_P_MAX + b], dec[_D_F_CAP + b])
     for b in range(n):
-        case, given = dec[_D_CASE + b], tile[t, b]
+        case = dec[_D_CASE + b]
         top = hi if case == 1.0 else lo if case == 2.0 else dec[_D_TOP + b]
-        if mode == SHARE:
-            a = top
-        elif mode == BLEND:
-            a = lo + min(given, 1.0) * (top - lo)
-        else:  # FRACTIONS: the given design, within [lo, top], and its share
-            a = min(max(given, lo), top)
-            dec[_D_SHARE + b] = (a - lo) / (top - lo) if top > lo else 0.0
+        a, dec[_D_SHARE + b] = _decoded(mode, tile[t, b], lo, top)
         kin[_K_ACC + b] = a if case != 0.0 else kin[_K_ACC + b]
         kin[_K_W + b] = dec[_D_W + b] if case == 3.0 else kin[_K_W + b]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _decoded(mode, given, lo, top):
+    """The acceleration of a step of largest acceleration ``top`` by ``mode``
+    (:func:`simulate_block`) from ``given``, and in FRACTIONS its share (else 0)."""
+    if mode == SHARE:
+        return top, 0.0
+    if mode == BLEND:
+        return lo + min(given, 1.0) * (top - lo), 0.0
+    a = min(max(given, lo), top)  # FRACTIONS: the given design, within [lo, top]
+    return a, (a - lo) / (top - lo) if top > lo else 0.0
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
