@@ -102,7 +102,7 @@ TRIP = 1
 #: Designs simulated side by side by one thread, one SIMD lane each: the step's arithmetic
 #: runs in loops over them, free of branches, which compile to vector instructions (four
 #: designs an instruction with AVX2). Fewer pay the loops' fixed costs more often: a late
-#: Geneva-Zurich population took 1.2 times the time a design with 16, 1.6 times with 8.
+#: Geneva-Zurich population took 1.1 times the time a design with 16, 1.5 times with 8.
 BLOCK = 32
 #: Propelled steps of the designs' accelerations or shares copied at a time, transposed,
 #: so that a step's values for the block's designs lie side by side.

@@ -1,5 +1,6 @@
 """The Numba kernel equals the pure-Python twin on random designs, on all three routes, and
-on Geneva-Zurich with the cell temperature, an end-of-life cell and margins."""
+on Geneva-Zurich with the cell temperature, an end-of-life cell and margins; a design in a
+population has the bits it has alone."""
 
 import dataclasses
 
