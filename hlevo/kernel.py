@@ -176,6 +176,18 @@ def _next_ocv(cel, b):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _moves(kin, b, j, vp, v):
+    """Whether design ``b`` moves through step ``j`` from ``vp`` to ``v`` (not if it stops
+    within the step, or never moves, or stopped before); its flag, and the step's number
+    where it stops."""
+    was = kin[_K_GO + b] != 0.0
+    go = was & (not ((v < 0.0) | (vp + v <= 0.0)))
+    kin[_K_STEPS + b] = j if was & (not go) else kin[_K_STEPS + b]
+    kin[_K_GO + b] = 1.0 if go else 0.0
+    return go
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _propel(kin, n, j, dx, half_rho_s_cd, inv_eta):
     """A propelled step of every design at its acceleration: speed, duration, thrust and
     traction power, the kinematic results. A design that stops within the step, or never
@@ -183,10 +195,7 @@ def _propel(kin, n, j, dx, half_rho_s_cd, inv_eta):
     for b in range(n):
         vp, a, m = kin[_K_V + b], kin[_K_ACC + b], kin[_K_MASS + b]
         v = step_speed_m_s(vp, a, dx)
-        was = kin[_K_GO + b] != 0.0
-        go = was & (not ((v < 0.0) | (vp + v <= 0.0)))
-        kin[_K_STEPS + b] = j if was & (not go) else kin[_K_STEPS + b]
-        kin[_K_GO + b] = 1.0 if go else 0.0
+        go = _moves(kin, b, j, vp, v)
         dt = step_time_s(vp, v, dx)
         f_tr = thrust_N(m, a, v, half_rho_s_cd)
         p_tr = f_tr * v  # traction_power_W
@@ -210,10 +219,7 @@ def _brake(kin, n, j, last, dx, half_rho_s_cd, eta):
         # at rest at the end by construction: sqrt of the last radicand is rounding
         # noise; below zero before that only from rounding too
         v = 0.0 if last else max(step_speed_m_s(vp, a, dx), 0.0)
-        was = kin[_K_GO + b] != 0.0
-        go = was & (not ((v < 0.0) | (vp + v <= 0.0)))
-        kin[_K_STEPS + b] = j if was & (not go) else kin[_K_STEPS + b]
-        kin[_K_GO + b] = 1.0 if go else 0.0
+        go = _moves(kin, b, j, vp, v)
         dt = step_time_s(vp, v, dx)
         f_drag = drag_force_N(v, half_rho_s_cd)
         kin[_K_PREG + b] = eta * max(0.0, -m * a - f_drag) * 0.5 * (vp + v)
