@@ -390,7 +390,7 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
             for b in range(n):
                 if kin[_K_GO + b] != 0.0:
                     for s in range(n_scen):
-                        cel, r = cells[s], resistance[s]
+                        cel = cells[s]
                         trace[b, s, 0, j] = (j + 1) * dx
                         trace[b, s, 1, j] = kin[_K_TIME + b]
                         trace[b, s, 2, j] = kin[_K_V + b]
