@@ -101,8 +101,8 @@ _KINEMATIC = (_A2, _PEAK_V, _PEAK_A, _PEAK_P, _SUM_V, _TIME, _E_OUT, _ARRIVED, _
 TRIP = 1
 #: Designs simulated side by side by one thread, one SIMD lane each: the step's arithmetic
 #: runs in loops over them, free of branches, which compile to vector instructions (four
-#: designs an instruction with AVX2). Fewer pay the loops' fixed costs more often: a late
-#: Geneva-Zurich population took 1.1 times the time a design with 16, 1.5 times with 8.
+#: designs an instruction with AVX2). On three late Geneva-Zurich generations, 16 took
+#: 0.97-1.05 times the time a design of 32 and 8 took 1.08-1.19 times (one thread).
 BLOCK = 32
 #: Propelled steps of the designs' accelerations or shares copied at a time, transposed,
 #: so that a step's values for the block's designs lie side by side.
