@@ -109,7 +109,7 @@ BLOCK = 32
 _TILE = 64
 #: Modes of :func:`batch`: what ``share`` means (:func:`simulate_block`; ACCEL: nothing, the
 #: accelerations are given).
-SHARE, BLEND, FRACTIONS, ACCEL = 0, 1, 2, 3
+SHARE, BLEND, FRACTIONS, ACCEL, ARCS = 0, 1, 2, 3, 4
 
 # simulate_block's state: rows of BLOCK designs, laid end to end in a flat array, each row
 # named by its offset (``kin[_K_V + b]``: design b's speed). Offsets fixed at compile time
@@ -310,7 +310,11 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
     * BLEND: ``a_lo + share (top - a_lo)``, ``top`` at I_max: the share of the way from
       the lower bound to the largest acceleration the limits allow;
     * FRACTIONS: ``accel`` holds a design on entry; it is clipped to ``[a_lo, top]`` and
-      ``share`` receives its BLEND shares, so that BLEND gives it back.
+      ``share`` receives its BLEND shares, so that BLEND gives it back;
+    * ARCS: SHARE of the shares that ``share[b]`` holds as arcs, three numbers each: the
+      first propelled step, the step after the last (whole numbers) and the share; where
+      arcs overlap, the larger share (the shares are never written out: a population's
+      would be a large array written and read every generation).
 
     Each step runs as SIMD loops over the block's designs (:func:`_ocv`, :func:`_propel`
     or :func:`_brake`, :func:`_discharge` or :func:`_charge`, :func:`_heat`); the decoding,
@@ -320,6 +324,8 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
     record = trace.shape[3] > 0
     decode = mode != ACCEL
     keep = accel.shape[1] > 0  # the decoded accelerations are wanted
+    arcs = mode == ARCS
+    mode = SHARE if arcs else mode
     r_worst = eol_r_cell if n_scen > 1 else r_cell
     thermal = heat_capacity > 0.0
     inv_eta = 1.0 / eta
@@ -349,8 +355,11 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
             t = j % _TILE
             if t == 0:  # the next tile of the designs' accelerations or shares
                 for b in range(n):
-                    for k in range(min(_TILE, n_prop - j)):
-                        tile[k, b] = given[b, j + k]
+                    if arcs:
+                        _arcs_tile(tile, b, given[b], j)
+                    else:
+                        for k in range(min(_TILE, n_prop - j)):
+                            tile[k, b] = given[b, j + k]
             lo, hi = a_lo[j], a_hi[j]
             if decode:
                 wanted = 0  # designs with a positive share (the rest: lo)
@@ -434,6 +443,17 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
                 viol[b, s, _TEMP] = max(0.0, out[_PEAK_T] - t_max)
 
 
+@njit(cache=True, error_model="numpy")
+def _arcs_tile(tile, b, arcs, j):
+    """Design ``b``'s shares of the tile from step ``j`` on, from its ``arcs`` (ARCS mode of
+    :func:`simulate_block`): 0 off every arc, the larger share where arcs overlap."""
+    for k in range(_TILE):
+        tile[k, b] = 0.0
+    for q in range(0, arcs.shape[0], 3):
+        for k in range(max(int(arcs[q]), j), min(int(arcs[q + 1]), j + _TILE)):
+            tile[k - j, b] = max(tile[k - j, b], arcs[q + 2])
+
+
 @njit(cache=True, error_model="numpy", inline="always")
 def _decode_lanes(kin, worst, dec, tile, t, n, lo, hi, mode, r_worst, dx, half_rho_s_cd,
                   i_max, p_tr_max, f_max, v_cutoff):
@@ -515,8 +535,8 @@ def batch(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half_rho_s_cd
           t_start, t_max, n_scen, eol_r_cell, eol_capacity_As, raw, viol, share, a_lo, a_hi,
           mode, decode_v_cutoff):
     """Simulate every design (row of ``raw`` and ``viol``: designs, scenarios, columns)
-    BLOCK designs per task; ``accel`` is (designs, propelled steps). With ``mode`` SHARE or
-    BLEND they are decoded from ``share`` on the way, into ``accel`` unless it has no
+    BLOCK designs per task; ``accel`` is (designs, propelled steps). With ``mode`` SHARE,
+    BLEND or ARCS they are decoded from ``share`` on the way, into ``accel`` unless it has no
     columns; with FRACTIONS ``accel`` is clipped and ``share`` receives its shares
     (:func:`simulate_block`)."""
     no_trace = np.empty((BLOCK, n_scen, _N_TRACE, 0))

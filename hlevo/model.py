@@ -25,7 +25,7 @@ from .schema import UserError
 
 __all__ = ["METRICS", "NEVER_ARRIVES_S", "Evaluation", "Simulation",
            "blend_linearised", "blend_shares", "current_limited_accel", "evaluate",
-           "evaluate_shares", "kernel_params", "simulate"]
+           "evaluate_arcs", "evaluate_shares", "kernel_params", "simulate"]
 
 #: Travel time [s] reported for a capsule that never reaches the end of the route.
 NEVER_ARRIVES_S = 1e12
@@ -233,6 +233,33 @@ def evaluate_shares(experiment: Experiment, share, n_parallel, n_series=None,
     in one kernel pass: the same :class:`Evaluation` as ``evaluate`` of their
     accelerations gives."""
     return _decode(experiment, share, n_parallel, n_series, blend, keep=False)[1]
+
+
+def evaluate_arcs(experiment: Experiment, arcs, n_parallel, n_series=None) -> Evaluation:
+    """The designs of current-limited arcs decoded and evaluated in one kernel pass: the
+    same :class:`Evaluation` as :func:`evaluate_shares` of their shares gives.
+
+    Parameters
+    ----------
+    arcs : (designs, 3 x arcs): per arc its first propelled step and the step after its last
+        (whole numbers from 0 to the route's propelled steps; none where the second is not
+        above the first), then its share of I_max in [0, 1]. Where arcs overlap, the larger
+        share; off every arc, 0 (:meth:`hlevo.profile.ArcSpace.arc_steps`).
+    n_parallel, n_series : pack size of each design (as for :func:`evaluate`).
+    """
+    arcs = np.ascontiguousarray(np.atleast_2d(np.asarray(arcs, dtype=float)))
+    n_prop = experiment.route.n_propelled
+    if arcs.ndim != 2 or arcs.shape[1] % 3:
+        raise UserError(f"expected arcs of three numbers each (first step, the step after "
+                         f"the last, share), got shape {arcs.shape}")
+    steps, share = np.hstack([arcs[:, 0::3], arcs[:, 1::3]]), arcs[:, 2::3]
+    if not np.all((steps >= 0) & (steps <= n_prop) & (steps == np.round(steps))):
+        raise UserError(f"an arc's steps must be whole numbers from 0 to {n_prop} (the "
+                         f"propelled steps of {experiment.route.name})")
+    if not np.all((share >= 0) & (share <= 1)):  # (NaN: False)
+        raise UserError("current shares must lie in [0, 1]")
+    return _batch(experiment, np.empty((len(arcs), 0)),
+                  *_pack(experiment, len(arcs), n_parallel, n_series), arcs, kernel.ARCS)
 
 
 def _decode(experiment, share, n_parallel, n_series, blend, keep) -> tuple[np.ndarray, Evaluation]:

@@ -209,16 +209,34 @@ class ArcSpace(_GenesThenNp):
         return [f"{zone}_arc{k}_{part}" for zone, n in self.arcs.items() for k in range(n)
                 for part in ("start", "length", "current")] + ["n_parallel"]
 
+    @cached_property
+    def _arc_zones(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per arc, its zone's steps and the zone's first propelled step."""
+        slices, per_zone = self.experiment.route.zone_slices(), list(self.arcs.values())
+        return (np.repeat([s.stop - s.start for s in slices], per_zone),
+                np.repeat([s.start for s in slices], per_zone))
+
+    def arc_steps(self, X) -> np.ndarray:
+        """(designs, 3 x arcs): each arc's first propelled step, the step after its last and
+        its current share, zone by zone, from its genes clipped to [0, 1]: an arc covers the
+        steps ``[floor(start n), first + ceil(length (n - first)))`` of its zone's ``n``."""
+        X = self.matrix(X)
+        genes = np.clip(X[:, :-1], 0.0, 1.0).reshape(len(X), -1, 3)
+        start, length, current = genes[..., 0], genes[..., 1], genes[..., 2]
+        n, offset = self._arc_zones
+        first = np.floor(start * n)
+        end = np.minimum(first + np.ceil(length * (n - first)), n)
+        return np.stack([offset + first, offset + end, current], axis=-1).reshape(len(X), -1)
+
     def shares(self, X) -> np.ndarray:
         """(designs, propelled steps): the current share of I_max requested on each step
         (0 off the arcs; where arcs overlap, the larger share)."""
-        X = np.ascontiguousarray(self.matrix(X))
-        route = self.experiment.route
-        slices = route.zone_slices()
-        share = np.empty((len(X), route.n_propelled))
-        _arc_shares(X, np.array([s.start for s in slices]),
-                    np.array([s.stop - s.start for s in slices]),
-                    np.array(list(self.arcs.values())), share)
+        arcs = self.arc_steps(X)
+        step = np.arange(self.experiment.route.n_propelled)
+        share = np.zeros((len(arcs), len(step)))
+        for first, end, current in zip(arcs[:, 0::3].T, arcs[:, 1::3].T, arcs[:, 2::3].T):
+            on = (step >= first[:, None]) & (step < end[:, None])
+            share = np.maximum(share, np.where(on, current[:, None], 0.0))
         return share
 
     def accel(self, X) -> np.ndarray:
@@ -226,8 +244,9 @@ class ArcSpace(_GenesThenNp):
         return current_limited_accel(self.experiment, self.shares(X), self.n_parallel(X))
 
     def evaluate(self, X) -> Evaluation:
-        """Decoded and evaluated in one kernel pass (:func:`hlevo.model.evaluate_shares`)."""
-        return model.evaluate_shares(self.experiment, self.shares(X), self.n_parallel(X))
+        """Decoded and evaluated in one kernel pass (:func:`hlevo.model.evaluate_arcs`), the
+        shares never written out."""
+        return model.evaluate_arcs(self.experiment, self.arc_steps(X), self.n_parallel(X))
 
 
 @dataclass(frozen=True)
@@ -320,30 +339,6 @@ def _blend(U, left, right, w, share):
         for j in range(w.shape[0]):
             x = U[b, left[j]] * (1.0 - w[j]) + U[b, right[j]] * w[j]
             share[b, j] = min(max(x, 0.0), 1.0)
-
-
-@njit(cache=True)
-def _arc_shares(X, zone_start, zone_steps, zone_arcs, share):
-    """Fill ``share`` (designs, propelled steps) from the arcs' genes of ``X`` (start,
-    length, current per arc, zone by zone, each clipped to [0, 1]): an arc covers the
-    steps ``[floor(start n), first + ceil(length (n - first)))`` of its zone's ``n``."""
-    # one thread: 0.29 against 0.19 ms for a population of 300 on Geneva-Zurich (0.04 s of
-    # a run's 400 generations), where a parallel loop added 0.45 s to compiling it
-    for b in range(X.shape[0]):
-        share[b, :] = 0.0
-        col = 0
-        for z in range(zone_start.shape[0]):
-            n = zone_steps[z]
-            for _ in range(zone_arcs[z]):
-                start = min(max(X[b, col], 0.0), 1.0)
-                length = min(max(X[b, col + 1], 0.0), 1.0)
-                current = min(max(X[b, col + 2], 0.0), 1.0)
-                first = np.floor(start * n)
-                last = first + np.ceil(length * (n - first))
-                for j in range(int(first), min(int(last), n)):
-                    k = zone_start[z] + j
-                    share[b, k] = max(share[b, k], current)
-                col += 3
 
 
 def design_space(experiment: Experiment) -> DesignSpace:

@@ -10,6 +10,7 @@ import pytest
 from conftest import ROOT, short_route
 
 import hlevo
+from hlevo import model
 from hlevo.model import current_limited_accel
 from hlevo.profile import (
     ArcSpace,
@@ -120,7 +121,7 @@ def test_current_limited_accel_checks_its_inputs(gz, share, message):
 
 
 def test_arc_shares_equal_their_definition_with_overlapping_arcs(gz):
-    """The compiled decoding of arcs equals the definition written with NumPy masks: an arc
+    """The arcs' shares equal their definition written with NumPy masks: an arc
     covers the steps [floor(start n), first + ceil(length (n - first))) of its zone, genes
     clipped to [0, 1], the larger share where arcs overlap, 0 off every arc."""
     exp = hlevo.config.changed(gz, {"search.arcs": {"M1": 3, "M2": 0, "M3": 2}})
@@ -138,6 +139,39 @@ def test_arc_shares_equal_their_definition_with_overlapping_arcs(gz):
             want[:, steps] = np.maximum(want[:, steps], np.where(on, current[:, None], 0.0))
             col += 3
     np.testing.assert_array_equal(space.shares(X), want)
+
+
+def test_arcs_evaluate_as_their_shares_bit_for_bit(gz):
+    """The explorer's evaluations, the kernel filling each design's shares from its arcs'
+    steps, give what the shares written out give: overlapping arcs, genes outside [0, 1],
+    arcs of no step and arcs to the zone's end, a population of several kernel blocks."""
+    exp = hlevo.config.changed(gz, {"search.arcs": {"M1": 3, "M2": 0, "M3": 2}})
+    space = ArcSpace(exp)
+    rng = np.random.default_rng(4)
+    X = rng.random((150, space.n_var)) * 1.2 - 0.1
+    X[:40, :-1] = rng.choice([0.0, 0.5, 1.0], (40, space.n_var - 1))
+    X[:, -1] = rng.integers(10, 121, len(X))
+    arcs, shares = space.evaluate(X), model.evaluate_shares(exp, space.shares(X),
+                                                              space.n_parallel(X))
+    assert 0 < arcs.metrics["feasible"].sum() < len(X)
+    for name, value in arcs.metrics.items():
+        np.testing.assert_array_equal(value, shares.metrics[name], err_msg=name)
+    for name, value in arcs.violations.items():
+        np.testing.assert_array_equal(value, shares.violations[name], err_msg=name)
+
+
+@pytest.mark.parametrize("arcs, message", [
+    (np.zeros((1, 4)), "three numbers each"),
+    (np.array([[0.0, 2061.0, 0.5]]), "whole numbers from 0 to 2060"),
+    (np.array([[-1.0, 10.0, 0.5]]), "whole numbers from 0 to 2060"),
+    (np.array([[0.5, 10.0, 0.5]]), "whole numbers from 0 to 2060"),
+    (np.array([[np.nan, 10.0, 0.5]]), "whole numbers from 0 to 2060"),
+    (np.array([[0.0, 10.0, 1.5]]), r"must lie in \[0, 1\]"),
+    (np.array([[0.0, 10.0, np.nan]]), r"must lie in \[0, 1\]"),
+])
+def test_evaluate_arcs_checks_its_inputs(gz, arcs, message):
+    with pytest.raises(ValueError, match=message):
+        model.evaluate_arcs(gz, arcs, [17])
 
 
 # ------------------------------------------------------------ the edge stage's family
