@@ -278,8 +278,15 @@ def _batch(experiment, accel, n_series, n_parallel, n_cells, mass, share, mode) 
     raw = np.empty((len(n_cells), params.n_scenarios, len(kernel.RAW)))
     viol = np.empty((len(n_cells), params.n_scenarios, len(kernel.VIOLATIONS)))
     lo, hi = experiment.route.accel_bounds_m_s2()
-    kernel.batch(accel, n_cells, mass, *params, raw, viol, share, lo, hi, mode,
-                 _decode_v_cutoff(experiment, params))
+    v_cut = _decode_v_cutoff(experiment, params)
+    if len(n_cells) <= kernel.BLOCK:
+        # one block on this thread, with no parallel region: after one, the idle OpenMP
+        # threads spin for a while and take the cores from blend_linearised's threads
+        no_trace = np.empty((len(n_cells), params.n_scenarios, len(kernel.TRACE), 0))
+        kernel.simulate_block(accel, n_cells, mass, *params, raw, viol, no_trace, share, lo,
+                              hi, mode, v_cut)
+    else:
+        kernel.batch(accel, n_cells, mass, *params, raw, viol, share, lo, hi, mode, v_cut)
     return _finish(experiment, raw, viol, n_series, n_parallel)
 
 
