@@ -52,6 +52,12 @@ TIME_LIMITS = {
 }
 
 
+def _read_only(array: np.ndarray) -> np.ndarray:
+    """``array``, no longer writeable: a value computed once and shared."""
+    array.flags.writeable = False
+    return array
+
+
 @dataclass(frozen=True)
 class Cell(FromDict):
     """A battery cell: equivalent circuit (OCV source + series resistance) and limits."""
@@ -162,14 +168,19 @@ class Cell(FromDict):
         """Cell capacity [A s]."""
         return self.capacity_Ah * 3600.0
 
-    @property
+    @cached_property
     def ocv_soc(self) -> np.ndarray:
-        """SoC breakpoints of the OCV table [-]."""
-        return np.asarray(self.ocv_soc_percent, dtype=float) / 100
+        """SoC breakpoints of the OCV table [-] (read-only)."""
+        return _read_only(np.asarray(self.ocv_soc_percent, dtype=float) / 100)
+
+    @cached_property
+    def ocv_volts(self) -> np.ndarray:
+        """Open-circuit voltages of the OCV table [V] (read-only)."""
+        return _read_only(np.asarray(self.ocv_V, dtype=float))
 
     def ocv_at(self, soc):
         """Open-circuit voltage [V] at ``soc`` [-]: linear in the table, clamped outside."""
-        return np.interp(soc, self.ocv_soc, np.asarray(self.ocv_V, dtype=float))
+        return np.interp(soc, self.ocv_soc, self.ocv_volts)
 
 
 @dataclass(frozen=True)
@@ -614,7 +625,7 @@ class Experiment(FromDict):
             return self.cell.soc_min
         return (self.cell.soc_min_percent + self.margins.soc_reserve_percent) / 100
 
-    @property
+    @cached_property
     def n_series(self) -> int:
         """Ns: ``pack.n_series`` if given, else ``ceil(V_pack_target / V_oc(SoC_max))``."""
         if self.pack.n_series is not None:
@@ -622,7 +633,7 @@ class Experiment(FromDict):
         cell = self.cell
         return series_cells(self.pack.v_pack_target_V, float(cell.ocv_at(cell.soc_max)))
 
-    @property
+    @cached_property
     def max_cell_power_W(self) -> float:
         """P_maxCell [W], paper (3) at I_max and SoC_max: what the propulsion is sized for."""
         cell = self.cell

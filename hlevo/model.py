@@ -11,6 +11,7 @@ optionally Ns; by default Ns comes from the pack voltage target).
 from __future__ import annotations
 
 import functools
+import weakref
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
@@ -45,10 +46,25 @@ _ACCEL_TOL_M_S2 = 1e-9  # accelerations this far outside a zone's bounds are rou
 
 
 def kernel_params(experiment: Experiment) -> kernel.Params:
-    """The kernel's parameters of an experiment, in SI units."""
+    """The kernel's parameters of an experiment, in SI units: computed once for each
+    experiment (an experiment does not change), which the edge stage's thousands of lone
+    evaluations each ask for."""
+    key = id(experiment)
+    ref, params = _PARAMS.get(key, (None, None))
+    if ref is None or ref() is not experiment:
+        params = _kernel_params(experiment)
+        _PARAMS[key] = (weakref.ref(experiment, lambda _: _PARAMS.pop(key, None)), params)
+    return params
+
+
+#: kernel_params of each experiment alive, by its id.
+_PARAMS: dict[int, tuple[weakref.ref, kernel.Params]] = {}
+
+
+def _kernel_params(experiment: Experiment) -> kernel.Params:
     route, cell, capsule = experiment.route, experiment.cell, experiment.capsule
     prop = experiment.propulsion
-    soc, ocv = cell.ocv_soc, np.asarray(cell.ocv_V, dtype=float)
+    soc, ocv = np.array(cell.ocv_soc), np.array(cell.ocv_volts)  # (writeable: the kernel's type)
     return kernel.Params(**(dict(
         n_steps=route.n_steps,
         dx_m=route.dx_m,
