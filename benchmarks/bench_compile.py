@@ -4,10 +4,11 @@
 
 Each repeat is a new process with an empty Numba cache (``NUMBA_CACHE_DIR`` a new temporary
 folder) that calls what a first ``hlevo run`` compiles: a population of NSGA-II's designs
-(the arcs decoded and simulated in the batch kernel), the edge stage's designs and one of
-their gradients (the tangent kernel), and one design's profile. It prints the seconds of
-each kernel's compilation (its callees included) and their sum. ``bench_explore.py`` gives
-the same as the difference of a cold and a warm run, which moves by a second from run to run.
+(the arcs decoded and simulated in the batch kernel), the edge stage's designs, a lone one
+(one block, on the calling thread) and one of their gradients (the tangent kernel), and one
+design's profile. It prints the seconds of each kernel's compilation (its callees included)
+and their sum. ``bench_explore.py`` gives the same as the difference of a cold and a warm
+run, which moves by a second from run to run.
 """
 
 import argparse
@@ -41,11 +42,12 @@ from hlevo.explore import CapsuleProblem
 
 exp = hlevo.load_experiment(EXPERIMENT)
 problem = CapsuleProblem(exp)
-X = np.random.default_rng(0).random((8, problem.n_var))
+X = np.random.default_rng(0).random((40, problem.n_var))  # more than a kernel block
 X[:, -1] = 40
 problem.objectives_and_constraints(X)
 U = problem.into_edge_space(X, 40)
 problem.edge_evaluations(U)
+problem.edge_evaluations(U[:1])  # a lone design: on the calling thread
 problem.edge_gradient(U[0], exp.objectives.at_fixed_pack)
 hlevo.simulate(exp, problem.space.accel(X[:1])[0], 40)
 print(json.dumps(seconds))
