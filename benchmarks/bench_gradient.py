@@ -14,7 +14,10 @@ family, at the middle of the pack's bounds; the first feasible one), best of 20:
    the results' (central differences of the metrics' algebra);
 3. the tangent pass of 2 alone (``hlevo.model._blend_tangents``);
 4. the design alone (one design in one kernel call, with the Python around the call, as
-   the edge stage evaluates a line-search point).
+   the edge stage evaluates a line-search point);
+5. the design, then its gradient, as a line search's accepted point is evaluated and
+   differentiated: whatever the evaluation leaves running (as idle threads that spin) slows
+   the gradient's threads.
 """
 
 import argparse
@@ -70,6 +73,8 @@ def main() -> None:
     print(f"    of which the tangent pass                        {tangents * 1e3:6.2f} ms")
     alone = best(lambda: problem.edge_evaluations(u))
     print(f"  the design alone                                   {alone * 1e3:6.2f} ms")
+    both = best(lambda: (problem.edge_evaluations(u), problem.edge_gradient(u[0], k)))
+    print(f"  the design, then its gradient                      {both * 1e3:6.2f} ms")
 
 
 if __name__ == "__main__":
