@@ -221,6 +221,8 @@ class ArcSpace(_GenesThenNp):
         its current share, zone by zone, from its genes clipped to [0, 1]: an arc covers the
         steps ``[floor(start n), first + ceil(length (n - first)))`` of its zone's ``n``."""
         X = self.matrix(X)
+        if not np.all(np.isfinite(X)):
+            raise UserError("design vectors must be finite numbers")
         genes = np.clip(X[:, :-1], 0.0, 1.0).reshape(len(X), -1, 3)
         start, length, current = genes[..., 0], genes[..., 1], genes[..., 2]
         n, offset = self._arc_zones

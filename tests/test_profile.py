@@ -174,6 +174,12 @@ def test_evaluate_arcs_checks_its_inputs(gz, arcs, message):
         model.evaluate_arcs(gz, arcs, [17])
 
 
+def test_arc_genes_must_be_finite(gz):
+    x = np.array([0.1, np.nan, 1.0, 0.3, 0.0, 0.8, 0.0, 1.0, 0.5, 20])
+    with pytest.raises(ValueError, match="design vectors must be finite numbers"):
+        ArcSpace(gz).evaluate(x)
+
+
 # ------------------------------------------------------------ the edge stage's family
 
 
