@@ -230,6 +230,7 @@ def test_explorer_honours_the_trip_time(gz, tmp_path):
     assert len(run.front) and run.front["feasible"].all()
     assert np.all(run.front["travel_time_s"] <= exp.route.t_max_s)
     ev = run.evaluations
+    ev = ev[ev["stage"] == "nsga2"]  # the arcs' designs (the edge stage's have no arc genes)
     space = ArcSpace(exp)
     X = ev[space.names].to_numpy()
     metrics = hlevo.evaluate(exp, space.accel(X), space.n_parallel(X)).metrics
