@@ -9,6 +9,9 @@ derivatives:
   current stays at a given share of I_max (and within the cut-off voltage and the
   propulsion's ratings), from the state the step starts in; or a share of the way from the
   lower bound to it (the edge stage's profiles); or the shares that give a design back;
+  the shares given per step, or as arcs (first step, step after the last, share);
+  :func:`simulate_block` alone takes a block of at most BLOCK designs on the calling thread
+  (``hlevo.model`` does for so few: no parallel region);
 * profile mode, :func:`simulate_block` on one design with a trace array -> per-step arrays;
 * tangent mode, :func:`blend_tangents`: one design of BLEND shares, its raw results and
   their derivatives by its genes, by forward mode (the edge stage's gradients).
