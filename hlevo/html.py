@@ -88,9 +88,15 @@ PLOT_CONFIG = {"displaylogo": False, "responsive": True}
 # ----------------------------------------------------------------------------- the page
 
 
+class _Numbers(list):
+    """Floats and None only (:func:`rounded`): JSON data as it is."""
+
+
 def _plain(value):
     """``value`` as JSON data: numpy scalars and arrays as numbers and lists, NaN and
     infinities as null (JSON has neither)."""
+    if type(value) is _Numbers:  # (the profiles: most of a page's numbers)
+        return value
     if isinstance(value, dict):
         return {str(k): _plain(v) for k, v in value.items()}
     if isinstance(value, (list, tuple, np.ndarray, pd.Series, pd.Index)):
@@ -182,8 +188,9 @@ def review_title(run: Run, what: str = "Design review") -> str:
 
 def rounded(values, digits: int = DIGITS) -> list:
     """``values`` to ``digits`` significant digits, NaN as None (JSON's null)."""
-    return [float(f"{v:.{digits}g}") if math.isfinite(v) else None
-            for v in np.asarray(values, dtype=float)]
+    spec = f".{digits}g"
+    return _Numbers(float(format(v, spec)) if math.isfinite(v) else None
+                    for v in np.asarray(values, dtype=float).tolist())
 
 
 def profile_rows(experiment: Experiment, profile: pd.DataFrame,
