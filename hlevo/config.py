@@ -338,9 +338,7 @@ class Route(FromDict):
     def zone_steps(self) -> np.ndarray:
         """Number of steps of each propelled zone (read-only: computed once)."""
         ends = np.round(np.array([z.end_km for z in self.propelled_zones]) * 1000 / self.dx_m)
-        steps = np.diff(ends, prepend=0).astype(np.int64)
-        steps.setflags(write=False)
-        return steps
+        return _read_only(np.diff(ends, prepend=0).astype(np.int64))
 
     def zone_slices(self) -> list[slice]:
         """The propelled steps of each propelled zone, as slices of the step index."""

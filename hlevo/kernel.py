@@ -319,9 +319,10 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
       arcs overlap, the larger share (the shares are never written out: a population's
       would be a large array written and read every generation).
 
-    Each step runs as SIMD loops over the block's designs (:func:`_ocv`, :func:`_propel`
-    or :func:`_brake`, :func:`_discharge` or :func:`_charge`, :func:`_heat`); the decoding,
-    a few designs' table lookups and the trace go design by design.
+    Each step runs as SIMD loops over the block's designs (:func:`_decode_lanes`,
+    :func:`_propel` or :func:`_brake`, :func:`_discharge` or :func:`_charge` with the next
+    step's OCV, :func:`_heat`); a few designs' table lookups (:func:`_look_up`) and the
+    trace go design by design.
     """
     n, n_prop = raw.shape[0], a_lo.shape[0]
     record = trace.shape[3] > 0
@@ -482,12 +483,10 @@ def _decode_lanes(kin, worst, dec, tile, t, n, lo, hi, mode, r_worst, dx, half_r
         dec[_D_W + b], dec[_D_ON + b] = kin[_K_W + b], 1.0 if case == 3.0 else 0.0
         roots += case == 3.0
     if roots:
-        for b in range(n):  # the first guess where there is none from the step before
-            v = kin[_K_V + b]
-            if dec[_D_CASE + b] == 3.0 and not (v > 0.0 and dec[_D_W + b] >= 0.0):
-                k = dec[_D_K + b]
-                dec[_D_W + b] = (math.sqrt(dec[_D_Q + b] / k)
-                                 + math.pow(dec[_D_P_MAX + b] / k, 1 / 3) - v)
+        for b in range(n):
+            if dec[_D_CASE + b] == 3.0:
+                dec[_D_W + b] = _first_guess(dec[_D_W + b], kin[_K_V + b], dec[_D_K + b],
+                                             dec[_D_Q + b], dec[_D_P_MAX + b])
         for _ in range(60):
             going = 0
             for b in range(n):
@@ -597,6 +596,13 @@ def _cubic(v, mass, dx, half_rho_s_cd, p_max):
 
 
 @njit(cache=True, error_model="numpy")
+def _first_guess(w, v, k, q, p_max):
+    """Newton's start on the power's cubic (:func:`_cubic`): the step before's root ``w``
+    where there is one (the capsule moving), else ``sqrt(q / k) + (p_max / k)^(1/3) - v``."""
+    return w if v > 0.0 and w >= 0.0 else math.sqrt(q / k) + math.pow(p_max / k, 1 / 3) - v
+
+
+@njit(cache=True, error_model="numpy")
 def _newton(w, v, k, c1, c0):
     """Newton's step on the power's cubic at ``w``."""
     return (((k * w + 3.0 * k * v) * w + c1) * w + c0) / ((3.0 * k * w + 6.0 * k * v) * w + c1)
@@ -651,7 +657,7 @@ def _largest_accel(lo, hi, share, v, voc, mass, dx, half_rho_s_cd, inv_eta_cells
         return lo, guess
     k, c1, c0, q = _cubic(v, mass, dx, half_rho_s_cd, p_max)
     # c1 > 0 for v > 0: the cubic rises from w = 0 on
-    w = guess if v > 0.0 and guess >= 0.0 else math.sqrt(q / k) + math.pow(p_max / k, 1 / 3) - v
+    w = _first_guess(guess, v, k, q, p_max)
     for _ in range(60):
         step = _newton(w, v, k, c1, c0)
         w -= step

@@ -272,8 +272,7 @@ def evaluate_arcs(experiment: Experiment, arcs, n_parallel, n_series=None) -> Ev
     if not np.all((steps >= 0) & (steps <= n_prop) & (steps == np.round(steps))):
         raise UserError(f"an arc's steps must be whole numbers from 0 to {n_prop} (the "
                          f"propelled steps of {experiment.route.name})")
-    if not np.all((share >= 0) & (share <= 1)):  # (NaN: False)
-        raise UserError("current shares must lie in [0, 1]")
+    _check_unit(share)
     return _batch(experiment, np.empty((len(arcs), 0)),
                   *_pack(experiment, len(arcs), n_parallel, n_series), arcs, kernel.ARCS)
 
@@ -485,9 +484,13 @@ def _check_shares(experiment: Experiment, share) -> np.ndarray:
     if share.ndim != 2 or share.shape[1] != route.n_propelled:
         raise UserError(f"expected {route.n_propelled} current shares per design (one per "
                          f"propelled step of {route.name}), got shape {share.shape}")
+    _check_unit(share)
+    return share
+
+
+def _check_unit(share: np.ndarray) -> None:
     if not (share.min(initial=0) >= 0 and share.max(initial=0) <= 1):  # (NaN: False)
         raise UserError("current shares must lie in [0, 1]")
-    return share
 
 
 def blend_shares(experiment: Experiment, accel_m_s2, n_parallel, n_series=None) -> np.ndarray:

@@ -12,7 +12,7 @@ import hlevo
 from hlevo import model
 from hlevo.config import changed
 from hlevo.model import NEVER_ARRIVES_S, current_limited_accel
-from hlevo.profile import constant_per_zone
+from hlevo.profile import ArcSpace, constant_per_zone
 
 RTOL = 1e-9
 
@@ -205,7 +205,8 @@ def test_designs_side_by_side_are_each_simulated_as_alone(gz, r_th_K_W):
     population of two blocks, the second one partial, gives every design the bits it has
     alone. Among them designs that never move (the first zone's lower bound 0 and no
     current), arcs at the limit of tiny packs whose SoC leaves the OCV table, and designs
-    of every share; decoded as arcs, as the edge family and as kept accelerations."""
+    of every share; decoded as arcs (their shares given per step, or as the arcs' steps), as
+    the edge family and as kept accelerations."""
     route = gz.route
     zones = (dataclasses.replace(route.zones[0], a_min_g=0.0), *route.zones[1:])
     exp = dataclasses.replace(gz, route=dataclasses.replace(route, zones=zones))
@@ -232,6 +233,9 @@ def test_designs_side_by_side_are_each_simulated_as_alone(gz, r_th_K_W):
 
     arcs = each(lambda s, p: model.evaluate_shares(exp, s, p), share, n_parallel)
     each(lambda s, p: model.evaluate_shares(exp, s, p, blend=True), share, n_parallel)
+    genes = rng.random((n, ArcSpace(exp).n_var))  # the shares as arcs' steps
+    each(lambda a, p: model.evaluate_arcs(exp, a, p), ArcSpace(exp).arc_steps(genes),
+         n_parallel)
     each(lambda a, p: hlevo.evaluate(exp, a, p), accel, n_parallel)
     kept = current_limited_accel(exp, share, n_parallel)
     for d in range(n):
