@@ -9,7 +9,9 @@ generations and the edge stage) with the batch kernel wrapped in a wall-clock ti
 one pass that decodes the genes into per-step accelerations and simulates the designs;
 and the edge stage's gradients, each one pass of the tangent kernel on its threads
 (``hlevo.model._blend_tangents``); the kernel's time in NSGA-II's generations and in the
-edge stage apart.
+edge stage apart. The edge stage's solves in the processes it forks are timed there, and a
+process's share of their sum counts (they run side by side, one a core), as a kernel call
+in the run's own process counts its wall time on the threads it has.
 The loop's ratio to the kernel's time for the same evaluations is its distance to the
 kernel's pace. No profiler runs: cProfile would slow the many small Python calls and
 overstate their share, not the kernel's.
@@ -23,6 +25,8 @@ wall time end to end against hlevo's loop, and both fronts' hypervolumes in one 
 
 import argparse
 import dataclasses
+import json
+import os
 import sys
 import tempfile
 import time
@@ -57,14 +61,29 @@ def budget(exp, generations):
 def profile(exp, generations):
     """The explorer's loop with its kernel timed: (run, loop s, kernel s in NSGA-II's
     generations, in the edge stage's evaluations and in its gradients, and the seconds of
-    SciPy's SLSQP less the evaluations and gradients it asked for)."""
+    SciPy's SLSQP less the evaluations and gradients it asked for), and the processes the
+    edge stage forked. Its solves in them are timed there: a process's share of their sum
+    counts (they run side by side)."""
     run_explorer(budget(exp, 2), tempfile.mkdtemp())  # compile or load the cache
     in_kernel = {"nsga2": 0.0, "edge": 0.0, "gradients": 0.0}
     stage = "nsga2"
     batch, run_edge, tangents = kernel.batch, explore.run_edge, model._blend_tangents
-    problem, minimize_ = explore.CapsuleProblem, edge.minimize
+    problem, minimize_, forked = explore.CapsuleProblem, edge.minimize, edge._polish_forked
     solver = {"minimize": 0.0, "asked": 0.0}
     asked = (problem.edge_evaluations, problem.edge_gradient)
+    children = Path(tempfile.mkdtemp())
+
+    at_fork = {}  # per child: its clocks as it was forked (the parent's)
+
+    def in_child(x0):  # a forked process's solve; then what its clocks added so far
+        clocks = at_fork.setdefault(os.getpid(), {**in_kernel, **solver})
+        try:
+            return forked(x0)
+        finally:
+            added = {part: t - clocks[part] for part, t in {**in_kernel, **solver}.items()}
+            (children / f"{os.getpid()}.json").write_text(json.dumps(added))
+
+    in_child.__module__, in_child.__qualname__ = forked.__module__, forked.__qualname__
 
     def in_solver(f, part):
         def timed(*args, **kwargs):
@@ -94,14 +113,23 @@ def profile(exp, generations):
     model._blend_tangents = timer(tangents, "gradients")
     edge.minimize = in_solver(minimize_, "minimize")
     problem.edge_evaluations, problem.edge_gradient = (in_solver(f, "asked") for f in asked)
+    edge._polish_forked = in_child  # (found by name in the children: they are forked)
     try:
         run = run_explorer(budget(exp, generations), tempfile.mkdtemp())
     finally:
         kernel.batch, explore.run_edge, model._blend_tangents = batch, run_edge, tangents
-        edge.minimize = minimize_
+        edge.minimize, edge._polish_forked = minimize_, forked
         problem.edge_evaluations, problem.edge_gradient = asked
+    # the forked processes' kernel time: a process's share of their sum (they run side by
+    # side, on their cores), as a kernel call here counts its wall time on the threads it has
+    added = [json.loads(path.read_text()) for path in children.glob("*.json")]
+    processes = len(added)
+    for part in (*in_kernel, *solver):
+        t = sum(a[part] for a in added) / max(processes, 1)
+        (in_kernel if part in in_kernel else solver)[part] += t
     # (the one evaluation of each start before its solve counts as asked: a few dozen)
-    return run, run.info["wall_time_s"], in_kernel, solver["minimize"] - solver["asked"]
+    return (run, run.info["wall_time_s"], in_kernel, solver["minimize"] - solver["asked"],
+            processes)
 
 
 class NumpyProblem(Problem):
@@ -155,7 +183,7 @@ def main():
     for path in args.experiment:
         exp = hlevo.load_experiment(path)
         generations = args.generations or exp.search.generations
-        run, loop, by_stage, slsqp = profile(exp, generations)
+        run, loop, by_stage, slsqp, processes = profile(exp, generations)
         in_kernel = sum(by_stage.values())
         n_eval = run.info["n_eval"]
         print(f"{exp.name}, population {exp.search.population_size}, {generations} "
@@ -173,7 +201,8 @@ def main():
             print(f"  the edge stage                   {seconds:7.2f} s  "
                   f"{100 * seconds / loop:5.1f} %  (kernel {edge_kernel:.2f} s, of which "
                   f"gradients {by_stage['gradients']:.2f} s; {len(edge)} pack sizes, "
-                  f"{sum(e['n_eval'] for e in edge):,} designs kept)")
+                  f"{sum(e['n_eval'] for e in edge):,} designs kept; "
+                  f"{processes or 'no'} processes forked)")
             print(f"    SciPy's SLSQP, less the designs and gradients it asked for {slsqp:.2f} s")
         print(f"  loop / kernel: {loop / in_kernel:.2f}x")
         if args.numpy:

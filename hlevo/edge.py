@@ -35,8 +35,16 @@ does it again whole.
 
 from __future__ import annotations
 
+import ctypes
+import multiprocessing
+import os
+import signal
+import sys
 import time
-from collections.abc import Callable
+import warnings
+from collections.abc import Callable, Iterator
+from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -200,6 +208,77 @@ def polish(evaluator: Evaluator, gradient: Gradient, x0: np.ndarray, k: int, ite
     return Evaluations.join(seen), nit + int(res.nit)
 
 
+#: What the stage's forked processes solve with: (evaluator, gradient, k, iterations), set
+#: before they are forked (:func:`_solver`), so that a task is its start alone.
+_FORKED: tuple | None = None
+#: Linux's prctl option that signals a process when its parent ends.
+_PR_SET_PDEATHSIG = 1
+
+
+def _polish_forked(x0: np.ndarray) -> tuple[Evaluations, int]:
+    return polish(*_FORKED[:2], x0, *_FORKED[2:])
+
+
+def _forked_init(parent: int, initializer: Callable[[], None] | None) -> None:
+    """A solving process's set-up: Ctrl-C is for the stage's process to answer (it ends
+    the stage between two packs), and the process ends with it (a stage killed leaves no
+    solve running)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
+    except (AttributeError, OSError):  # not Linux: it ends at its next task instead
+        pass
+    if os.getppid() != parent:  # it ended before the line above
+        os._exit(1)
+    if initializer is not None:
+        initializer()
+
+
+@contextmanager
+def _solver(evaluator: Evaluator, gradient: Gradient, k: int, iterations: int,
+            processes: int, initializer: Callable[[], None] | None
+            ) -> Iterator[Callable[[np.ndarray], list[tuple[Evaluations, int]]]]:
+    """A function of a pack's starts that gives each one's :func:`polish`, in order: in
+    this process, or with two starts or more in ``processes`` processes forked from it
+    (each solve is the same in either; ``initializer`` runs in each, first). They are forked
+    once, at the first pack that has two starts, and hold this process's data as it was
+    then: nothing is pickled but the starts and their solves. Where the system cannot fork,
+    or this process may have no children (a daemon), the solves run here."""
+    global _FORKED
+
+    def here(starts):
+        return [polish(evaluator, gradient, x0, k, iterations) for x0 in starts]
+
+    if (processes < 2 or "fork" not in multiprocessing.get_all_start_methods()
+            or multiprocessing.current_process().daemon):
+        yield here
+        return
+    pool = None
+
+    def forked(starts):
+        nonlocal pool
+        if len(starts) < 2:
+            return here(starts)
+        if pool is None:
+            sys.stdout.flush()  # what is buffered here would be written again by a child
+            sys.stderr.flush()
+            pool = ProcessPoolExecutor(processes, multiprocessing.get_context("fork"),
+                                       _forked_init, (os.getpid(), initializer))
+        with warnings.catch_warnings():  # (Python >= 3.12, for the kernel's idle threads:
+            # the children run no parallel region and no thread pool)
+            warnings.filterwarnings("ignore", r"This process .* is multi-threaded",
+                                    DeprecationWarning)
+            return list(pool.map(_polish_forked, starts))
+
+    _FORKED = (evaluator, gradient, k, iterations)
+    try:
+        yield forked
+    finally:
+        _FORKED = None
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
+
+
 def _best_at(e: Evaluations, k: int, m: int, count: int) -> np.ndarray:
     """The ``count`` best design vectors with Np ``m`` (feasibility first, then ``k``)."""
     here = e.at(e.X[:, -1] == m)
@@ -211,14 +290,17 @@ def search_edge(evaluator: Evaluator, gradient: Gradient,
                 archive: Evaluations, k: int, n_parallel_min: int, n_parallel_max: int,
                 packs: int, iterations: int, stop: Callable[[], bool] = lambda: False,
                 on_solve: Callable[[EdgeSolve], None] | None = None,
-                sample: Callable[[int], Evaluations] | None = None, sampled: int = 0
+                sample: Callable[[int], Evaluations] | None = None, sampled: int = 0,
+                processes: int = 1, initializer: Callable[[], None] | None = None
                 ) -> list[EdgeSolve] | None:
     """The edge stage over NSGA-II's evaluations ``archive``, for objective ``k``
     (minimised, as pymoo minimises). ``evaluator`` takes design vectors of the stage's
     family, ``gradient`` their derivatives (:func:`polish`); ``into_family(X, n)`` turns
     NSGA-II's design vectors into them at Np ``n``. ``sample(n)``: designs of NSGA-II's
     family at Np ``n``, evaluated; the ``sampled`` best of them start solves too. Returns
-    the solves in order, or None when ``stop()`` said so between two of them."""
+    the solves in order, or None when ``stop()`` said so between two of them. A pack's
+    starts are solved side by side in ``processes`` processes, ``initializer`` run in each
+    (:func:`_solver`): the same solves as one after the other."""
     ok = archive.feasible
     if not ok.any() or packs == 0:
         return []
@@ -241,11 +323,8 @@ def search_edge(evaluator: Evaluator, gradient: Gradient,
             return None
         starts = np.unique(np.vstack(starts), axis=0)
         starts[:, -1] = n
-        parts, its = [], 0
-        for x0 in starts:
-            e, nit = polish(evaluator, gradient, x0, k, iterations)
-            parts.append(e)
-            its += nit
+        parts, nits = zip(*polish_all(starts))
+        its = sum(nits)
         e = Evaluations.join(parts)
         best = _best(e, k)
         if best is not None:
@@ -257,14 +336,18 @@ def search_edge(evaluator: Evaluator, gradient: Gradient,
             on_solve(s)
         return s
 
+    processes = min(processes, 1 + NEAR + sampled)  # a pack's starts at most
     try:
-        # from the packs NSGA-II reached down to its smallest, each started from the
-        # design of the pack above it too, then below it until a pack has no design
-        for n in range(min(n_min + packs, n_parallel_max + 1) - 1, n_min - 1, -1):
-            solve(n, "front")
-        n = n_min - 1
-        while n >= n_parallel_min and n + 1 in found and solve(n, "below").best is not None:
-            n -= 1  # (found[n + 1]: a start)
+        with _solver(evaluator, gradient, k, iterations, processes, initializer
+                     ) as polish_all:
+            # from the packs NSGA-II reached down to its smallest, each started from the
+            # design of the pack above it too, then below it until a pack has no design
+            for n in range(min(n_min + packs, n_parallel_max + 1) - 1, n_min - 1, -1):
+                solve(n, "front")
+            n = n_min - 1
+            while (n >= n_parallel_min and n + 1 in found
+                   and solve(n, "below").best is not None):
+                n -= 1  # (found[n + 1]: a start)
     except _Stopped:
         return None
     return solves

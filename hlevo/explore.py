@@ -26,7 +26,7 @@ from . import plots, store
 from .config import Experiment
 from .dominance import front_indices
 from .edge import EdgeSolve, Evaluations, search_edge
-from .model import Evaluation
+from .model import Evaluation, kernel_threads, single_threaded
 from .nsga import ArrayNSGA2
 from .profile import BlendSpace, design_space
 from .quantities import CONSTRAINTS, constraint_matrix, margin_matrix
@@ -279,7 +279,7 @@ def run_edge(state: State, stop: Callable[[], bool] = lambda: False,
                              problem.into_edge_space, Evaluations(X, F, G), k,
                              experiment.pack.n_parallel_min, experiment.pack.n_parallel_max,
                              s.edge_packs, s.edge_iterations, stop, report, problem.sample_at,
-                             s.edge_starts)
+                             s.edge_starts, kernel_threads(), single_threaded)
         if solves is None:
             return
     if solves:

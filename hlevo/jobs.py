@@ -42,11 +42,10 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
-import numba
-
 from . import store
 from .config import Experiment
 from .explore import explorer_run
+from .model import single_threaded
 from .schema import ConfigError
 
 __all__ = ["SERIAL_BELOW", "JobProgress", "Task", "TasksFailed", "run_baseline", "run_point",
@@ -100,7 +99,7 @@ def run_point(experiment: Experiment, folder: str) -> str:
     """Reuse, resume or compute one explorer run into ``folder``, by the rule of
     :func:`hlevo.explore.explorer_run`: what a worker executes. Returns ``"reused"``,
     ``"resumed"`` or ``"computed"``."""
-    numba.set_num_threads(1)  # one single-threaded worker per core
+    single_threaded()  # one single-threaded worker per core
     return explorer_run(experiment, Path(folder))[1]
 
 

@@ -26,7 +26,8 @@ from .schema import UserError
 
 __all__ = ["METRICS", "NEVER_ARRIVES_S", "Evaluation", "Simulation",
            "blend_linearised", "blend_shares", "current_limited_accel", "evaluate",
-           "evaluate_arcs", "evaluate_shares", "kernel_params", "simulate"]
+           "evaluate_arcs", "evaluate_shares", "kernel_params", "kernel_threads", "simulate",
+           "single_threaded"]
 
 #: Travel time [s] reported for a capsule that never reaches the end of the route.
 NEVER_ARRIVES_S = 1e12
@@ -294,12 +295,15 @@ def _batch(experiment, accel, n_series, n_parallel, n_cells, mass, share, mode) 
     viol = np.empty((len(n_cells), params.n_scenarios, len(kernel.VIOLATIONS)))
     lo, hi = experiment.route.accel_bounds_m_s2()
     v_cut = _decode_v_cutoff(experiment, params)
-    if len(n_cells) <= kernel.BLOCK:
-        # one block on this thread, with no parallel region: after one, the idle OpenMP
-        # threads spin for a while and take the cores from blend_linearised's threads
-        no_trace = np.empty((len(n_cells), params.n_scenarios, len(kernel.TRACE), 0))
-        kernel.simulate_block(accel, n_cells, mass, *params, raw, viol, no_trace, share, lo,
-                              hi, mode, v_cut)
+    if len(n_cells) <= kernel.BLOCK or numba.get_num_threads() == 1:
+        # block by block on this thread, with no parallel region: after one, the idle
+        # OpenMP threads spin for a while and take the cores from other work, and a
+        # process forked from one that ran a region may not run one (single_threaded)
+        no_trace = np.empty((kernel.BLOCK, params.n_scenarios, len(kernel.TRACE), 0))
+        for b in range(0, len(n_cells), kernel.BLOCK):
+            e = b + kernel.BLOCK
+            kernel.simulate_block(accel[b:e], n_cells[b:e], mass[b:e], *params, raw[b:e],
+                                  viol[b:e], no_trace, share[b:e], lo, hi, mode, v_cut)
     else:
         kernel.batch(accel, n_cells, mass, *params, raw, viol, share, lo, hi, mode, v_cut)
     return _finish(experiment, raw, viol, n_series, n_parallel)
@@ -309,6 +313,19 @@ def _batch(experiment, accel, n_series, n_parallel, n_cells, mass, share, mode) 
 def _threads() -> ThreadPoolExecutor:
     """Threads for :func:`blend_linearised`'s chunks (its kernel releases the GIL)."""
     return ThreadPoolExecutor(max(1, numba.get_num_threads()))
+
+
+def kernel_threads() -> int:
+    """The threads this process's kernels run on (Numba's, ``NUMBA_NUM_THREADS`` at most)."""
+    return numba.get_num_threads()
+
+
+def single_threaded() -> None:
+    """Run this process's kernels on the calling thread alone, with no parallel region:
+    for a worker process, one of several sharing the cores, or one forked from a process
+    that ran a parallel region (GNU OpenMP cannot run one there). The designs and
+    gradients are the same bits."""
+    numba.set_num_threads(1)
 
 
 def blend_linearised(experiment: Experiment, genes, knots, n_parallel, step: float,
@@ -381,7 +398,11 @@ def _blend_tangents(experiment, u, down, knots, n_cells, mass
                               v_cut, out, draw[genes.start:genes.stop], *scratch)
 
     edges = np.linspace(0, len(u), min(len(u), numba.get_num_threads()) + 1).astype(int)
-    list(_threads().map(chunk, [range(a, b) for a, b in zip(edges[:-1], edges[1:])]))
+    chunks = [range(a, b) for a, b in zip(edges[:-1], edges[1:])]
+    if len(chunks) == 1:  # on this thread (a forked process has no pool's threads)
+        chunk(chunks[0])
+    else:
+        list(_threads().map(chunk, chunks))
     return raw, draw
 
 

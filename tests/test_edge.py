@@ -1,5 +1,6 @@
 """The edge stage: the smallest packs solved at fixed Np after NSGA-II (hlevo.edge)."""
 
+import os
 import signal
 
 import numpy as np
@@ -11,25 +12,40 @@ from test_explore import small
 import hlevo
 from hlevo import explore
 from hlevo.edge import Evaluations, polish, search_edge
+from hlevo.model import single_threaded
 from hlevo.profile import BlendSpace
 from hlevo.runs import ExplorerRun
 
 
-def test_edge_stage_reaches_smaller_packs_and_reports_what_it_evaluated(gz):
-    """A short NSGA-II run stops short of the smallest pack; the edge stage solves its three
-    smallest packs, from the largest down, then goes below until a pack has no feasible
-    design; what it reports is what the kernel gives for its designs."""
+@pytest.fixture(scope="module")
+def short_run(gz):
+    """A short NSGA-II run (no edge stage): its problem and its evaluations."""
     state = explore.State(explore.make_algorithm(small(gz, population=30, generations=10,
                                                        edge_packs=0)), {})
     assert explore.explore(state)  # NSGA-II only
-    problem = state.algorithm.problem
     _, X, F, G = state.arrays()
-    ok = np.all(G <= 0, axis=1)
-    n0 = int(X[ok, -1].min())
-    solves = search_edge(problem.edge_evaluations, problem.edge_gradient,
-                         problem.into_edge_space,
-                         Evaluations(X, F, G), 1, gz.pack.n_parallel_min,
-                         gz.pack.n_parallel_max, 3, 30)
+    return state.algorithm.problem, Evaluations(X, F, G)
+
+
+def edge_stage(gz, short_run, evaluator=None, **kwargs):
+    """The edge stage of its three smallest packs and those below, at most 30 iterations."""
+    problem, archive = short_run
+    return search_edge(evaluator or problem.edge_evaluations, problem.edge_gradient,
+                       problem.into_edge_space, archive, 1, gz.pack.n_parallel_min,
+                       gz.pack.n_parallel_max, 3, 30, **kwargs)
+
+
+@pytest.fixture(scope="module")
+def solves(gz, short_run):
+    return edge_stage(gz, short_run)
+
+
+def test_edge_stage_reaches_smaller_packs_and_reports_what_it_evaluated(gz, short_run, solves):
+    """A short NSGA-II run stops short of the smallest pack; the edge stage solves its three
+    smallest packs, from the largest down, then goes below until a pack has no feasible
+    design; what it reports is what the kernel gives for its designs."""
+    problem, archive = short_run
+    n0 = int(archive.X[archive.feasible, -1].min())
     front = [s.n_parallel for s in solves if s.phase == "front"]
     assert front == [n0 + 2, n0 + 1, n0]
     below = [s for s in solves if s.phase == "below"]
@@ -46,17 +62,36 @@ def test_edge_stage_reaches_smaller_packs_and_reports_what_it_evaluated(gz):
             assert s.best == e.F[e.feasible, 1].min()
 
 
-def test_polish_finds_a_feasible_design_from_an_infeasible_start_and_improves_it(gz):
+def test_starts_solved_in_forked_processes_are_the_solves_here(gz, short_run, solves,
+                                                              tmp_path):
+    """A pack's starts solved side by side in two forked single-threaded processes give
+    the stage's solves one after the other in this process, bit for bit, and the solves
+    did run in other processes."""
+    problem = short_run[0]
+    pids = tmp_path / "pids"
+
+    def evaluator(X):  # (run where it is called: the children log themselves)
+        with open(pids, "a") as f:
+            f.write(f"{os.getpid()}\n")
+        return problem.edge_evaluations(X)
+
+    forked = edge_stage(gz, short_run, evaluator, processes=2, initializer=single_threaded)
+    assert [s.as_dict() | {"seconds": 0} for s in forked] == [
+        s.as_dict() | {"seconds": 0} for s in solves]
+    for a, b in zip(forked, solves):
+        for field in ("X", "F", "G"):
+            np.testing.assert_array_equal(getattr(a.evaluations, field),
+                                          getattr(b.evaluations, field))
+    assert len(set(pids.read_text().split()) - {str(os.getpid())}) == 2
+
+
+def test_polish_finds_a_feasible_design_from_an_infeasible_start_and_improves_it(short_run):
     """Full acceleration wherever the limits allow breaks the SoC limit of a pack that
     NSGA-II flies; the solve first restores feasibility, then flies more ||a||_2 than
     the first feasible design it found."""
-    state = explore.State(explore.make_algorithm(small(gz, population=30, generations=10,
-                                                       edge_packs=0)), {})
-    explore.explore(state)
-    problem = state.algorithm.problem
-    _, X, F, G = state.arrays()
-    ok = np.all(G <= 0, axis=1)
-    x0 = np.append(np.ones(problem.edge_space.n_var - 1), X[ok, -1].min() + 1)
+    problem, archive = short_run
+    x0 = np.append(np.ones(problem.edge_space.n_var - 1),
+                   archive.X[archive.feasible, -1].min() + 1)
     assert not problem.edge_evaluations(x0[None]).feasible[0]
     e, nit = polish(problem.edge_evaluations, problem.edge_gradient, x0, 1, 20)
     assert nit > 0 and e.feasible.any()

@@ -32,6 +32,7 @@ def test_population_is_evaluated_in_one_kernel_call(gz, monkeypatch):
 
     monkeypatch.setattr(explore.CapsuleProblem, "evaluate_designs", counted)
     monkeypatch.setattr(explore.CapsuleProblem, "edge_gradient", counted_gradient)
+    monkeypatch.setattr(explore, "kernel_threads", lambda: 1)  # every solve here, counted
     algorithm = explore.make_algorithm(small(gz))
     state = explore.State(algorithm, {})
     assert explore.explore(state)
