@@ -6,7 +6,8 @@ the alternative a user would write, side by side in one run.
 For each experiment (default: Geneva-Zurich, its own budget), after a short warm-up run
 (compilation excluded): the search loop's wall time (run.json's ``wall_time_s``, NSGA-II's
 generations and the edge stage) with the batch kernel wrapped in a wall-clock timer: the
-one pass that decodes the genes into per-step accelerations and simulates the designs;
+one pass that decodes the genes into per-step accelerations and simulates the designs
+(in parallel, or a block on the calling thread);
 and the edge stage's gradients, each one pass of the tangent kernel on its threads
 (``hlevo.model._blend_tangents``); the kernel's time in NSGA-II's generations and in the
 edge stage apart. The edge stage's solves in the processes it forks are timed there, and a
@@ -67,23 +68,25 @@ def profile(exp, generations):
     run_explorer(budget(exp, 2), tempfile.mkdtemp())  # compile or load the cache
     in_kernel = {"nsga2": 0.0, "edge": 0.0, "gradients": 0.0}
     stage = "nsga2"
-    batch, run_edge, tangents = kernel.batch, explore.run_edge, model._blend_tangents
-    problem, minimize_, forked = explore.CapsuleProblem, edge.minimize, edge._polish_forked
+    batch, block = kernel.batch, kernel.simulate_block
+    run_edge, tangents = explore.run_edge, model._blend_tangents
+    problem, minimize_ = explore.CapsuleProblem, edge.minimize
+    forked = edge._polish_forked
     solver = {"minimize": 0.0, "asked": 0.0}
     asked = (problem.edge_evaluations, problem.edge_gradient)
     children = Path(tempfile.mkdtemp())
-
     at_fork = {}  # per child: its clocks as it was forked (the parent's)
 
-    def in_child(x0):  # a forked process's solve; then what its clocks added so far
-        clocks = at_fork.setdefault(os.getpid(), {**in_kernel, **solver})
-        try:
-            return forked(x0)
-        finally:
-            added = {part: t - clocks[part] for part, t in {**in_kernel, **solver}.items()}
-            (children / f"{os.getpid()}.json").write_text(json.dumps(added))
-
-    in_child.__module__, in_child.__qualname__ = forked.__module__, forked.__qualname__
+    def in_child(task):  # a forked process's task; then what its clocks added so far
+        def timed(arg):
+            clocks = at_fork.setdefault(os.getpid(), {**in_kernel, **solver})
+            try:
+                return task(arg)
+            finally:
+                added = {part: t - clocks[part] for part, t in {**in_kernel, **solver}.items()}
+                (children / f"{os.getpid()}.json").write_text(json.dumps(added))
+        timed.__module__, timed.__qualname__ = task.__module__, task.__qualname__
+        return timed
 
     def in_solver(f, part):
         def timed(*args, **kwargs):
@@ -108,16 +111,19 @@ def profile(exp, generations):
         stage = "edge"
         return run_edge(*args, **kwargs)
 
-    # called through these modules; the gradients' pass on its threads, as one call
-    kernel.batch, explore.run_edge = timer(batch), edge_stage
+    # called through these modules (a block on the calling thread as the parallel batch
+    # kernel); the gradients' pass on its threads, as one call
+    kernel.batch, kernel.simulate_block = timer(batch), timer(block)
+    explore.run_edge = edge_stage
     model._blend_tangents = timer(tangents, "gradients")
     edge.minimize = in_solver(minimize_, "minimize")
     problem.edge_evaluations, problem.edge_gradient = (in_solver(f, "asked") for f in asked)
-    edge._polish_forked = in_child  # (found by name in the children: they are forked)
+    edge._polish_forked = in_child(forked)  # (found by name in the children: forked)
     try:
         run = run_explorer(budget(exp, generations), tempfile.mkdtemp())
     finally:
-        kernel.batch, explore.run_edge, model._blend_tangents = batch, run_edge, tangents
+        kernel.batch, kernel.simulate_block = batch, block
+        explore.run_edge, model._blend_tangents = run_edge, tangents
         edge.minimize, edge._polish_forked = minimize_, forked
         problem.edge_evaluations, problem.edge_gradient = asked
     # the forked processes' kernel time: a process's share of their sum (they run side by

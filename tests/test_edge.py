@@ -27,12 +27,14 @@ def short_run(gz):
     return state.algorithm.problem, Evaluations(X, F, G)
 
 
-def edge_stage(gz, short_run, evaluator=None, **kwargs):
-    """The edge stage of its three smallest packs and those below, at most 30 iterations."""
+def edge_stage(gz, short_run, evaluator=None, sample=None, **kwargs):
+    """The edge stage of its three smallest packs and those below, at most 30 iterations,
+    two sampled starts a pack."""
     problem, archive = short_run
     return search_edge(evaluator or problem.edge_evaluations, problem.edge_gradient,
                        problem.into_edge_space, archive, 1, gz.pack.n_parallel_min,
-                       gz.pack.n_parallel_max, 3, 30, **kwargs)
+                       gz.pack.n_parallel_max, 3, 30, sample=sample or problem.sample_at,
+                       sampled=2, **kwargs)
 
 
 @pytest.fixture(scope="module")
@@ -65,24 +67,31 @@ def test_edge_stage_reaches_smaller_packs_and_reports_what_it_evaluated(gz, shor
 def test_starts_solved_in_forked_processes_are_the_solves_here(gz, short_run, solves,
                                                               tmp_path):
     """A pack's starts solved side by side in two forked single-threaded processes give
-    the stage's solves one after the other in this process, bit for bit, and the solves
-    did run in other processes."""
+    the stage's solves one after the other in this process, bit for bit; the solves ran
+    in other processes, the sampled designs in this one."""
     problem = short_run[0]
-    pids = tmp_path / "pids"
+    log = tmp_path / "where"
 
-    def evaluator(X):  # (run where it is called: the children log themselves)
-        with open(pids, "a") as f:
-            f.write(f"{os.getpid()}\n")
-        return problem.edge_evaluations(X)
+    def logged(what, f):  # (run where it is called: the children log themselves)
+        def called(arg):
+            with open(log, "a") as out:
+                out.write(f"{what} {os.getpid()}\n")
+            return f(arg)
+        return called
 
-    forked = edge_stage(gz, short_run, evaluator, processes=2, initializer=single_threaded)
+    forked = edge_stage(gz, short_run, logged("solve", problem.edge_evaluations),
+                        sample=logged("sample", problem.sample_at), processes=2,
+                        initializer=single_threaded)
     assert [s.as_dict() | {"seconds": 0} for s in forked] == [
         s.as_dict() | {"seconds": 0} for s in solves]
     for a, b in zip(forked, solves):
         for field in ("X", "F", "G"):
             np.testing.assert_array_equal(getattr(a.evaluations, field),
                                           getattr(b.evaluations, field))
-    assert len(set(pids.read_text().split()) - {str(os.getpid())}) == 2
+    where = pd.DataFrame([line.split() for line in log.read_text().splitlines()],
+                         columns=["what", "pid"])
+    children = where[where.pid != str(os.getpid())]
+    assert set(children.what) == {"solve"} and children.pid.nunique() == 2
 
 
 def test_polish_finds_a_feasible_design_from_an_infeasible_start_and_improves_it(short_run):
