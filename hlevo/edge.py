@@ -28,9 +28,11 @@ best feasible one that any of its solves evaluated; a pack whose solves find non
 stage. This is a local method: that no solve found a design at a pack is not a proof that
 none exists (docs/results.md checks it against the gradient method's relaxed bound).
 
-Every design a solve evaluates (not its gradients' passes) joins the run's archive: the
-front is the non-dominated set of all. The stage is deterministic: a run stopped during it
-does it again whole.
+A pack's starts are solved side by side, in as many processes forked from the run as its
+kernel has threads (each on one thread), and give the solves they give one after the other.
+Every design a solve evaluates (not its gradients' passes) joins the run's archive, in the
+starts' order: the front is the non-dominated set of all. The stage is deterministic: a
+run stopped during it does it again whole.
 """
 
 from __future__ import annotations
