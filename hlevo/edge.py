@@ -226,6 +226,7 @@ def _forked_init(parent: int, initializer: Callable[[], None] | None) -> None:
     the stage between two packs), and the process ends with it (a stage killed leaves no
     solve running)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})  # (blocked while forked)
     try:
         ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
     except (AttributeError, OSError):  # not Linux: it ends at its next task instead
@@ -266,11 +267,18 @@ def _solver(evaluator: Evaluator, gradient: Gradient, k: int, iterations: int,
             sys.stderr.flush()
             pool = ProcessPoolExecutor(processes, multiprocessing.get_context("fork"),
                                        _forked_init, (os.getpid(), initializer))
-        with warnings.catch_warnings():  # (Python >= 3.12, for the kernel's idle threads:
-            # the children run no parallel region and no thread pool)
-            warnings.filterwarnings("ignore", r"This process .* is multi-threaded",
-                                    DeprecationWarning)
-            return list(pool.map(_polish_forked, starts))
+        # Ctrl-C held back while the processes are forked (at the first task), until each
+        # ignores it: one that came before would end a process, not the stage
+        blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        try:
+            with warnings.catch_warnings():  # (Python >= 3.12, for the kernel's idle
+                # threads: the children run no parallel region and no thread pool)
+                warnings.filterwarnings("ignore", r"This process .* is multi-threaded",
+                                        DeprecationWarning)
+                solves = [pool.submit(_polish_forked, x0) for x0 in starts]
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
+        return [f.result() for f in solves]
 
     _FORKED = (evaluator, gradient, k, iterations)
     try:
