@@ -44,9 +44,8 @@ import signal
 import sys
 import time
 import warnings
-from collections.abc import Callable, Iterator
-from concurrent.futures import ProcessPoolExecutor
-from contextlib import contextmanager
+from collections.abc import Callable
+from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -210,15 +209,15 @@ def polish(evaluator: Evaluator, gradient: Gradient, x0: np.ndarray, k: int, ite
     return Evaluations.join(seen), nit + int(res.nit)
 
 
-#: What the stage's forked processes solve with: (evaluator, gradient, k, iterations), set
-#: before they are forked (:func:`_solver`), so that a task is its start alone.
-_FORKED: tuple | None = None
+#: The edge stage's :class:`_Solves` in its forked processes: set before they are forked,
+#: so that a task is its start (or its part of a pack's sampled designs) alone.
+_FORKED: _Solves | None = None
 #: Linux's prctl option that signals a process when its parent ends.
 _PR_SET_PDEATHSIG = 1
 
 
 def _polish_forked(x0: np.ndarray) -> tuple[Evaluations, int]:
-    return polish(*_FORKED[:2], x0, *_FORKED[2:])
+    return _FORKED.polish(x0)
 
 
 def _forked_init(parent: int, initializer: Callable[[], None] | None) -> None:
@@ -237,36 +236,63 @@ def _forked_init(parent: int, initializer: Callable[[], None] | None) -> None:
         initializer()
 
 
-@contextmanager
-def _solver(evaluator: Evaluator, gradient: Gradient, k: int, iterations: int,
-            processes: int, initializer: Callable[[], None] | None
-            ) -> Iterator[Callable[[np.ndarray], list[tuple[Evaluations, int]]]]:
-    """A function of a pack's starts that gives each one's :func:`polish`, in order: in
-    this process, or with two starts or more in ``processes`` processes forked from it
-    (each solve is the same in either; ``initializer`` runs in each, first). They are forked
-    once, at the first pack that has two starts, and hold this process's data as it was
-    then: nothing is pickled but the starts and their solves. Where the system cannot fork,
-    or this process may have no children (a daemon), the solves run here."""
-    global _FORKED
+def _sampled_forked(n: int, part: int, parts: int) -> Evaluations:
+    return _FORKED.sampled_here(n, part, parts)
 
-    def here(starts):
-        return [polish(evaluator, gradient, x0, k, iterations) for x0 in starts]
 
-    if (processes < 2 or "fork" not in multiprocessing.get_all_start_methods()
-            or multiprocessing.current_process().daemon):
-        yield here
-        return
-    pool = None
+class _Solves:
+    """The solves of a pack's starts (:func:`polish`, each the same wherever it runs) and
+    a pack's sampled starts (the ``sampled`` best of ``sample(n)``).
 
-    def forked(starts):
-        nonlocal pool
-        if len(starts) < 2:
-            return here(starts)
-        if pool is None:
+    With ``processes`` of 2 or more they run in as many processes forked from this one,
+    ``initializer`` first in each: forked once, at the first pack with two starts, they
+    hold this process's data as it was then, and nothing is pickled but the starts and
+    what they give. While a pack's starts are solved, the processes draw the sampled starts
+    of the pack below it too, in parts, one a process, after the starts (in the time a
+    process would wait for another's last solve). Where the system cannot fork, or this
+    process may have no children (a daemon), all runs here. Use it as a context: leaving
+    it ends the processes."""
+
+    def __init__(self, evaluator: Evaluator, gradient: Gradient, k: int, iterations: int,
+                 sample: Callable[..., Evaluations] | None, sampled: int, processes: int,
+                 initializer: Callable[[], None] | None):
+        self.evaluator, self.gradient, self.k, self.iterations = (evaluator, gradient, k,
+                                                                  iterations)
+        self.sample, self.sampled = sample, sampled if sample is not None else 0
+        self.processes, self.initializer = processes, initializer
+        self._pool: ProcessPoolExecutor | None = None
+        self._ahead: dict[int, list[Future]] = {}  # Np -> its parts' best, being drawn
+
+    def polish(self, x0: np.ndarray) -> tuple[Evaluations, int]:
+        return polish(self.evaluator, self.gradient, x0, self.k, self.iterations)
+
+    def sampled_here(self, n: int, part: int = 0, parts: int = 1) -> Evaluations:
+        """The ``sampled`` best of part ``part`` of ``parts`` of the designs drawn at ``n``."""
+        drawn = self.sample(n, part, parts)
+        return drawn.at(_rank(drawn, self.k)[:self.sampled])
+
+    def sampled_starts(self, n: int) -> np.ndarray | None:
+        """The sampled starts at Np ``n`` (None: no sampling): the best of the parts' best,
+        in order, are the best of all (the ranking keeps the order of ties)."""
+        if self.sampled == 0:
+            return None
+        ahead = self._ahead.pop(n, None)
+        best = (self.sampled_here(n) if ahead is None
+                else Evaluations.join(f.result() for f in ahead))
+        return best.X[_rank(best, self.k)[:self.sampled]]
+
+    def solve(self, starts: np.ndarray, below: int | None = None
+              ) -> list[tuple[Evaluations, int]]:
+        """Each start's solve, in order; ``below``: the pack whose sampled starts to draw
+        meanwhile (where the starts are solved in the processes)."""
+        if len(starts) < 2 or not self._can_fork():
+            return [self.polish(x0) for x0 in starts]
+        if self._pool is None:
             sys.stdout.flush()  # what is buffered here would be written again by a child
             sys.stderr.flush()
-            pool = ProcessPoolExecutor(processes, multiprocessing.get_context("fork"),
-                                       _forked_init, (os.getpid(), initializer))
+            self._pool = ProcessPoolExecutor(self.processes,
+                                             multiprocessing.get_context("fork"),
+                                             _forked_init, (os.getpid(), self.initializer))
         # Ctrl-C held back while the processes are forked (at the first task), until each
         # ignores it: one that came before would end a process, not the stage
         blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
@@ -275,18 +301,28 @@ def _solver(evaluator: Evaluator, gradient: Gradient, k: int, iterations: int,
                 # threads: the children run no parallel region and no thread pool)
                 warnings.filterwarnings("ignore", r"This process .* is multi-threaded",
                                         DeprecationWarning)
-                solves = [pool.submit(_polish_forked, x0) for x0 in starts]
+                solves = [self._pool.submit(_polish_forked, x0) for x0 in starts]
         finally:
             signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
+        if below is not None and self.sampled and below not in self._ahead:
+            self._ahead[below] = [self._pool.submit(_sampled_forked, below, i, self.processes)
+                                  for i in range(self.processes)]
         return [f.result() for f in solves]
 
-    _FORKED = (evaluator, gradient, k, iterations)
-    try:
-        yield forked
-    finally:
+    def _can_fork(self) -> bool:
+        return (self.processes >= 2 and "fork" in multiprocessing.get_all_start_methods()
+                and not multiprocessing.current_process().daemon)
+
+    def __enter__(self) -> _Solves:
+        global _FORKED
+        _FORKED = self
+        return self
+
+    def __exit__(self, *exc) -> None:
+        global _FORKED
         _FORKED = None
-        if pool is not None:
-            pool.shutdown(cancel_futures=True)
+        if self._pool is not None:
+            self._pool.shutdown(cancel_futures=True)
 
 
 def _best_at(e: Evaluations, k: int, m: int, count: int) -> np.ndarray:
@@ -300,17 +336,18 @@ def search_edge(evaluator: Evaluator, gradient: Gradient,
                 archive: Evaluations, k: int, n_parallel_min: int, n_parallel_max: int,
                 packs: int, iterations: int, stop: Callable[[], bool] = lambda: False,
                 on_solve: Callable[[EdgeSolve], None] | None = None,
-                sample: Callable[[int], Evaluations] | None = None, sampled: int = 0,
+                sample: Callable[..., Evaluations] | None = None, sampled: int = 0,
                 processes: int = 1, initializer: Callable[[], None] | None = None
                 ) -> list[EdgeSolve] | None:
     """The edge stage over NSGA-II's evaluations ``archive``, for objective ``k``
     (minimised, as pymoo minimises). ``evaluator`` takes design vectors of the stage's
     family, ``gradient`` their derivatives (:func:`polish`); ``into_family(X, n)`` turns
-    NSGA-II's design vectors into them at Np ``n``. ``sample(n)``: designs of NSGA-II's
-    family at Np ``n``, evaluated; the ``sampled`` best of them start solves too. Returns
+    NSGA-II's design vectors into them at Np ``n``. ``sample(n, part=0, parts=1)``:
+    designs of NSGA-II's family at Np ``n``, evaluated (the ``part``-th of ``parts``
+    consecutive parts of them); the ``sampled`` best of them start solves too. Returns
     the solves in order, or None when ``stop()`` said so between two of them. A pack's
     starts are solved side by side in ``processes`` processes, ``initializer`` run in each
-    (:func:`_solver`): the same solves as one after the other."""
+    (:class:`_Solves`): the same solves as one after the other."""
     ok = archive.feasible
     if not ok.any() or packs == 0:
         return []
@@ -324,16 +361,16 @@ def search_edge(evaluator: Evaluator, gradient: Gradient,
         t0 = time.perf_counter()
         starts = [found[n + 1][None]] if n + 1 in found else []
         nsga = np.vstack([_best_at(archive, k, m, 1) for m in range(n, n + NEAR)])
-        if sample is not None and sampled > 0:
-            drawn = sample(n)
-            nsga = np.vstack([nsga, drawn.X[_rank(drawn, k)[:sampled]]])
+        drawn = solves_of.sampled_starts(n)
+        if drawn is not None:
+            nsga = np.vstack([nsga, drawn])
         if len(nsga):
             starts.append(into_family(nsga, n))
         if not starts:  # nothing evaluated at or above this pack to start from
             return None
         starts = np.unique(np.vstack(starts), axis=0)
         starts[:, -1] = n
-        parts, nits = zip(*polish_all(starts))
+        parts, nits = zip(*solves_of.solve(starts, n - 1 if n > n_parallel_min else None))
         its = sum(nits)
         e = Evaluations.join(parts)
         best = _best(e, k)
@@ -348,8 +385,8 @@ def search_edge(evaluator: Evaluator, gradient: Gradient,
 
     processes = min(processes, 1 + NEAR + sampled)  # a pack's starts at most
     try:
-        with _solver(evaluator, gradient, k, iterations, processes, initializer
-                     ) as polish_all:
+        with _Solves(evaluator, gradient, k, iterations, sample, sampled, processes,
+                     initializer) as solves_of:
             # from the packs NSGA-II reached down to its smallest, each started from the
             # design of the pack above it too, then below it until a pack has no design
             for n in range(min(n_min + packs, n_parallel_max + 1) - 1, n_min - 1, -1):

@@ -87,13 +87,16 @@ class CapsuleProblem(Problem):
         return ((F[:n, k] - F[n:, k]) / (2 * LINEAR_STEP),
                 (M[:n] - M[n:]) / (2 * LINEAR_STEP))
 
-    def sample_at(self, n_parallel: int) -> Evaluations:
+    def sample_at(self, n_parallel: int, part: int = 0, parts: int = 1) -> Evaluations:
         """``search.edge_samples`` designs of NSGA-II's family at Np ``n_parallel``
         (:meth:`ProfileSampling.at_pack`, seeded by the run's seed and Np), evaluated a
         population at a time: all at once, their per-step shares would be a large array
-        (305 MB for the default 4,000 on 1000 km) allocated for one pass."""
+        (305 MB for the default 4,000 on 1000 km) allocated for one pass. Only the
+        ``part``-th of ``parts`` consecutive parts of them: the parts, in order, are the
+        whole."""
         s = self.experiment.search
         X = ProfileSampling.at_pack(self, s.edge_samples, n_parallel, (s.seed, n_parallel))
+        X = np.array_split(X, parts)[part]
         rows = s.population_size
         parts = [self.objectives_and_constraints(X[i:i + rows])
                  for i in range(0, max(len(X), 1), rows)]

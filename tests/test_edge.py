@@ -66,17 +66,18 @@ def test_edge_stage_reaches_smaller_packs_and_reports_what_it_evaluated(gz, shor
 
 def test_starts_solved_in_forked_processes_are_the_solves_here(gz, short_run, solves,
                                                               tmp_path):
-    """A pack's starts solved side by side in two forked single-threaded processes give
-    the stage's solves one after the other in this process, bit for bit; the solves ran
-    in other processes, the sampled designs in this one."""
+    """A pack's starts solved side by side in two forked single-threaded processes (and
+    the sampled designs of the pack below drawn there meanwhile, in two parts) give the
+    stage's solves one after the other in this process, bit for bit, and they did run in
+    other processes."""
     problem = short_run[0]
     log = tmp_path / "where"
 
     def logged(what, f):  # (run where it is called: the children log themselves)
-        def called(arg):
+        def called(*args):
             with open(log, "a") as out:
                 out.write(f"{what} {os.getpid()}\n")
-            return f(arg)
+            return f(*args)
         return called
 
     forked = edge_stage(gz, short_run, logged("solve", problem.edge_evaluations),
@@ -91,7 +92,10 @@ def test_starts_solved_in_forked_processes_are_the_solves_here(gz, short_run, so
     where = pd.DataFrame([line.split() for line in log.read_text().splitlines()],
                          columns=["what", "pid"])
     children = where[where.pid != str(os.getpid())]
-    assert set(children.what) == {"solve"} and children.pid.nunique() == 2
+    assert children.pid.nunique() == 2
+    # in the children, in two parts: the sampled designs of every pack but the first, and
+    # of the one below the last (drawn ahead, not used)
+    assert (children.what == "sample").sum() == 2 * len(solves)
 
 
 def test_polish_finds_a_feasible_design_from_an_infeasible_start_and_improves_it(short_run):
