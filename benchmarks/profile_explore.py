@@ -10,9 +10,9 @@ one pass that decodes the genes into per-step accelerations and simulates the de
 (in parallel, or a block on the calling thread);
 and the edge stage's gradients, each one pass of the tangent kernel on its threads
 (``hlevo.model._blend_tangents``); the kernel's time in NSGA-II's generations and in the
-edge stage apart. The edge stage's solves in the processes it forks are timed there, and a
-process's share of their sum counts (they run side by side, one a core), as a kernel call
-in the run's own process counts its wall time on the threads it has.
+edge stage apart. The edge stage's solves and sampled designs in the processes it forks
+are timed there, and a process's share of their sum counts (they run side by side, one a
+core), as a kernel call in the run's own process counts its wall time on the threads it has.
 The loop's ratio to the kernel's time for the same evaluations is its distance to the
 kernel's pace. No profiler runs: cProfile would slow the many small Python calls and
 overstate their share, not the kernel's.
@@ -71,17 +71,17 @@ def profile(exp, generations):
     batch, block = kernel.batch, kernel.simulate_block
     run_edge, tangents = explore.run_edge, model._blend_tangents
     problem, minimize_ = explore.CapsuleProblem, edge.minimize
-    forked = edge._polish_forked
+    forked = {name: getattr(edge, name) for name in ("_polish_forked", "_sampled_forked")}
     solver = {"minimize": 0.0, "asked": 0.0}
     asked = (problem.edge_evaluations, problem.edge_gradient)
     children = Path(tempfile.mkdtemp())
     at_fork = {}  # per child: its clocks as it was forked (the parent's)
 
     def in_child(task):  # a forked process's task; then what its clocks added so far
-        def timed(arg):
+        def timed(*args):
             clocks = at_fork.setdefault(os.getpid(), {**in_kernel, **solver})
             try:
-                return task(arg)
+                return task(*args)
             finally:
                 added = {part: t - clocks[part] for part, t in {**in_kernel, **solver}.items()}
                 (children / f"{os.getpid()}.json").write_text(json.dumps(added))
@@ -118,13 +118,16 @@ def profile(exp, generations):
     model._blend_tangents = timer(tangents, "gradients")
     edge.minimize = in_solver(minimize_, "minimize")
     problem.edge_evaluations, problem.edge_gradient = (in_solver(f, "asked") for f in asked)
-    edge._polish_forked = in_child(forked)  # (found by name in the children: forked)
+    for name, task in forked.items():  # (found by name in the children: they are forked)
+        setattr(edge, name, in_child(task))
     try:
         run = run_explorer(budget(exp, generations), tempfile.mkdtemp())
     finally:
         kernel.batch, kernel.simulate_block = batch, block
         explore.run_edge, model._blend_tangents = run_edge, tangents
-        edge.minimize, edge._polish_forked = minimize_, forked
+        edge.minimize = minimize_
+        for name, task in forked.items():
+            setattr(edge, name, task)
         problem.edge_evaluations, problem.edge_gradient = asked
     # the forked processes' kernel time: a process's share of their sum (they run side by
     # side, on their cores), as a kernel call here counts its wall time on the threads it has
