@@ -63,8 +63,7 @@ def profile(exp, generations):
     """The explorer's loop with its kernel timed: (run, loop s, kernel s in NSGA-II's
     generations, in the edge stage's evaluations and in its gradients, and the seconds of
     SciPy's SLSQP less the evaluations and gradients it asked for), and the processes the
-    edge stage forked. Its solves in them are timed there: a process's share of their sum
-    counts (they run side by side)."""
+    edge stage forked (timed there: the module's docstring)."""
     run_explorer(budget(exp, 2), tempfile.mkdtemp())  # compile or load the cache
     in_kernel = {"nsga2": 0.0, "edge": 0.0, "gradients": 0.0}
     stage = "nsga2"

@@ -266,7 +266,7 @@ class _Solves:
     def polish(self, x0: np.ndarray) -> tuple[Evaluations, int]:
         return polish(self.evaluator, self.gradient, x0, self.k, self.iterations)
 
-    def sampled_here(self, n: int, part: int = 0, parts: int = 1) -> Evaluations:
+    def sampled_here(self, n: int, part: int, parts: int) -> Evaluations:
         """The ``sampled`` best of part ``part`` of ``parts`` of the designs drawn at ``n``."""
         drawn = self.sample(n, part, parts)
         return drawn.at(_rank(drawn, self.k)[:self.sampled])
@@ -277,9 +277,8 @@ class _Solves:
         if self.sampled == 0:
             return None
         ahead = self._ahead.pop(n, None)
-        best = (self.sampled_here(n) if ahead is None
-                else Evaluations.join(f.result() for f in ahead))
-        return best.X[_rank(best, self.k)[:self.sampled]]
+        drawn = self.sample(n) if ahead is None else Evaluations.join(f.result() for f in ahead)
+        return drawn.X[_rank(drawn, self.k)[:self.sampled]]
 
     def solve(self, starts: np.ndarray, below: int | None = None
               ) -> list[tuple[Evaluations, int]]:
@@ -304,7 +303,7 @@ class _Solves:
                 solves = [self._pool.submit(_polish_forked, x0) for x0 in starts]
         finally:
             signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
-        if below is not None and self.sampled and below not in self._ahead:
+        if below is not None and self.sampled:
             self._ahead[below] = [self._pool.submit(_sampled_forked, below, i, self.processes)
                                   for i in range(self.processes)]
         return [f.result() for f in solves]
