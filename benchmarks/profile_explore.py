@@ -7,8 +7,7 @@ For each experiment (default: Geneva-Zurich, its own budget), after a short warm
 (compilation excluded): the search loop's wall time (run.json's ``wall_time_s``, NSGA-II's
 generations and the edge stage) with the batch kernel wrapped in a wall-clock timer: the
 one pass that decodes the genes into per-step accelerations and simulates the designs
-(in parallel, or a block on the calling thread);
-and the edge stage's gradients, each one pass of the tangent kernel on its threads
+on the kernel's threads; and the edge stage's gradients, each one pass of the tangent kernel on its threads
 (``hlevo.model._blend_tangents``); the kernel's time in NSGA-II's generations and in the
 edge stage apart. The edge stage's solves and sampled designs in the processes it forks
 are timed there, and a process's share of their sum counts (they run side by side, one a
@@ -67,7 +66,7 @@ def profile(exp, generations):
     run_explorer(budget(exp, 2), tempfile.mkdtemp())  # compile or load the cache
     in_kernel = {"nsga2": 0.0, "edge": 0.0, "gradients": 0.0}
     stage = "nsga2"
-    batch, block = kernel.batch, kernel.simulate_block
+    batch = kernel.batch
     run_edge, tangents = explore.run_edge, model._blend_tangents
     problem, minimize_ = explore.CapsuleProblem, edge.minimize
     forked = {name: getattr(edge, name) for name in ("_polish_forked", "_sampled_forked")}
@@ -110,9 +109,9 @@ def profile(exp, generations):
         stage = "edge"
         return run_edge(*args, **kwargs)
 
-    # called through these modules (a block on the calling thread as the parallel batch
-    # kernel); the gradients' pass on its threads, as one call
-    kernel.batch, kernel.simulate_block = timer(batch), timer(block)
+    # called through these modules: the batch kernel on its threads, and the gradients'
+    # pass on its threads, each as one call
+    kernel.batch = timer(batch)
     explore.run_edge = edge_stage
     model._blend_tangents = timer(tangents, "gradients")
     edge.minimize = in_solver(minimize_, "minimize")
@@ -122,7 +121,7 @@ def profile(exp, generations):
     try:
         run = run_explorer(budget(exp, generations), tempfile.mkdtemp())
     finally:
-        kernel.batch, kernel.simulate_block = batch, block
+        kernel.batch = batch
         explore.run_edge, model._blend_tangents = run_edge, tangents
         edge.minimize = minimize_
         for name, task in forked.items():

@@ -37,6 +37,7 @@ run stopped during it does it again whole.
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import multiprocessing
 import os
@@ -54,7 +55,7 @@ from threadpoolctl import threadpool_limits
 
 from .nsga import violation
 
-__all__ = ["EdgeSolve", "Evaluations", "Gradient", "polish", "search_edge"]
+__all__ = ["EdgeSolve", "Evaluations", "Gradient", "ahead", "polish", "search_edge"]
 
 #: NSGA-II's designs at Np, Np + 1, ... that start a solve at Np.
 NEAR = 2
@@ -236,6 +237,51 @@ def _forked_init(parent: int, initializer: Callable[[], None] | None) -> None:
         initializer()
 
 
+@contextlib.contextmanager
+def _forking():
+    """Around forking a process that runs :func:`_forked_init`: what is buffered here is
+    written first (a child would write it again), and Ctrl-C is held back until the child
+    ignores it (one that came before would end the child, not the stage)."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        with warnings.catch_warnings():  # (Python >= 3.12, for the kernel's idle pool
+            # threads: the children are single-threaded and use no pool)
+            warnings.filterwarnings("ignore", r"This process .* is multi-threaded",
+                                    DeprecationWarning)
+            yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
+
+
+def _can_fork() -> bool:
+    return ("fork" in multiprocessing.get_all_start_methods()
+            and not multiprocessing.current_process().daemon)
+
+
+def _run_ahead(parent: int, initializer: Callable[[], None] | None, task: Callable[[], object]):
+    _forked_init(parent, initializer)
+    task()
+
+
+def ahead(task: Callable[[], object], initializer: Callable[[], None] | None = None
+          ) -> Callable[[], None]:
+    """Start ``task()`` in a process forked now, for what it leaves behind, and return
+    the function that waits for it to end. The stage's gradient computed there once, while
+    this process goes on with NSGA-II, leaves its kernel compiled in Numba's cache (in a
+    first run), where the stage's processes find it. The process is set up as theirs
+    (``initializer`` first; Ctrl-C is this one's; it ends with this one). Where the system
+    cannot fork, or this process may have no children (a daemon), nothing runs."""
+    if not _can_fork():
+        return lambda: None
+    child = multiprocessing.get_context("fork").Process(
+        target=_run_ahead, args=(os.getpid(), initializer, task), daemon=True)
+    with _forking():
+        child.start()
+    return child.join
+
+
 def _sampled_forked(n: int, part: int, parts: int) -> Evaluations:
     return _FORKED.sampled_here(n, part, parts)
 
@@ -287,30 +333,18 @@ class _Solves:
         if len(starts) < 2 or not self._can_fork():
             return [self.polish(x0) for x0 in starts]
         if self._pool is None:
-            sys.stdout.flush()  # what is buffered here would be written again by a child
-            sys.stderr.flush()
             self._pool = ProcessPoolExecutor(self.processes,
                                              multiprocessing.get_context("fork"),
                                              _forked_init, (os.getpid(), self.initializer))
-        # Ctrl-C held back while the processes are forked (at the first task), until each
-        # ignores it: one that came before would end a process, not the stage
-        blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-        try:
-            with warnings.catch_warnings():  # (Python >= 3.12, for the kernel's idle
-                # threads: the children run no parallel region and no thread pool)
-                warnings.filterwarnings("ignore", r"This process .* is multi-threaded",
-                                        DeprecationWarning)
-                solves = [self._pool.submit(_polish_forked, x0) for x0 in starts]
-        finally:
-            signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
+        with _forking():  # (the processes are forked at the first task)
+            solves = [self._pool.submit(_polish_forked, x0) for x0 in starts]
         if below is not None and self.sampled:
             self._ahead[below] = [self._pool.submit(_sampled_forked, below, i, self.processes)
                                   for i in range(self.processes)]
         return [f.result() for f in solves]
 
     def _can_fork(self) -> bool:
-        return (self.processes >= 2 and "fork" in multiprocessing.get_all_start_methods()
-                and not multiprocessing.current_process().daemon)
+        return self.processes >= 2 and _can_fork()
 
     def __enter__(self) -> _Solves:
         global _FORKED

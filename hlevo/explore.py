@@ -25,7 +25,7 @@ from pymoo.core.sampling import Sampling
 from . import plots, store
 from .config import Experiment
 from .dominance import front_indices
-from .edge import EdgeSolve, Evaluations, search_edge
+from .edge import EdgeSolve, Evaluations, ahead, search_edge
 from .model import Evaluation, kernel_threads, single_threaded
 from .nsga import ArrayNSGA2
 from .profile import BlendSpace, design_space
@@ -234,6 +234,7 @@ def explore(state: State, on_generation: Callable[[State, Progress], None] | Non
     algorithm = state.algorithm
     experiment = algorithm.problem.experiment
     every = experiment.search.checkpoint_every
+    compiled = _gradient_ahead(state)
     with store.stop_on_sigint() as stop:
         while algorithm.has_next() and not stop.requested:
             t0 = time.perf_counter()
@@ -257,8 +258,25 @@ def explore(state: State, on_generation: Callable[[State, Progress], None] | Non
             if checkpoint is not None and gen % every == 0:
                 checkpoint(state)
         if not algorithm.has_next() and state.edge is None:  # older checkpoints: the default
+            compiled()
             run_edge(state, lambda: stop.requested, on_edge)
     return not algorithm.has_next() and state.edge is not None
+
+
+def _gradient_ahead(state: State) -> Callable[[], None]:
+    """One edge-stage gradient computed in a process of its own while NSGA-II runs
+    (:func:`hlevo.edge.ahead`): in a first run Numba compiles the tangent kernel there, on
+    the core that this process's compilation of the batch kernel leaves free, and the
+    stage's processes load it from the cache. Returns the function that waits for it;
+    nothing runs where the stage will not, or where the kernels have one thread (a worker
+    beside others on the cores)."""
+    problem = state.algorithm.problem
+    s, k = problem.experiment.search, problem.experiment.objectives.at_fixed_pack
+    if k is None or s.edge_packs == 0 or state.edge is not None or kernel_threads() < 2:
+        return lambda: None
+    x = np.full(problem.edge_space.n_var, 0.5)
+    x[-1] = problem.experiment.pack.n_parallel_min
+    return ahead(lambda: problem.edge_gradient(x, k), single_threaded)
 
 
 def run_edge(state: State, stop: Callable[[], bool] = lambda: False,

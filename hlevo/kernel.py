@@ -4,14 +4,13 @@ Two entry points on the same step loop :func:`simulate_block`, and a third for i
 derivatives:
 
 * batch mode, :func:`batch`: a population (one row of per-step accelerations each) ->
-  raw results and constraint violations, parallel over blocks of designs; the rows may be
-  decoded on the way from current shares: per step the largest acceleration whose cell
-  current stays at a given share of I_max (and within the cut-off voltage and the
-  propulsion's ratings), from the state the step starts in; or a share of the way from the
-  lower bound to it (the edge stage's profiles); or the shares that give a design back;
-  the shares given per step, or as arcs (first step, step after the last, share);
-  :func:`simulate_block` alone takes a block of at most BLOCK designs on the calling thread
-  (``hlevo.model`` does for so few: no parallel region);
+  raw results and constraint violations, blocks of BLOCK designs on :func:`threads`
+  threads side by side (:func:`side_by_side`); the rows may be decoded on the way from
+  current shares: per step the largest acceleration whose cell current stays at a given
+  share of I_max (and within the cut-off voltage and the propulsion's ratings), from the
+  state the step starts in; or a share of the way from the lower bound to it (the edge
+  stage's profiles); or the shares that give a design back; the shares given per step, or
+  as arcs (first step, step after the last, share);
 * profile mode, :func:`simulate_block` on one design with a trace array -> per-step arrays;
 * tangent mode, :func:`blend_tangents`: one design of BLEND shares, its raw results and
   their derivatives by its genes, by forward mode (the edge stage's gradients).
@@ -22,11 +21,14 @@ cell can deliver, gives finite values and a positive violation amount.
 
 from __future__ import annotations
 
+import functools
 import math
+import os
+from concurrent.futures import ThreadPoolExecutor
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit, prange
+from numba import config, njit
 
 from .physics import (
     cell_current_A,
@@ -530,20 +532,17 @@ def _decoded(mode, given, lo, top):
     return a, (a - lo) / (top - lo) if top > lo else 0.0
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
-def batch(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half_rho_s_cd, eta, r_cell,
-          i_max, i_charge_max, capacity_As, soc_start, soc_min, ocv_soc, ocv_v, ocv_slope,
-          time_limit, p_tr_max, f_max, v_cutoff, v_charge_max, heat_capacity, g_th, t_coolant,
-          t_start, t_max, n_scen, eol_r_cell, eol_capacity_As, raw, viol, share, a_lo, a_hi,
-          mode, decode_v_cutoff):
-    """Simulate every design (row of ``raw`` and ``viol``: designs, scenarios, columns)
-    BLOCK designs per task; ``accel`` is (designs, propelled steps). With ``mode`` SHARE,
-    BLEND or ARCS they are decoded from ``share`` on the way, into ``accel`` unless it has no
-    columns; with FRACTIONS ``accel`` is clipped and ``share`` receives its shares
-    (:func:`simulate_block`)."""
+@njit(cache=True, nogil=True, error_model="numpy")
+def _blocks(first, last, accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half_rho_s_cd,
+            eta, r_cell, i_max, i_charge_max, capacity_As, soc_start, soc_min, ocv_soc, ocv_v,
+            ocv_slope, time_limit, p_tr_max, f_max, v_cutoff, v_charge_max, heat_capacity, g_th,
+            t_coolant, t_start, t_max, n_scen, eol_r_cell, eol_capacity_As, raw, viol, share,
+            a_lo, a_hi, mode, decode_v_cutoff):
+    """:func:`batch`'s blocks ``first`` to ``last`` (excluded), one after the other on the
+    calling thread, which releases the GIL."""
     no_trace = np.empty((BLOCK, n_scen, _N_TRACE, 0))
     n = raw.shape[0]
-    for blk in prange((n + BLOCK - 1) // BLOCK):
+    for blk in range(first, last):
         lo, hi = blk * BLOCK, min(n, (blk + 1) * BLOCK)
         simulate_block(accel[lo:hi], n_cells[lo:hi], mass_kg[lo:hi], n_steps, dx, v_max,
                        v_mean_min, half_rho_s_cd, eta, r_cell, i_max, i_charge_max, capacity_As,
@@ -551,6 +550,53 @@ def batch(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half_rho_s_cd
                        f_max, v_cutoff, v_charge_max, heat_capacity, g_th, t_coolant, t_start,
                        t_max, n_scen, eol_r_cell, eol_capacity_As, raw[lo:hi], viol[lo:hi],
                        no_trace, share[lo:hi], a_lo, a_hi, mode, decode_v_cutoff)
+
+
+def batch(accel, n_cells, mass_kg, *args) -> None:
+    """Simulate every design (row of ``raw`` and ``viol``: designs, scenarios, columns),
+    BLOCK designs a block, the blocks in :func:`threads` contiguous ranges side by side;
+    ``accel`` is (designs, propelled steps). The other arguments are :func:`simulate_block`'s
+    from ``n_steps`` on, without ``trace``: :class:`Params`, ``raw``, ``viol``, ``share``,
+    ``a_lo``, ``a_hi``, ``mode``, ``decode_v_cutoff``. With ``mode`` SHARE, BLEND or ARCS
+    they are decoded from ``share`` on the way, into ``accel`` unless it has no columns;
+    with FRACTIONS ``accel`` is clipped and ``share`` receives its shares."""
+    side_by_side(lambda blocks: _blocks(blocks.start, blocks.stop, accel, n_cells, mass_kg,
+                                        *args), -(-len(n_cells) // BLOCK))
+
+
+_THREADS = [config.NUMBA_NUM_THREADS]  # this process's kernel threads (set_threads)
+
+
+def threads() -> int:
+    """The threads this process's kernels run on: ``NUMBA_NUM_THREADS`` (by default the
+    cores), unless :func:`set_threads` said otherwise."""
+    return _THREADS[0]
+
+
+def set_threads(n: int) -> None:
+    """Run this process's kernels on ``n`` threads (1: on the calling thread alone)."""
+    _THREADS[0] = max(1, int(n))
+
+
+@functools.cache
+def _pool() -> ThreadPoolExecutor:
+    return ThreadPoolExecutor(config.NUMBA_NUM_THREADS)
+
+
+os.register_at_fork(after_in_child=_pool.cache_clear)  # a forked process has no pool threads
+
+
+def side_by_side(task, n: int) -> None:
+    """``task(r)`` for ``range(n)`` cut into at most :func:`threads` contiguous ranges ``r``
+    of sizes that differ by one at most, each on a thread of its own: the first on the
+    calling thread, the others on the pool's. ``task`` calls a kernel that releases the GIL."""
+    edges = np.linspace(0, n, min(n, threads()) + 1).astype(int)
+    ranges = [range(a, b) for a, b in zip(edges[:-1], edges[1:])]
+    others = [_pool().submit(task, r) for r in ranges[1:]]
+    if ranges:
+        task(ranges[0])
+    for done in others:
+        done.result()
 
 
 #: Share of the requested current that a current-limited step aims at, and of the

@@ -10,12 +10,9 @@ optionally Ns; by default Ns comes from the pack voltage target).
 
 from __future__ import annotations
 
-import functools
 import weakref
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 import pandas as pd
 
@@ -295,37 +292,19 @@ def _batch(experiment, accel, n_series, n_parallel, n_cells, mass, share, mode) 
     viol = np.empty((len(n_cells), params.n_scenarios, len(kernel.VIOLATIONS)))
     lo, hi = experiment.route.accel_bounds_m_s2()
     v_cut = _decode_v_cutoff(experiment, params)
-    if len(n_cells) <= kernel.BLOCK or numba.get_num_threads() == 1:
-        # block by block on this thread, with no parallel region: after one, the idle
-        # OpenMP threads spin for a while and take the cores from other work, and a
-        # process forked from one that ran a region may not run one (single_threaded)
-        no_trace = np.empty((kernel.BLOCK, params.n_scenarios, len(kernel.TRACE), 0))
-        for b in range(0, len(n_cells), kernel.BLOCK):
-            e = b + kernel.BLOCK
-            kernel.simulate_block(accel[b:e], n_cells[b:e], mass[b:e], *params, raw[b:e],
-                                  viol[b:e], no_trace, share[b:e], lo, hi, mode, v_cut)
-    else:
-        kernel.batch(accel, n_cells, mass, *params, raw, viol, share, lo, hi, mode, v_cut)
+    kernel.batch(accel, n_cells, mass, *params, raw, viol, share, lo, hi, mode, v_cut)
     return _finish(experiment, raw, viol, n_series, n_parallel)
 
 
-@functools.cache
-def _threads() -> ThreadPoolExecutor:
-    """Threads for :func:`blend_linearised`'s chunks (its kernel releases the GIL)."""
-    return ThreadPoolExecutor(max(1, numba.get_num_threads()))
-
-
 def kernel_threads() -> int:
-    """The threads this process's kernels run on (Numba's, ``NUMBA_NUM_THREADS`` at most)."""
-    return numba.get_num_threads()
+    """The threads this process's kernels run on (``NUMBA_NUM_THREADS`` at most)."""
+    return kernel.threads()
 
 
 def single_threaded() -> None:
-    """Run this process's kernels on the calling thread alone, with no parallel region:
-    for a worker process, one of several sharing the cores, or one forked from a process
-    that ran a parallel region (GNU OpenMP cannot run one there). The designs and
-    gradients are the same bits."""
-    numba.set_num_threads(1)
+    """Run this process's kernels on the calling thread alone: for a worker process, one
+    of several sharing the cores. The designs and gradients are the same bits."""
+    kernel.set_threads(1)
 
 
 def blend_linearised(experiment: Experiment, genes, knots, n_parallel, step: float,
@@ -397,12 +376,7 @@ def _blend_tangents(experiment, u, down, knots, n_cells, mass
         kernel.blend_tangents(u, down, *knots, genes.start, n_cells, mass, *params, *bounds,
                               v_cut, out, draw[genes.start:genes.stop], *scratch)
 
-    edges = np.linspace(0, len(u), min(len(u), numba.get_num_threads()) + 1).astype(int)
-    chunks = [range(a, b) for a, b in zip(edges[:-1], edges[1:])]
-    if len(chunks) == 1:  # on this thread (a forked process has no pool's threads)
-        chunk(chunks[0])
-    else:
-        list(_threads().map(chunk, chunks))
+    kernel.side_by_side(chunk, len(u))
     return raw, draw
 
 

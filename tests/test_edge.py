@@ -1,5 +1,6 @@
 """The edge stage: the smallest packs solved at fixed Np after NSGA-II (hlevo.edge)."""
 
+import multiprocessing
 import os
 import signal
 
@@ -11,7 +12,7 @@ from test_explore import small
 
 import hlevo
 from hlevo import explore
-from hlevo.edge import Evaluations, polish, search_edge
+from hlevo.edge import Evaluations, ahead, polish, search_edge
 from hlevo.model import single_threaded
 from hlevo.profile import BlendSpace
 from hlevo.runs import ExplorerRun
@@ -96,6 +97,31 @@ def test_starts_solved_in_forked_processes_are_the_solves_here(gz, short_run, so
     # in the children, in two parts: the sampled designs of every pack but the first, and
     # of the one below the last (drawn ahead, not used)
     assert (children.what == "sample").sum() == 2 * len(solves)
+
+
+def _ahead_writes(path):
+    """edge.ahead with a task that writes where it ran: its pid, Ctrl-C's disposition."""
+    def task():
+        path.write_text(f"{os.getpid()} {signal.getsignal(signal.SIGINT)}")
+
+    ahead(task, lambda: path.with_suffix(".init").touch())()
+
+
+def test_ahead_runs_its_task_in_a_forked_process_set_up_as_the_stages(tmp_path):
+    """What edge.ahead starts (the run's first gradient, while NSGA-II goes on) runs in
+    another process, which ignores Ctrl-C and ran the initializer first; the function it
+    returns waits for it. In a daemon process (which may have no children) nothing runs."""
+    ran = tmp_path / "ran.txt"
+    _ahead_writes(ran)
+    pid, sigint = ran.read_text().split(maxsplit=1)
+    assert int(pid) != os.getpid() and sigint == str(signal.SIG_IGN)
+    assert ran.with_suffix(".init").exists()
+    in_daemon = tmp_path / "in_daemon.txt"
+    daemon = multiprocessing.get_context("fork").Process(target=_ahead_writes,
+                                                         args=(in_daemon,), daemon=True)
+    daemon.start()
+    daemon.join()
+    assert daemon.exitcode == 0 and not in_daemon.exists()
 
 
 def test_polish_finds_a_feasible_design_from_an_infeasible_start_and_improves_it(short_run):

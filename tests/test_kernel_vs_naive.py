@@ -4,13 +4,12 @@ population has the bits it has alone."""
 
 import dataclasses
 
-import numba
 import numpy as np
 import pytest
 from naive import simulate_naive
 
 import hlevo
-from hlevo import model
+from hlevo import kernel, model
 from hlevo.config import changed
 from hlevo.model import NEVER_ARRIVES_S, current_limited_accel
 from hlevo.profile import ArcSpace, constant_per_zone
@@ -205,7 +204,7 @@ def test_designs_side_by_side_are_each_simulated_as_alone(gz, r_th_K_W):
     """The batch kernel simulates a block of designs side by side, one SIMD lane each: a
     population of two blocks, the second one partial, gives every design the bits it has
     alone, and the same population simulated block by block on one thread (a
-    single-threaded process: no parallel region) gives the same. Among them designs that
+    single-threaded process) gives the same. Among them designs that
     never move (the first zone's lower bound 0 and no
     current), arcs at the limit of tiny packs whose SoC leaves the OCV table, and designs
     of every share; decoded as arcs (their shares given per step, or as the arcs' steps), as
@@ -226,12 +225,12 @@ def test_designs_side_by_side_are_each_simulated_as_alone(gz, r_th_K_W):
 
     def each(evaluate, *rows):
         together = evaluate(*rows)
-        threads = numba.get_num_threads()
+        threads = kernel.threads()
         model.single_threaded()  # the population block by block on this thread
         try:
             here = evaluate(*rows)
         finally:
-            numba.set_num_threads(threads)
+            kernel.set_threads(threads)
         for kind in ("metrics", "violations"):
             for key, value in getattr(here, kind).items():
                 np.testing.assert_array_equal(getattr(together, kind)[key], value,
