@@ -5,11 +5,11 @@ the alternative a user would write, side by side in one run.
 
 For each experiment (default: Geneva-Zurich, its own budget), after a short warm-up run
 (compilation excluded): the search loop's wall time (run.json's ``wall_time_s``, NSGA-II's
-generations and the edge stage) with the batch kernel wrapped in a wall-clock timer: the
-one pass that decodes the genes into per-step accelerations and simulates the designs
-on the kernel's threads; and the edge stage's gradients, each one pass of the tangent kernel on its threads
-(``hlevo.model._blend_tangents``); the kernel's time in NSGA-II's generations and in the
-edge stage apart. The edge stage's solves and sampled designs in the processes it forks
+generations and the edge stage) with the batch kernel wrapped in a wall-clock timer: the one
+pass that decodes the genes into per-step accelerations and simulates the designs on the
+kernel's threads; and the edge stage's gradients, each one pass of the tangent kernel on its
+threads (``hlevo.model._blend_tangents``); the kernel's time in NSGA-II's generations and in
+the edge stage apart. The edge stage's solves and sampled designs in the processes it forks
 are timed there, and a process's share of their sum counts (they run side by side, one a
 core), as a kernel call in the run's own process counts its wall time on the threads it has.
 The loop's ratio to the kernel's time for the same evaluations is its distance to the

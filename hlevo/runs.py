@@ -326,8 +326,13 @@ class ExplorerRun(Run):
 
     def space(self, i: int) -> DesignSpace | BlendSpace:
         """The family of front design ``i``: NSGA-II's, or the edge stage's."""
-        edge = self.front.loc[i, "stage"] == "edge"
-        return (BlendSpace if edge else design_space)(self.experiment)
+        return self._spaces[self.front.loc[i, "stage"] == "edge"]
+
+    @cached_property
+    def _spaces(self) -> tuple[DesignSpace, BlendSpace]:
+        """NSGA-II's family and the edge stage's, made once: their knots' bases and
+        interpolation are computed once for all the designs read."""
+        return design_space(self.experiment), BlendSpace(self.experiment)
 
     def accel(self, i: int, n_parallel: int | None = None) -> np.ndarray:
         space = self.space(i)
