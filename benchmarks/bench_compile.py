@@ -6,9 +6,11 @@ Each repeat is a new process with an empty Numba cache (``NUMBA_CACHE_DIR`` a ne
 folder) that calls what a first ``hlevo run`` compiles: a population of NSGA-II's designs
 (the arcs decoded and simulated in the batch kernel), the edge stage's designs, a lone one
 (one block, on the calling thread) and one of their gradients (the tangent kernel), and one
-design's profile. It prints the seconds of each kernel's compilation (its callees included)
-and their sum. ``bench_explore.py`` gives the same as the difference of a cold and a warm
-run, which moves by a second from run to run.
+design's profile, one after the other. It prints the seconds of each kernel's compilation
+(its callees included) and their sum. A first ``hlevo run`` compiles the tangent kernel in
+a process of its own while it compiles the batch kernel (``hlevo.edge.ahead``), so the
+difference of a cold and a warm run (``bench_explore.py``, which moves by a second from
+run to run) is about the batch kernel's alone.
 """
 
 import argparse
