@@ -564,18 +564,20 @@ def batch(accel, n_cells, mass_kg, *args) -> None:
                                         *args), -(-len(n_cells) // BLOCK))
 
 
-_THREADS = [config.NUMBA_NUM_THREADS]  # this process's kernel threads (set_threads)
+_threads = config.NUMBA_NUM_THREADS  # this process's kernel threads (set_threads)
 
 
 def threads() -> int:
     """The threads this process's kernels run on: ``NUMBA_NUM_THREADS`` (by default the
-    cores), unless :func:`set_threads` said otherwise."""
-    return _THREADS[0]
+    cores), unless :func:`set_threads` said fewer."""
+    return _threads
 
 
 def set_threads(n: int) -> None:
-    """Run this process's kernels on ``n`` threads (1: on the calling thread alone)."""
-    _THREADS[0] = max(1, int(n))
+    """Run this process's kernels on ``n`` threads (1: on the calling thread alone), at
+    most ``NUMBA_NUM_THREADS``."""
+    global _threads
+    _threads = max(1, min(int(n), config.NUMBA_NUM_THREADS))
 
 
 @functools.cache

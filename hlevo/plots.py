@@ -68,8 +68,9 @@ class Drawing:
 
     The children are forked: they have this process's data as it was, nothing is pickled,
     and they only draw (what ``make`` reads must be in memory: the kernel's and Arrow's
-    threads are not there to run). Where the system cannot fork, each figure is drawn at
-    once instead. Leaving the ``with`` block waits for every child and raises if one
+    threads are not there to run). Where the system cannot fork, or this process may have
+    no children (a daemon, such as a ``multiprocessing.Pool`` worker's), each figure is drawn
+    at once instead. Leaving the ``with`` block waits for every child and raises if one
     failed (its traceback is printed above)."""
 
     _fork = (multiprocessing.get_context("fork")
@@ -80,7 +81,7 @@ class Drawing:
 
     def save(self, folder: Path, name: str, make: Callable[[], object]) -> None:
         """Write the figure ``make()`` returns as ``name`` into ``folder``."""
-        if self._fork is None:
+        if self._fork is None or multiprocessing.current_process().daemon:
             save(make(), folder, name)
             return
         child = self._fork.Process(target=self._draw, args=(folder, name, make), name=name)

@@ -2,6 +2,7 @@
 the pack-bound warning, the figures, the table of picks and the report that a run writes."""
 
 import dataclasses
+import multiprocessing
 import re
 
 import matplotlib
@@ -217,6 +218,21 @@ def test_figures_are_drawn_at_once_where_the_system_cannot_fork(tmp_path, monkey
         assert (tmp_path / "here.png").stat().st_size > 0  # before the block ends
         with pytest.raises(ValueError, match="no such column"):  # raised where it happens
             figures.save(tmp_path, "broken", broken)
+
+
+def _draw_in(folder):
+    with plots.Drawing() as figures:
+        figures.save(folder, "here", lambda: matplotlib.pyplot.subplots()[0])
+
+
+def test_figures_are_drawn_at_once_in_a_daemon_process(tmp_path):
+    """A daemon process (a multiprocessing.Pool worker's) may have no children: hlevo.run
+    there draws the report's figures itself."""
+    daemon = multiprocessing.get_context("fork").Process(target=_draw_in, args=(tmp_path,),
+                                                         daemon=True)
+    daemon.start()
+    daemon.join()
+    assert daemon.exitcode == 0 and (tmp_path / "here.png").stat().st_size > 0
 
 
 def test_report_numbers_match_simulate(gz, tmp_path):
