@@ -68,7 +68,7 @@ def main():
     np.testing.assert_allclose(viol_k, viol_n, rtol=1e-9, atol=1e-12)
 
     print(f"Geneva-Zurich, {params.n_steps} steps; numba {numba.__version__}, "
-          f"{numba.get_num_threads()} threads, {os.cpu_count()} cores")
+          f"{kernel.threads()} threads, {os.cpu_count()} cores")
     print(f"{'population':>10} {'numba designs/s':>16} {'numpy designs/s':>16} {'ratio':>7}")
     for size in [int(s) for s in args.sizes.split(",")]:
         data = designs(exp, size, rng)

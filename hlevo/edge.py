@@ -266,20 +266,29 @@ def _run_ahead(parent: int, initializer: Callable[[], None] | None, task: Callab
 
 
 def ahead(task: Callable[[], object], initializer: Callable[[], None] | None = None
-          ) -> Callable[[], None]:
+          ) -> Callable[[Callable[[], bool]], None]:
     """Start ``task()`` in a process forked now, for what it leaves behind, and return
-    the function that waits for it to end. The stage's gradient computed there once, while
-    this process goes on with NSGA-II, leaves its kernel compiled in Numba's cache (in a
-    first run), where the stage's processes find it. The process is set up as theirs
-    (``initializer`` first; Ctrl-C is this one's; it ends with this one). Where the system
-    cannot fork, or this process may have no children (a daemon), nothing runs."""
+    the function ``wait(stop)`` that waits for it to end, or ends it once ``stop()``
+    (polled every 0.1 s). The stage's gradient computed there once, while this process
+    goes on with NSGA-II, leaves its kernel compiled in Numba's cache (in a first run),
+    where the stage's processes find it. The process is set up as theirs (``initializer``
+    first; Ctrl-C is this one's; it ends with this one). Where the system cannot fork, or
+    this process may have no children (a daemon), nothing runs."""
     if not _can_fork():
-        return lambda: None
+        return lambda stop=None: None
     child = multiprocessing.get_context("fork").Process(
         target=_run_ahead, args=(os.getpid(), initializer, task), daemon=True)
     with _forking():
         child.start()
-    return child.join
+
+    def wait(stop: Callable[[], bool] = lambda: False) -> None:
+        while child.is_alive() and not stop():
+            child.join(0.1)
+        if child.is_alive():  # stopped: what it leaves is not needed now
+            child.terminate()
+            child.join()
+
+    return wait
 
 
 def _sampled_forked(n: int, part: int, parts: int) -> Evaluations:

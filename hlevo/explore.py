@@ -258,22 +258,22 @@ def explore(state: State, on_generation: Callable[[State, Progress], None] | Non
             if checkpoint is not None and gen % every == 0:
                 checkpoint(state)
         if not algorithm.has_next() and state.edge is None:  # older checkpoints: the default
-            compiled()
+            compiled(lambda: stop.requested)
             run_edge(state, lambda: stop.requested, on_edge)
     return not algorithm.has_next() and state.edge is not None
 
 
-def _gradient_ahead(state: State) -> Callable[[], None]:
+def _gradient_ahead(state: State) -> Callable[[Callable[[], bool]], None]:
     """One edge-stage gradient computed in a process of its own while NSGA-II runs
     (:func:`hlevo.edge.ahead`): in a first run Numba compiles the tangent kernel there, on
     the core that this process's compilation of the batch kernel leaves free, and the
-    stage's processes load it from the cache. Returns the function that waits for it;
-    nothing runs where the stage will not, or where the kernels have one thread (a worker
-    beside others on the cores)."""
+    stage's processes load it from the cache. Returns the function that waits for it
+    (:func:`hlevo.edge.ahead`); nothing runs where the stage will not, or where the kernels
+    have one thread (a worker beside others on the cores)."""
     problem = state.algorithm.problem
     s, k = problem.experiment.search, problem.experiment.objectives.at_fixed_pack
     if k is None or s.edge_packs == 0 or state.edge is not None or kernel_threads() < 2:
-        return lambda: None
+        return lambda stop=None: None
     x = np.full(problem.edge_space.n_var, 0.5)
     x[-1] = problem.experiment.pack.n_parallel_min
     return ahead(lambda: problem.edge_gradient(x, k), single_threaded)

@@ -595,10 +595,12 @@ def side_by_side(task, n: int) -> None:
     edges = np.linspace(0, n, min(n, threads()) + 1).astype(int)
     ranges = [range(a, b) for a, b in zip(edges[:-1], edges[1:])]
     others = [_pool().submit(task, r) for r in ranges[1:]]
-    if ranges:
-        task(ranges[0])
-    for done in others:
-        done.result()
+    try:
+        if ranges:
+            task(ranges[0])
+    finally:  # every range ended before the arrays are used again, or the error raised
+        for done in others:
+            done.result()
 
 
 #: Share of the requested current that a current-limited step aims at, and of the

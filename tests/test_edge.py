@@ -3,6 +3,7 @@
 import multiprocessing
 import os
 import signal
+import time
 
 import numpy as np
 import pandas as pd
@@ -122,6 +123,15 @@ def test_ahead_runs_its_task_in_a_forked_process_set_up_as_the_stages(tmp_path):
     daemon.start()
     daemon.join()
     assert daemon.exitcode == 0 and not in_daemon.exists()
+
+
+def test_ahead_ends_its_process_once_stopped():
+    """A stop (Ctrl-C before the edge stage) does not wait for the task: its process ends."""
+    before = set(multiprocessing.active_children())
+    t0 = time.perf_counter()
+    ahead(lambda: time.sleep(60))(lambda: True)
+    assert time.perf_counter() - t0 < 10
+    assert set(multiprocessing.active_children()) <= before
 
 
 def test_polish_finds_a_feasible_design_from_an_infeasible_start_and_improves_it(short_run):
