@@ -141,6 +141,20 @@ RUN_FILES = ("front.csv", "evaluations.parquet", "solves.csv", "accelerations.np
 
 #: The lock file of a folder being written (:func:`folder_lock`).
 LOCK = ".hlevo.lock"
+#: The lock files this process holds (:func:`folder_lock`).
+_held: set = set()
+
+
+def _drop_held() -> None:
+    """In a forked child: close its copies of the held lock files (the lock stays the
+    parent's), so that a run's processes never hold its folder after it ended; a killed
+    run's children end a moment after it, and the next run would find it held."""
+    for fh in _held:
+        fh.close()
+    _held.clear()
+
+
+os.register_at_fork(after_in_child=_drop_held)
 
 
 @contextmanager
@@ -172,8 +186,10 @@ def folder_lock(folder: Path):
                      f"{time.strftime('%Y-%m-%d %H:%M:%S')}\n".encode())
         except OSError:
             pass
+        _held.add(fh)
         yield folder
     finally:
+        _held.discard(fh)
         fh.close()  # releases the lock
 
 

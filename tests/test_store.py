@@ -178,6 +178,32 @@ def test_a_folder_has_one_writer_and_a_killed_one_does_not_block(tmp_path):
         pass
 
 
+def test_a_forked_child_never_holds_the_folder(tmp_path):
+    """A process forked while a run holds its folder (the edge stage's, a figure's) does
+    not hold it: once the run ends, the folder is free though the child lives on (a killed
+    run's children end a moment after it)."""
+    import multiprocessing
+    import time
+
+    fork = multiprocessing.get_context("fork")
+    running = fork.Event()
+
+    def live():
+        running.set()
+        time.sleep(60)
+
+    with store.folder_lock(tmp_path / "run"):
+        child = fork.Process(target=live, daemon=True)
+        child.start()
+        assert running.wait(30)
+    try:
+        with store.folder_lock(tmp_path / "run"):
+            pass
+    finally:
+        child.terminate()
+        child.join()
+
+
 def test_hlevo_run_refuses_a_folder_being_written(gz, tmp_path, capsys):
     from hlevo.cli import main
 
