@@ -162,8 +162,9 @@ def folder_lock(folder: Path):
     """Hold ``folder`` for one writer while the block runs: an OS lock (``flock``) on its
     lock file, which names the process, host and start. A second writer is refused in one
     line naming the holder; the OS releases the lock when its process ends in any way, a
-    SIGKILL included, so a killed run never blocks the next. (Where ``fcntl`` is missing,
-    Windows, folders are not locked.)"""
+    SIGKILL included, so a killed run never blocks the next (the processes it forked do not
+    hold it: :func:`_drop_held`). (Where ``fcntl`` is missing, Windows, folders are not
+    locked.)"""
     folder = make_folder(folder)
     path = folder / LOCK
     try:
