@@ -98,9 +98,9 @@ class CapsuleProblem(Problem):
         X = ProfileSampling.at_pack(self, s.edge_samples, n_parallel, (s.seed, n_parallel))
         X = np.array_split(X, parts)[part]
         rows = s.population_size
-        parts = [self.objectives_and_constraints(X[i:i + rows])
-                 for i in range(0, max(len(X), 1), rows)]
-        return Evaluations(X, *(np.vstack(p) for p in zip(*parts)))
+        populations = [self.objectives_and_constraints(X[i:i + rows])
+                       for i in range(0, max(len(X), 1), rows)]
+        return Evaluations(X, *(np.vstack(p) for p in zip(*populations)))
 
     def into_edge_space(self, X, n_parallel: int) -> np.ndarray:
         """NSGA-II's design vectors as the edge stage's, at Np ``n_parallel``."""
@@ -267,9 +267,9 @@ def _gradient_ahead(state: State) -> Callable[[Callable[[], bool]], None]:
     """One edge-stage gradient computed in a process of its own while NSGA-II runs
     (:func:`hlevo.edge.ahead`): in a first run Numba compiles the tangent kernel there, on
     the core that this process's compilation of the batch kernel leaves free, and the
-    stage's processes load it from the cache. Returns the function that waits for it
-    (:func:`hlevo.edge.ahead`); nothing runs where the stage will not, or where the kernels
-    have one thread (a worker beside others on the cores)."""
+    stage's processes load it from the cache. Returns the function that waits for it;
+    nothing runs where the stage will not, or where the kernels have one thread (a worker
+    beside others on the cores)."""
     problem = state.algorithm.problem
     s, k = problem.experiment.search, problem.experiment.objectives.at_fixed_pack
     if k is None or s.edge_packs == 0 or state.edge is not None or kernel_threads() < 2:

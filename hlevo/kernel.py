@@ -582,7 +582,8 @@ def set_threads(n: int) -> None:
 
 @functools.cache
 def _pool() -> ThreadPoolExecutor:
-    return ThreadPoolExecutor(config.NUMBA_NUM_THREADS)
+    """The threads beside the calling one (:func:`side_by_side`)."""
+    return ThreadPoolExecutor(max(1, config.NUMBA_NUM_THREADS - 1))
 
 
 os.register_at_fork(after_in_child=_pool.cache_clear)  # a forked process has no pool threads
