@@ -34,7 +34,9 @@ def front_indices(F: np.ndarray, G: np.ndarray) -> np.ndarray:
     feasible = np.flatnonzero(np.all(G <= 0, axis=1))
     if feasible.size == 0:
         return feasible
-    _, first = np.unique(F[feasible], axis=0, return_index=True)
+    order = np.lexsort(F[feasible].T[::-1])  # stable: equal rows in their order
+    ranked = F[feasible][order]
+    first = order[np.r_[True, np.any(ranked[1:] != ranked[:-1], axis=1)]]
     candidates = feasible[np.sort(first)]
     nd = NonDominatedSorting().do(F[candidates], only_non_dominated_front=True)
     return np.sort(candidates[nd])

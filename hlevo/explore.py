@@ -321,9 +321,10 @@ def evaluations_frame(state: State) -> pd.DataFrame:
     columns = [*nsga_genes, *edge_genes, "n_parallel", *experiment.objectives.columns,
                *(f"g:{name}" for name in CONSTRAINTS)]
     # one block of every column, filled in place: the edge stage's genes (82 on Geneva-Zurich)
-    # are columns of every row, which frames concatenated and reordered copied three times
+    # are columns of every row, which frames concatenated and reordered copied three times;
+    # column-major, so that Arrow reads each column as it lies (the Parquet file 40 % sooner)
     n, n_nsga, n_edge = len(X) + len(edge.X), len(X), len(nsga_genes) + len(edge_genes)
-    block = np.full((n, len(columns)), np.nan)
+    block = np.full((n, len(columns)), np.nan, order="F")
     block[:n_nsga, :len(nsga_genes)] = X[:, :-1]
     block[n_nsga:, len(nsga_genes):n_edge] = edge.X[:, :-1]
     block[:, n_edge] = np.concatenate([X[:, -1], edge.X[:, -1]])
@@ -362,37 +363,40 @@ def front_frame(state: State, evals: pd.DataFrame | None = None) -> pd.DataFrame
 
 def write_results(folder: Path, state: State, complete: bool, pareto: bool = True) -> None:
     """Write the run folder (front, evaluations, run.json, figures) for ``state``; without
-    ``pareto`` not the Pareto figure (the report that follows draws it, with its picks)."""
+    ``pareto`` not the Pareto figure (the report that follows draws it, with its picks). The
+    figures are drawn beside the tables (:class:`hlevo.plots.Drawing`)."""
     experiment = state.algorithm.problem.experiment
     evals = evaluations_frame(state)
     front = front_frame(state, evals)
     history = pd.DataFrame(state.history)
-    store.write_frame_csv(folder / "front.csv", front)
-    store.write_frame_parquet(folder / "evaluations.parquet", evals)
     s = experiment.search
     diagnosis = diagnose(experiment, evals) if len(front) == 0 and len(evals) else None
     files = ("front.csv", "evaluations.parquet")
-    if diagnosis is not None:  # no front to plot: what fails and what to relax instead
-        store.write_atomic(folder / "diagnosis.md", f"# No feasible design: {experiment.name}\n\n"
-                           + diagnosis.text())
-        files += ("diagnosis.md",)
-        for stale in folder.glob("*.*"):  # an earlier run's figures and report here
-            if stale.suffix in (".png", ".svg") or stale.name in ("report.md", "report.html",
-                                                                  "picks.csv", "summary.md"):
-                stale.unlink()
-    else:
-        (folder / "diagnosis.md").unlink(missing_ok=True)
-    store.write_run_info(
-        folder, experiment, "explorer", "complete" if complete else "interrupted",
-        files=files, seed=s.seed,
-        population_size=s.population_size, generations=s.generations,
-        generations_done=len(state.history), wall_time_s=round(state.elapsed_s, 3),
-        n_eval=state.n_eval, n_front=len(front), edge=state.edge,
-        diagnosis=None if diagnosis is None else diagnosis.as_dict(), history=state.history)
-    if diagnosis is None:
-        if pareto:
-            plots.save(plots.pareto_figure(experiment, evals, front), folder, "pareto")
-        plots.save(plots.hypervolume_figure(history), folder, "hypervolume")
+    with plots.Drawing() as figures:
+        if diagnosis is None:
+            if pareto:
+                figures.save(folder, "pareto",
+                             lambda: plots.pareto_figure(experiment, evals, front))
+            figures.save(folder, "hypervolume", lambda: plots.hypervolume_figure(history))
+        store.write_frame_csv(folder / "front.csv", front)
+        store.write_frame_parquet(folder / "evaluations.parquet", evals)
+        if diagnosis is not None:  # no front to plot: what fails and what to relax instead
+            store.write_atomic(folder / "diagnosis.md", f"# No feasible design: "
+                               f"{experiment.name}\n\n" + diagnosis.text())
+            files += ("diagnosis.md",)
+            for stale in folder.glob("*.*"):  # an earlier run's figures and report here
+                if stale.suffix in (".png", ".svg") or stale.name in (
+                        "report.md", "report.html", "picks.csv", "summary.md"):
+                    stale.unlink()
+        else:
+            (folder / "diagnosis.md").unlink(missing_ok=True)
+        store.write_run_info(
+            folder, experiment, "explorer", "complete" if complete else "interrupted",
+            files=files, seed=s.seed,
+            population_size=s.population_size, generations=s.generations,
+            generations_done=len(state.history), wall_time_s=round(state.elapsed_s, 3),
+            n_eval=state.n_eval, n_front=len(front), edge=state.edge,
+            diagnosis=None if diagnosis is None else diagnosis.as_dict(), history=state.history)
 
 
 def run_explorer(experiment: Experiment, out: str | Path | None = None, *, resume: bool = False,

@@ -187,10 +187,22 @@ def review_title(run: Run, what: str = "Design review") -> str:
 
 
 def rounded(values, digits: int = DIGITS) -> list:
-    """``values`` to ``digits`` significant digits, NaN as None (JSON's null)."""
-    spec = f".{digits}g"
-    return _Numbers(float(format(v, spec)) if math.isfinite(v) else None
-                    for v in np.asarray(values, dtype=float).tolist())
+    """``values`` to ``digits`` significant digits, as ``float(format(v, ".4g"))`` rounds
+    them but on the whole array; NaN and infinities as None (JSON's null)."""
+    v = np.asarray(values, dtype=float).ravel()
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        k = digits - 1 - np.floor(np.log10(np.abs(v)))
+        k[~np.isfinite(k)] = 0  # zero, NaN, infinities
+        # a power of ten up to 10^22 is an exact float, so that v * 10^k (or v / 10^-k)
+        # is on the side of a half that v is, unless it is rounded to the half itself;
+        # the quotient by it (or product) is the float nearest the decimal, as format's
+        up, down = 10.0 ** np.clip(k, 0, 22), 10.0 ** np.clip(-k, 0, 22)
+        scaled = v * up / down
+        out = (np.round(scaled) / up * down).tolist()
+        exact = np.isfinite(v) & (np.abs(k) <= 22) & (scaled - np.floor(scaled) != 0.5)
+    for i in np.flatnonzero(~exact):  # (rare)
+        out[i] = float(format(v[i], f".{digits}g")) if math.isfinite(v[i]) else None
+    return _Numbers(out)
 
 
 def profile_rows(experiment: Experiment, profile: pd.DataFrame,

@@ -29,7 +29,7 @@ __all__ = ["Drawing", "attainment_figure", "axis_label", "braking_pack_power", "
            "summary_figure", "sweep_figure", "t_avg_colours", "weighted_sum_figure", "zoom_km"]
 
 STYLE = {
-    "figure.figsize": (7.0, 4.4), "figure.dpi": 110, "savefig.dpi": 160,
+    "figure.figsize": (7.0, 4.4), "figure.dpi": 110,  # saved at the figure's dpi
     "font.size": 10, "axes.titlesize": 11, "axes.labelsize": 10, "axes.grid": True,
     "grid.alpha": 0.3, "axes.spines.top": False, "axes.spines.right": False,
     "legend.frameon": True, "legend.framealpha": 0.92, "legend.edgecolor": "0.7",
@@ -50,11 +50,18 @@ def axis_label(key: str) -> str:
 
 
 def save(fig, folder: Path, name: str) -> list[Path]:
-    """Write ``fig`` as ``name.png`` and ``name.svg`` (atomically) and close it."""
+    """Write ``fig`` as ``name.png`` and ``name.svg`` (atomically), both cropped to its tight
+    bounding box, and close it. The box is found once, as ``bbox_inches="tight"`` finds it
+    for the PNG but without its draw, which each format would repeat: the artists' extents
+    are computed from the renderer (a layout engine, which lays the figure out as it draws,
+    would need the draw)."""
+    if fig.get_layout_engine() is not None:
+        fig.draw_without_rendering()
+    box = fig.get_tightbbox().padded(plt.rcParams["savefig.pad_inches"])
     paths = []
     for ext in ("png", "svg"):
         buf = io.BytesIO()
-        fig.savefig(buf, format=ext, bbox_inches="tight")
+        fig.savefig(buf, format=ext, bbox_inches=box)
         path = Path(folder) / f"{name}.{ext}"
         write_atomic(path, buf.getvalue())
         paths.append(path)

@@ -305,15 +305,21 @@ def check_file(path: Path, info: dict) -> Path:
 # ----------------------------------------------------------------------------- reuse keys
 
 
-def _strip_docstrings(tree: ast.AST) -> ast.AST:
-    for node in ast.walk(tree):
-        body = getattr(node, "body", None)
-        if (isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef))
-                and body and isinstance(body[0], ast.Expr)
-                and isinstance(body[0].value, ast.Constant)
-                and isinstance(body[0].value.value, str)):
-            node.body = body[1:] or [ast.Pass()]
-    return tree
+def _statements(nodes):
+    """Every statement in ``nodes`` and in their blocks (bodies, branches, handlers, cases)
+    at any depth: where imports and docstrings can be, without walking the expressions."""
+    for node in nodes:
+        if isinstance(node, ast.stmt):
+            yield node
+        for block in ("body", "orelse", "finalbody", "handlers", "cases"):
+            yield from _statements(getattr(node, block, ()))
+
+
+def _strip_docstring(node: ast.AST) -> None:
+    body = node.body
+    if (body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant)
+            and isinstance(body[0].value.value, str)):
+        node.body = body[1:] or [ast.Pass()]
 
 
 @cache
@@ -324,10 +330,13 @@ def _parsed(module: str) -> tuple[frozenset[str], str]:
     what it computes does."""
     tree = ast.parse(_source(module))
     found = set()
-    for node in ast.walk(tree):
+    for node in list(_statements([tree])):
         if isinstance(node, ast.ImportFrom) and node.level == 1:
             found.update([node.module] if node.module else [a.name for a in node.names])
-    return frozenset(found), hashlib.sha256(ast.dump(_strip_docstrings(tree)).encode()).hexdigest()
+        elif isinstance(node, (ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
+            _strip_docstring(node)
+    _strip_docstring(tree)
+    return frozenset(found), hashlib.sha256(ast.dump(tree).encode()).hexdigest()
 
 
 def _source(module: str) -> str:

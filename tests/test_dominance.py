@@ -4,6 +4,8 @@ minimisers, pymoo's knee and pseudo-weights."""
 import numpy as np
 import pandas as pd
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from hlevo.dominance import front_indices, pick_designs
 
@@ -53,3 +55,19 @@ def test_front_indices_keeps_feasible_nondominated_distinct():
     F = np.array([[1, 5], [2, 3], [2, 3], [3, 4], [0, 9], [4, 1]], float)
     G = np.array([[0], [0], [0], [0], [0.1], [0]], float)
     np.testing.assert_array_equal(front_indices(F, G), [0, 1, 5])
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 40), st.integers(1, 3))
+def test_front_indices_is_the_definition(seed, n, m):
+    """Against the definition, on few distinct values (many equal rows): the rows that are
+    feasible, not dominated by a feasible row, and the first of their equal rows."""
+    rng = np.random.default_rng(seed)
+    F = rng.integers(0, 4, (n, m)).astype(float)
+    G = rng.integers(-1, 2, (n, 2)).astype(float)
+    ok = np.all(G <= 0, axis=1)
+    expected = [i for i in range(n) if ok[i]
+                and not any(ok[j] and np.all(F[j] <= F[i]) and np.any(F[j] < F[i])
+                            for j in range(n))
+                and not any(ok[j] and np.array_equal(F[j], F[i]) for j in range(i))]
+    np.testing.assert_array_equal(front_indices(F, G), expected)

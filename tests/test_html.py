@@ -12,7 +12,7 @@ import pytest
 from browser import available, chromium, click_point, front_points, open_page, severe_console
 
 from hlevo.compare import compare_runs
-from hlevo.html import energy_breakdown, profile_rows, report_page, yaml_sources
+from hlevo.html import energy_breakdown, profile_rows, report_page, rounded, yaml_sources
 from hlevo.report import binding_along_front, front_designs, pick_table, review_designs
 
 MAX_BYTES = 10 * 2**20
@@ -144,3 +144,20 @@ def test_compare_html_toggles_each_run_from_the_legend(tiny, browser, tmp_path):
     while browser.execute_script(visible) != "legendonly" and time.monotonic() < end:
         time.sleep(0.05)
     assert browser.execute_script(visible) == "legendonly"
+
+
+def test_rounded_rounds_as_format_does():
+    """Significant digits on the whole array, as ``float(format(v, ".4g"))`` gives them one
+    by one: halves, powers of ten, every magnitude; zero's sign; NaN and infinities null."""
+    rng = np.random.default_rng(7)
+    values = np.concatenate([
+        rng.normal(size=20000) * 10.0 ** rng.integers(-40, 40, 20000),
+        rng.integers(-99999, 99999, 2000) / 10.0 ** rng.integers(0, 9, 2000),  # halves, ties
+        [0.0, -0.0, 0.5, 2.5, 125.25, 9999.5, 99995.0, 1e22, 1e23, 5e-324, 1.7e308,
+         np.nan, np.inf, -np.inf]])
+    for digits in (3, 4, 6):
+        expected = [float(format(v, f".{digits}g")) if np.isfinite(v) else None
+                    for v in values.tolist()]
+        got = rounded(values, digits)
+        assert [None if v is None else (v, np.copysign(1, v)) for v in got] == \
+            [None if v is None else (v, np.copysign(1, v)) for v in expected]

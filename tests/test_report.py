@@ -182,6 +182,26 @@ def test_report_figures_are_written(tiny):
         assert (tiny.path / f"{name}.png").stat().st_size > 10_000
 
 
+def test_a_saved_figure_is_the_tight_one_savefig_draws(tmp_path):
+    """plots.save finds the tight box once, without savefig's draw: the PNG is the one of
+    ``bbox_inches="tight"``, byte for byte, with a legend and a title outside the axes."""
+    import io
+
+    fig, axes = matplotlib.pyplot.subplots(1, 2, sharey=True)
+    for ax in axes:
+        ax.plot([0, 1, 4], [2, 3, 1], "o-", label="a design")
+        ax.annotate("limit", (1.0, 2.5), xycoords=("axes fraction", "data"), xytext=(3, 0),
+                    textcoords="offset points", annotation_clip=False)
+    fig.legend(loc="upper center", bbox_to_anchor=(0.5, 1.0))
+    fig.suptitle("above the figure", y=1.05)
+    fig.tight_layout()
+    tight = io.BytesIO()
+    fig.savefig(tight, format="png", bbox_inches="tight")
+    plots.save(fig, tmp_path, "saved")
+    assert (tmp_path / "saved.png").read_bytes() == tight.getvalue()
+    assert (tmp_path / "saved.svg").read_text().startswith("<?xml")
+
+
 def test_figures_drawn_beside_the_report_are_the_ones_drawn_here(tmp_path, capfd):
     """A figure drawn in a child process is the one drawn in this process, pixel for pixel;
     one that fails is named, after every other figure has been written."""

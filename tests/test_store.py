@@ -118,14 +118,25 @@ def test_a_run_of_another_model_version_is_recomputed_and_says_so(finished, gz, 
     assert "computed by another model version" in why and "now 0123456789ab" in why
 
 
-def test_the_code_version_ignores_docstrings_and_comments_only():
+def test_the_code_version_ignores_docstrings_and_comments_only(monkeypatch):
     def digest(source):
-        import ast
-        return ast.dump(store._strip_docstrings(ast.parse(source)))
+        with monkeypatch.context() as m:
+            m.setattr(store, "_source", lambda module: source)
+            return store._parsed.__wrapped__("any")[1]
 
     base = 'def f(x):\n    """Square."""\n    return x * x\n'
     assert digest(base) == digest('def f(x):  # note\n    """Other words."""\n\n    return x * x\n')
     assert digest(base) != digest('def f(x):\n    """Square."""\n    return x * x + 0.0\n')
+    # a module's, a method's and a function's in a branch, a handler and a match case
+    nested = ('"""{}"""\nclass A:\n    """{}"""\n    def m(self):\n        """{}"""\n'
+              '        if self:\n            def g():\n                """{}"""\n'
+              '        try:\n            pass\n        except OSError:\n'
+              '            def h():\n                """{}"""\n'
+              '        match self:\n            case 1:\n                def k():\n'
+              '                    """{}"""\n')
+    assert digest(nested.format(*"abcdef")) == digest(nested.format(*"uvwxyz"))
+    # a string that is not a docstring counts
+    assert digest('def f():\n    x = 1\n    "a"\n') != digest('def f():\n    x = 1\n    "b"\n')
     assert len(store.code_version("explorer")) == 12
     assert store.code_version("explorer") != store.code_version("baseline")
 
