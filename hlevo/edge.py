@@ -37,14 +37,9 @@ run stopped during it does it again whole.
 
 from __future__ import annotations
 
-import contextlib
-import ctypes
 import multiprocessing
 import os
-import signal
-import sys
 import time
-import warnings
 from collections.abc import Callable
 from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass
@@ -53,6 +48,7 @@ import numpy as np
 from scipy.optimize import minimize
 from threadpoolctl import threadpool_limits
 
+from .forks import can_fork, forked_init, forking
 from .nsga import violation
 
 __all__ = ["EdgeSolve", "Evaluations", "Gradient", "ahead", "polish", "search_edge"]
@@ -213,55 +209,12 @@ def polish(evaluator: Evaluator, gradient: Gradient, x0: np.ndarray, k: int, ite
 #: The edge stage's :class:`_Solves` in its forked processes: set before they are forked,
 #: so that a task is its start (or its part of a pack's sampled designs) alone.
 _FORKED: _Solves | None = None
-#: Linux's prctl option that signals a process when its parent ends.
-_PR_SET_PDEATHSIG = 1
-
-
 def _polish_forked(x0: np.ndarray) -> tuple[Evaluations, int]:
     return _FORKED.polish(x0)
 
 
-def _forked_init(parent: int, initializer: Callable[[], None] | None) -> None:
-    """A solving process's set-up: Ctrl-C is for the stage's process to answer (it ends
-    the stage between two packs), and the process ends with it (a stage killed leaves no
-    solve running)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})  # (blocked while forked)
-    try:
-        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
-    except (AttributeError, OSError):  # not Linux: it ends at its next task instead
-        pass
-    if os.getppid() != parent:  # it ended before the line above
-        os._exit(1)
-    if initializer is not None:
-        initializer()
-
-
-@contextlib.contextmanager
-def _forking():
-    """Around forking a process that runs :func:`_forked_init`: what is buffered here is
-    written first (a child would write it again), and Ctrl-C is held back until the child
-    ignores it (one that came before would end the child, not the stage)."""
-    sys.stdout.flush()
-    sys.stderr.flush()
-    blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-    try:
-        with warnings.catch_warnings():  # (Python >= 3.12, for the kernel's idle pool
-            # threads: the children are single-threaded and use no pool)
-            warnings.filterwarnings("ignore", r"This process .* is multi-threaded",
-                                    DeprecationWarning)
-            yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
-
-
-def _can_fork() -> bool:
-    return ("fork" in multiprocessing.get_all_start_methods()
-            and not multiprocessing.current_process().daemon)
-
-
 def _run_ahead(parent: int, initializer: Callable[[], None] | None, task: Callable[[], object]):
-    _forked_init(parent, initializer)
+    forked_init(parent, initializer)
     task()
 
 
@@ -274,11 +227,11 @@ def ahead(task: Callable[[], object], initializer: Callable[[], None] | None = N
     where the stage's processes find it. The process is set up as theirs (``initializer``
     first; Ctrl-C is this one's; it ends with this one). Where the system cannot fork, or
     this process may have no children (a daemon), nothing runs."""
-    if not _can_fork():
+    if not can_fork():
         return lambda stop=None: None
     child = multiprocessing.get_context("fork").Process(
         target=_run_ahead, args=(os.getpid(), initializer, task), daemon=True)
-    with _forking():
+    with forking():
         child.start()
 
     def wait(stop: Callable[[], bool] = lambda: False) -> None:
@@ -344,8 +297,8 @@ class _Solves:
         if self._pool is None:
             self._pool = ProcessPoolExecutor(self.processes,
                                              multiprocessing.get_context("fork"),
-                                             _forked_init, (os.getpid(), self.initializer))
-        with _forking():  # (the processes are forked at the first task)
+                                             forked_init, (os.getpid(), self.initializer))
+        with forking():  # (the processes are forked at the first task)
             solves = [self._pool.submit(_polish_forked, x0) for x0 in starts]
         if below is not None and self.sampled:
             self._ahead[below] = [self._pool.submit(_sampled_forked, below, i, self.processes)
@@ -353,7 +306,7 @@ class _Solves:
         return [f.result() for f in solves]
 
     def _can_fork(self) -> bool:
-        return self.processes >= 2 and _can_fork()
+        return self.processes >= 2 and can_fork()
 
     def __enter__(self) -> _Solves:
         global _FORKED

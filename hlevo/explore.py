@@ -437,7 +437,9 @@ def _search(experiment: Experiment, folder: Path, state: State,
             on_progress: Callable[[Progress], None] | None, pareto: bool = True) -> Run:
     """Go on with the search ``state`` (new or from a checkpoint of ``experiment``) in
     ``folder`` until done or Ctrl-C: checkpoints on the way, the run folder at the end
-    (:func:`write_results`; an interrupted run's with its Pareto figure)."""
+    (:func:`write_results`; an interrupted run's with its Pareto figure). A Ctrl-C while
+    the run folder is written waits for it (a second one interrupts at once); after a
+    complete run's, it is raised then (KeyboardInterrupt), before any report."""
     state.algorithm.problem.experiment = experiment  # same key: same content, new source
     store.write_config(folder, experiment)
 
@@ -447,11 +449,14 @@ def _search(experiment: Experiment, folder: Path, state: State,
 
     complete = explore(state, report, checkpoint=lambda s: store.save_checkpoint(folder, s),
                        on_edge=on_progress)
-    if not complete:
-        store.save_checkpoint(folder, state)
-    write_results(folder, state, complete, pareto or not complete)
-    if complete:
-        store.remove_checkpoint(folder)
+    with store.stop_on_sigint() as stop:  # the run folder is written whole: Ctrl-C waits
+        if not complete:
+            store.save_checkpoint(folder, state)
+        write_results(folder, state, complete, pareto or not complete)
+        if complete:
+            store.remove_checkpoint(folder)
+    if stop.requested and complete:  # (an interrupted run returns, to say how to go on)
+        raise KeyboardInterrupt
     return load_run(folder)
 
 

@@ -5,8 +5,6 @@ from __future__ import annotations
 import io
 import multiprocessing
 import os
-import sys
-import warnings
 from collections.abc import Callable
 from pathlib import Path
 
@@ -20,6 +18,7 @@ from matplotlib.colors import BoundaryNorm, Normalize  # noqa: E402
 from matplotlib.text import Text  # noqa: E402
 
 from .config import Experiment  # noqa: E402
+from .forks import can_fork, forked_init, forking  # noqa: E402
 from .quantities import DISPLAY, DOMINANCE_TOL, display_value  # noqa: E402
 from .store import write_atomic  # noqa: E402
 
@@ -73,35 +72,32 @@ class Drawing:
     """Figures drawn and saved (:func:`save`) in child processes while this one goes on:
     a report's figures take most of its time, and each is independent of the others.
 
-    The children are forked: they have this process's data as it was, nothing is pickled,
-    and they only draw (what ``make`` reads must be in memory: the kernel's and Arrow's
-    threads are not there to run). Where the system cannot fork, or this process may have
-    no children (a daemon, such as a ``multiprocessing.Pool`` worker's), each figure is drawn
-    at once instead. Leaving the ``with`` block waits for every child and raises if one
-    failed (its traceback is printed above)."""
-
-    _fork = (multiprocessing.get_context("fork")
-             if "fork" in multiprocessing.get_all_start_methods() else None)
+    The children are forked (:mod:`hlevo.forks`): they have this process's data as it was,
+    nothing is pickled, and they only draw (what ``make`` reads must be in memory: the
+    kernel's and Arrow's threads are not there to run). Ctrl-C is this process's: the
+    children ignore it and end with it. Where the system cannot fork, or this process may
+    have no children (a daemon, such as a ``multiprocessing.Pool`` worker's), each figure
+    is drawn at once instead. Leaving the ``with`` block waits for every child and raises
+    if one failed (its traceback is printed above); left by an exception (Ctrl-C among
+    them), it ends the children instead."""
 
     def __init__(self):
         self._children: list = []
 
     def save(self, folder: Path, name: str, make: Callable[[], object]) -> None:
         """Write the figure ``make()`` returns as ``name`` into ``folder``."""
-        if self._fork is None or multiprocessing.current_process().daemon:
+        if not can_fork():
             save(make(), folder, name)
             return
-        child = self._fork.Process(target=self._draw, args=(folder, name, make), name=name)
-        sys.stdout.flush()  # what is buffered here would be written again by the child
-        sys.stderr.flush()
-        with warnings.catch_warnings():  # (Python >= 3.12, for the kernel's idle threads)
-            warnings.filterwarnings("ignore", r"This process .* is multi-threaded",
-                                    DeprecationWarning)
+        child = multiprocessing.get_context("fork").Process(
+            target=self._draw, args=(os.getpid(), folder, name, make), name=name, daemon=True)
+        with forking():
             child.start()
         self._children.append(child)
 
     @staticmethod
-    def _draw(folder, name, make):
+    def _draw(parent, folder, name, make):
+        forked_init(parent)
         os.nice(5)  # below this process, which goes on with what the figures do not need
         save(make(), folder, name)
 
@@ -109,10 +105,17 @@ class Drawing:
         return self
 
     def __exit__(self, *exc) -> None:
-        for child in self._children:
-            child.join()
-        failed = [c.name for c in self._children if c.exitcode != 0]
-        self._children = []
+        children, self._children = self._children, []
+        try:
+            if exc[0] is None:
+                for child in children:
+                    child.join()
+        finally:  # left by an exception, or one while waiting: the figures are not needed
+            for child in children:
+                if child.is_alive():
+                    child.terminate()
+                    child.join()
+        failed = [c.name for c in children if c.exitcode != 0]
         if failed and exc[0] is None:
             raise RuntimeError(f"drawing the figure {', '.join(failed)} failed (the traceback "
                                "is above)")

@@ -10,7 +10,7 @@ import pytest
 from conftest import constant_profiles, small
 
 import hlevo
-from hlevo import explore
+from hlevo import explore, store
 from hlevo.cli import main
 from hlevo.dominance import front_indices
 from hlevo.quantities import constraint_matrix
@@ -82,6 +82,27 @@ def test_interrupted_run_resumes_to_the_uninterrupted_front(gz, tmp_path):
     assert resumed.info["n_eval"] == load_run(tmp_path / "ref").info["n_eval"]
     with pytest.raises(hlevo.ConfigError, match="complete: nothing to resume"):
         explore.run_explorer(exp, tmp_path / "run", resume=True)
+
+
+def test_ctrl_c_while_the_run_folder_is_written_waits_for_it(gz, tmp_path, monkeypatch):
+    """A finished search is never lost to a Ctrl-C in the second its folder takes to
+    write: the folder is written whole, then the interrupt is raised (before a report)."""
+    exp = small(gz, generations=6)
+    reference = explore.run_explorer(exp, tmp_path / "ref")
+    write = store.write_frame_parquet
+
+    def ctrl_c_then_write(path, frame):
+        signal.raise_signal(signal.SIGINT)
+        write(path, frame)
+
+    monkeypatch.setattr(store, "write_frame_parquet", ctrl_c_then_write)
+    with pytest.raises(KeyboardInterrupt):
+        explore.run_explorer(exp, tmp_path / "run")
+    done = load_run(tmp_path / "run")
+    assert done.info["status"] == "complete"
+    assert not (tmp_path / "run" / "checkpoint.pkl").exists()
+    pd.testing.assert_frame_equal(done.front, reference.front)
+    assert (tmp_path / "run" / "hypervolume.png").stat().st_size > 0
 
 
 def test_run_folder_and_front_rows_resimulate(gz, tmp_path):

@@ -3,7 +3,10 @@ the pack-bound warning, the figures, the table of picks and the report that a ru
 
 import dataclasses
 import multiprocessing
+import os
 import re
+import signal
+import time
 
 import matplotlib
 import numpy as np
@@ -232,12 +235,33 @@ def test_figures_are_drawn_at_once_where_the_system_cannot_fork(tmp_path, monkey
     def broken():
         raise ValueError("no such column")
 
-    monkeypatch.setattr(plots.Drawing, "_fork", None)
+    monkeypatch.setattr(plots, "can_fork", lambda: False)
     with plots.Drawing() as figures:
         figures.save(tmp_path, "here", lambda: matplotlib.pyplot.subplots()[0])
         assert (tmp_path / "here.png").stat().st_size > 0  # before the block ends
         with pytest.raises(ValueError, match="no such column"):  # raised where it happens
             figures.save(tmp_path, "broken", broken)
+
+
+def test_ctrl_c_is_this_processs_and_ends_the_figures_being_drawn(tmp_path, capfd):
+    """Ctrl-C reaches the whole process group: a figure's child ignores it (no traceback of
+    its own), and the block left by the KeyboardInterrupt ends the child at once."""
+    def slow():
+        time.sleep(60)
+        return matplotlib.pyplot.subplots()[0]
+
+    t0 = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        with plots.Drawing() as figures:
+            figures.save(tmp_path, "slow", slow)
+            (child,) = multiprocessing.active_children()
+            os.kill(child.pid, signal.SIGINT)  # as the terminal sends it to the group
+            time.sleep(0.5)
+            assert child.is_alive()
+            raise KeyboardInterrupt
+    assert not child.is_alive() and time.perf_counter() - t0 < 30
+    assert not (tmp_path / "slow.png").exists()
+    assert "Traceback" not in capfd.readouterr().err
 
 
 def _draw_in(folder):

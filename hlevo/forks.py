@@ -1,0 +1,67 @@
+"""Processes forked from a run: the one way hlevo forks its children (the edge stage's
+solving processes, the process that compiles ahead, the figures drawn beside a report).
+
+A child is forked with this process's data as it is: nothing is pickled. Around the fork
+(:func:`forking`) what is buffered on stdout and stderr is written first (the child would
+write it again) and Ctrl-C is held back; the child first runs :func:`forked_init`, from
+which on Ctrl-C is its parent's to answer, and it ends with its parent. Where the system
+cannot fork, or this process may have no children (a daemon, such as a
+``multiprocessing.Pool`` worker), :func:`can_fork` says so, and the callers do the work
+in this process instead.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import multiprocessing
+import os
+import signal
+import sys
+import warnings
+from collections.abc import Callable
+
+__all__ = ["can_fork", "forked_init", "forking"]
+
+#: Linux's prctl option that signals a process when its parent ends.
+_PR_SET_PDEATHSIG = 1
+
+
+def can_fork() -> bool:
+    """Whether this process can fork children: the system can, and it is no daemon."""
+    return ("fork" in multiprocessing.get_all_start_methods()
+            and not multiprocessing.current_process().daemon)
+
+
+@contextlib.contextmanager
+def forking():
+    """Around forking a child that runs :func:`forked_init` first: what is buffered here is
+    written first, and Ctrl-C is held back until the child ignores it (one that came before
+    would end the child, not the work of this process)."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        with warnings.catch_warnings():  # (Python >= 3.12, for the kernel's idle pool
+            # threads: the children are single-threaded and use no pool)
+            warnings.filterwarnings("ignore", r"This process .* is multi-threaded",
+                                    DeprecationWarning)
+            yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
+
+
+def forked_init(parent: int, initializer: Callable[[], None] | None = None) -> None:
+    """A forked child's set-up, before its work: Ctrl-C is ignored (its parent, pid
+    ``parent``, answers it and ends its children), the child ends with its parent (one
+    killed leaves no child working), and then ``initializer()``."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})  # (blocked while forked)
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
+    except (AttributeError, OSError):  # not Linux (a pool's worker ends at its next task)
+        pass
+    if os.getppid() != parent:  # it ended before the line above
+        os._exit(1)
+    if initializer is not None:
+        initializer()
