@@ -27,12 +27,14 @@ __all__ = ["Drawing", "attainment_figure", "axis_label", "braking_pack_power", "
            "panel_scale", "pareto_figure", "place_labels", "profiles_figure", "save",
            "summary_figure", "sweep_figure", "t_avg_colours", "weighted_sum_figure", "zoom_km"]
 
+#: The figures' style, in force while a figure is made; :func:`save` runs outside it, with
+#: matplotlib's defaults: at the figure's dpi, and the SVG's text as paths (the same in
+#: every viewer, whatever fonts it has).
 STYLE = {
-    "figure.figsize": (7.0, 4.4), "figure.dpi": 110,  # saved at the figure's dpi
+    "figure.figsize": (7.0, 4.4), "figure.dpi": 110,
     "font.size": 10, "axes.titlesize": 11, "axes.labelsize": 10, "axes.grid": True,
     "grid.alpha": 0.3, "axes.spines.top": False, "axes.spines.right": False,
     "legend.frameon": True, "legend.framealpha": 0.92, "legend.edgecolor": "0.7",
-    "svg.fonttype": "none",
 }
 FRONT_COLOR = "#d62728"
 CMAP = "viridis"
