@@ -288,8 +288,8 @@ def main(argv: list[str] | None = None) -> int:
     except UserError as exc:  # ConfigError included
         print(f"hlevo: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("hlevo: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as exc:  # (what was done before it, where it says so)
+        print(f"hlevo: interrupted{f': {exc}' if str(exc) else ''}", file=sys.stderr)
         return 130
     except Exception as exc:  # a bug: its traceback, then one line saying so
         from .jobs import TasksFailed  # (failed runs of a batch: the message names each error)

@@ -456,7 +456,8 @@ def _search(experiment: Experiment, folder: Path, state: State,
         if complete:
             store.remove_checkpoint(folder)
     if stop.requested and complete:  # (an interrupted run returns, to say how to go on)
-        raise KeyboardInterrupt
+        raise KeyboardInterrupt(f"the run in {folder} is complete; hlevo report {folder} "
+                                "writes its report")
     return load_run(folder)
 
 

@@ -186,20 +186,29 @@ def review_title(run: Run, what: str = "Design review") -> str:
 # ----------------------------------------------------------------------------- profiles
 
 
+#: 10^0 .. 10^22, each an exact float (10^23 is not), made exactly (not by a vectorised
+#: power, which need not round them exactly).
+_TENS = np.array([float(10 ** i) for i in range(23)])
+
+
 def rounded(values, digits: int = DIGITS) -> list:
     """``values`` to ``digits`` significant digits, as ``float(format(v, ".4g"))`` rounds
-    them but on the whole array; NaN and infinities as None (JSON's null)."""
+    them but on the whole array (up to 15 digits: more, one by one); NaN and infinities as
+    None (JSON's null)."""
     v = np.asarray(values, dtype=float).ravel()
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore"):
         k = digits - 1 - np.floor(np.log10(np.abs(v)))
-        k[~np.isfinite(k)] = 0  # zero, NaN, infinities
-        # a power of ten up to 10^22 is an exact float, so that v * 10^k (or v / 10^-k)
-        # is on the side of a half that v is, unless it is rounded to the half itself;
-        # the quotient by it (or product) is the float nearest the decimal, as format's
-        up, down = 10.0 ** np.clip(k, 0, 22), 10.0 ** np.clip(-k, 0, 22)
+    k[~np.isfinite(k)] = 0  # zero, NaN, infinities
+    # a power of ten up to 10^22 is an exact float, so that v * 10^k (or v / 10^-k) is on
+    # the side of a half that v is, unless it is rounded to the half itself; the quotient
+    # by it (or product) is the float nearest the decimal, as format's
+    k = k.astype(np.int64)
+    up, down = _TENS[np.clip(k, 0, 22)], _TENS[np.clip(-k, 0, 22)]
+    with np.errstate(invalid="ignore", over="ignore"):
         scaled = v * up / down
         out = (np.round(scaled) / up * down).tolist()
-        exact = np.isfinite(v) & (np.abs(k) <= 22) & (scaled - np.floor(scaled) != 0.5)
+        exact = (np.isfinite(v) & (np.abs(k) <= 22) & (scaled - np.floor(scaled) != 0.5)
+                 & (digits <= 15))  # (an integer of more digits is not exact as a float)
     for i in np.flatnonzero(~exact):  # (rare)
         out[i] = float(format(v[i], f".{digits}g")) if math.isfinite(v[i]) else None
     return _Numbers(out)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import io
 import multiprocessing
 import os
+import traceback
 from collections.abc import Callable
 from pathlib import Path
 
@@ -71,25 +72,29 @@ def save(fig, folder: Path, name: str) -> list[Path]:
 
 
 class Drawing:
-    """Figures drawn and saved (:func:`save`) in child processes while this one goes on:
-    a report's figures take most of its time, and each is independent of the others.
+    """Figures drawn and saved (:func:`save`) beside the rest of a ``with`` block: a run
+    folder's and a report's figures take most of their time, and each is independent of
+    the others and of the block's files.
 
-    The children are forked (:mod:`hlevo.forks`): they have this process's data as it was,
-    nothing is pickled, and they only draw (what ``make`` reads must be in memory: the
-    kernel's and Arrow's threads are not there to run). Ctrl-C is this process's: the
-    children ignore it and end with it. Where the system cannot fork, or this process may
-    have no children (a daemon, such as a ``multiprocessing.Pool`` worker's), each figure
-    is drawn at once instead. Leaving the ``with`` block waits for every child and raises
-    if one failed (its traceback is printed above); left by an exception (Ctrl-C among
-    them), it ends the children instead."""
+    Each is drawn in a child process forked at once (:mod:`hlevo.forks`), while this one
+    goes on: the child has this process's data as it was, nothing is pickled, and it only
+    draws (what ``make`` reads must be in memory: the kernel's and Arrow's threads are not
+    there to run). Ctrl-C is this process's: the children ignore it and end with it. Where
+    the system cannot fork, or this process may have no children (a daemon, such as a
+    ``multiprocessing.Pool`` worker's or a Dask worker's), the figures are drawn here when
+    the block ends, after the rest of it. Either way, a figure that fails loses none of the
+    block's files: leaving the block waits for every figure and then raises, naming those
+    that failed (their tracebacks are printed above). Left by an exception (Ctrl-C among
+    them), the block ends the children and draws nothing more."""
 
     def __init__(self):
         self._children: list = []
+        self._here: list = []  # (folder, name, make): to draw when the block ends
 
     def save(self, folder: Path, name: str, make: Callable[[], object]) -> None:
         """Write the figure ``make()`` returns as ``name`` into ``folder``."""
         if not can_fork():
-            save(make(), folder, name)
+            self._here.append((folder, name, make))
             return
         child = multiprocessing.get_context("fork").Process(
             target=self._draw, args=(os.getpid(), folder, name, make), name=name, daemon=True)
@@ -108,8 +113,16 @@ class Drawing:
 
     def __exit__(self, *exc) -> None:
         children, self._children = self._children, []
+        here, self._here = self._here, []
+        failed = []
         try:
             if exc[0] is None:
+                for folder, name, make in here:
+                    try:
+                        save(make(), folder, name)
+                    except Exception:  # the others are drawn: named below
+                        traceback.print_exc()
+                        failed.append(name)
                 for child in children:
                     child.join()
         finally:  # left by an exception, or one while waiting: the figures are not needed
@@ -117,7 +130,7 @@ class Drawing:
                 if child.is_alive():
                     child.terminate()
                     child.join()
-        failed = [c.name for c in children if c.exitcode != 0]
+        failed = [c.name for c in children if c.exitcode != 0] + failed
         if failed and exc[0] is None:
             raise RuntimeError(f"drawing the figure {', '.join(failed)} failed (the traceback "
                                "is above)")

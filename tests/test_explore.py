@@ -96,13 +96,31 @@ def test_ctrl_c_while_the_run_folder_is_written_waits_for_it(gz, tmp_path, monke
         write(path, frame)
 
     monkeypatch.setattr(store, "write_frame_parquet", ctrl_c_then_write)
-    with pytest.raises(KeyboardInterrupt):
+    with pytest.raises(KeyboardInterrupt, match="complete; hlevo report .*run writes"):
         explore.run_explorer(exp, tmp_path / "run")
     done = load_run(tmp_path / "run")
     assert done.info["status"] == "complete"
     assert not (tmp_path / "run" / "checkpoint.pkl").exists()
     pd.testing.assert_frame_equal(done.front, reference.front)
     assert (tmp_path / "run" / "hypervolume.png").stat().st_size > 0
+
+
+def test_a_figure_that_fails_loses_none_of_the_run_folder(gz, tmp_path, monkeypatch):
+    """Where the figures are drawn here (a daemon, such as a Dask worker), as where they
+    are forked: the tables and run.json are written before a figure's error is raised."""
+    from hlevo import plots
+
+    def broken(history):
+        raise ValueError("no such column")
+
+    monkeypatch.setattr(plots, "hypervolume_figure", broken)
+    for fork in (True, False):
+        monkeypatch.setattr(plots, "can_fork", lambda fork=fork: fork)
+        out = tmp_path / f"fork_{fork}"
+        with pytest.raises(RuntimeError, match="drawing the figure hypervolume failed"):
+            explore.run_explorer(small(gz, population=24, generations=4), out)
+        assert load_run(out).info["status"] == "complete"
+        assert (out / "front.csv").exists() and (out / "evaluations.parquet").exists()
 
 
 def test_run_folder_and_front_rows_resimulate(gz, tmp_path):

@@ -155,7 +155,7 @@ def test_rounded_rounds_as_format_does():
         rng.integers(-99999, 99999, 2000) / 10.0 ** rng.integers(0, 9, 2000),  # halves, ties
         [0.0, -0.0, 0.5, 2.5, 125.25, 9999.5, 99995.0, 1e22, 1e23, 5e-324, 1.7e308,
          np.nan, np.inf, -np.inf]])
-    for digits in (3, 4, 6):
+    for digits in (1, 3, 4, 6, 15, 16, 17):
         expected = [float(format(v, f".{digits}g")) if np.isfinite(v) else None
                     for v in values.tolist()]
         got = rounded(values, digits)

@@ -205,9 +205,14 @@ def test_a_saved_figure_is_the_tight_one_savefig_draws(tmp_path):
     assert (tmp_path / "saved.svg").read_text().startswith("<?xml")
 
 
-def test_figures_drawn_beside_the_report_are_the_ones_drawn_here(tmp_path, capfd):
-    """A figure drawn in a child process is the one drawn in this process, pixel for pixel;
-    one that fails is named, after every other figure has been written."""
+@pytest.mark.parametrize("fork", [True, False])
+def test_figures_drawn_beside_the_report_are_the_ones_drawn_here(fork, tmp_path, capfd,
+                                                                 monkeypatch):
+    """A figure drawn beside the block (in a child process, or here when the block ends
+    where the system cannot fork) is the one drawn in this process, pixel for pixel; one
+    that fails is named, after every other figure and the block's own files are written."""
+    if not fork:
+        monkeypatch.setattr(plots, "can_fork", lambda: False)
 
     def make():
         fig, ax = matplotlib.pyplot.subplots()
@@ -223,6 +228,8 @@ def test_figures_drawn_beside_the_report_are_the_ones_drawn_here(tmp_path, capfd
             figures.save(tmp_path, "beside", make)
             figures.save(tmp_path, "broken", broken)
             figures.save(tmp_path, "after", make)
+            (tmp_path / "table.csv").write_text("written after the figures' saves\n")
+    assert (tmp_path / "table.csv").exists()
     here = matplotlib.pyplot.imread(tmp_path / "here.png")
     for name in ("beside", "after"):
         assert np.array_equal(matplotlib.pyplot.imread(tmp_path / f"{name}.png"), here)
@@ -231,16 +238,18 @@ def test_figures_drawn_beside_the_report_are_the_ones_drawn_here(tmp_path, capfd
     assert "ValueError: no such column" in capfd.readouterr().err
 
 
-def test_figures_are_drawn_at_once_where_the_system_cannot_fork(tmp_path, monkeypatch):
-    def broken():
-        raise ValueError("no such column")
-
+def test_where_the_system_cannot_fork_figures_are_drawn_when_the_block_ends(tmp_path,
+                                                                          monkeypatch):
     monkeypatch.setattr(plots, "can_fork", lambda: False)
     with plots.Drawing() as figures:
         figures.save(tmp_path, "here", lambda: matplotlib.pyplot.subplots()[0])
-        assert (tmp_path / "here.png").stat().st_size > 0  # before the block ends
-        with pytest.raises(ValueError, match="no such column"):  # raised where it happens
-            figures.save(tmp_path, "broken", broken)
+        assert not (tmp_path / "here.png").exists()  # after the rest of the block
+    assert (tmp_path / "here.png").stat().st_size > 0
+    with pytest.raises(KeyboardInterrupt):  # left by an exception: nothing more is drawn
+        with plots.Drawing() as figures:
+            figures.save(tmp_path, "never", lambda: matplotlib.pyplot.subplots()[0])
+            raise KeyboardInterrupt
+    assert not (tmp_path / "never.png").exists()
 
 
 def test_ctrl_c_is_this_processs_and_ends_the_figures_being_drawn(tmp_path, capfd):
@@ -269,7 +278,7 @@ def _draw_in(folder):
         figures.save(folder, "here", lambda: matplotlib.pyplot.subplots()[0])
 
 
-def test_figures_are_drawn_at_once_in_a_daemon_process(tmp_path):
+def test_figures_are_drawn_here_in_a_daemon_process(tmp_path):
     """A daemon process (a multiprocessing.Pool worker's) may have no children: hlevo.run
     there draws the report's figures itself."""
     daemon = multiprocessing.get_context("fork").Process(target=_draw_in, args=(tmp_path,),
