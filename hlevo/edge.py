@@ -209,6 +209,8 @@ def polish(evaluator: Evaluator, gradient: Gradient, x0: np.ndarray, k: int, ite
 #: The edge stage's :class:`_Solves` in its forked processes: set before they are forked,
 #: so that a task is its start (or its part of a pack's sampled designs) alone.
 _FORKED: _Solves | None = None
+
+
 def _polish_forked(x0: np.ndarray) -> tuple[Evaluations, int]:
     return _FORKED.polish(x0)
 
