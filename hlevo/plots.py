@@ -56,14 +56,16 @@ def save(fig, folder: Path, name: str) -> list[Path]:
     bounding box, and close it. The box is found once, as ``bbox_inches="tight"`` finds it
     for the PNG but without its draw, which each format would repeat: the artists' extents
     are computed from the renderer (a layout engine, which lays the figure out as it draws,
-    would need the draw)."""
+    would need the draw). The same figure gives the same bytes in both formats: the SVG
+    without the date of its writing, its ids from a fixed salt instead of a random one."""
     if fig.get_layout_engine() is not None:
         fig.draw_without_rendering()
     box = fig.get_tightbbox().padded(plt.rcParams["savefig.pad_inches"])
     paths = []
-    for ext in ("png", "svg"):
+    for ext, metadata in (("png", None), ("svg", {"Date": None})):
         buf = io.BytesIO()
-        fig.savefig(buf, format=ext, bbox_inches=box)
+        with plt.rc_context({"svg.hashsalt": "hlevo"}):
+            fig.savefig(buf, format=ext, bbox_inches=box, metadata=metadata)
         path = Path(folder) / f"{name}.{ext}"
         write_atomic(path, buf.getvalue())
         paths.append(path)

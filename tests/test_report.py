@@ -205,6 +205,22 @@ def test_a_saved_figure_is_the_tight_one_savefig_draws(tmp_path):
     assert (tmp_path / "saved.svg").read_text().startswith("<?xml")
 
 
+def test_a_figure_saved_twice_is_the_same_bytes(tmp_path):
+    """The SVG too: no date, ids from a fixed salt (two runs' folders compare by bytes)."""
+    def make():
+        fig, ax = matplotlib.pyplot.subplots()
+        ax.plot([0, 1, 4], [2, 3, 1], "o-", label="a design")
+        ax.legend()
+        ax.set_xlabel(plots.axis_label("accel_norm"))
+        return fig
+
+    plots.save(make(), tmp_path, "a")
+    time.sleep(1.1)  # (a date would differ)
+    plots.save(make(), tmp_path, "b")
+    for ext in ("png", "svg"):
+        assert (tmp_path / f"a.{ext}").read_bytes() == (tmp_path / f"b.{ext}").read_bytes()
+
+
 @pytest.mark.parametrize("fork", [True, False])
 def test_figures_drawn_beside_the_report_are_the_ones_drawn_here(fork, tmp_path, capfd,
                                                                  monkeypatch):
