@@ -48,7 +48,7 @@ import numpy as np
 from scipy.optimize import minimize
 from threadpoolctl import threadpool_limits
 
-from .forks import can_fork, forked_init, forking
+from .forks import can_fork, forked_init, forking, start
 from .nsga import violation
 
 __all__ = ["EdgeSolve", "Evaluations", "Gradient", "ahead", "polish", "search_edge"]
@@ -215,11 +215,6 @@ def _polish_forked(x0: np.ndarray) -> tuple[Evaluations, int]:
     return _FORKED.polish(x0)
 
 
-def _run_ahead(parent: int, initializer: Callable[[], None] | None, task: Callable[[], object]):
-    forked_init(parent, initializer)
-    task()
-
-
 def ahead(task: Callable[[], object], initializer: Callable[[], None] | None = None
           ) -> Callable[[Callable[[], bool]], None]:
     """Start ``task()`` in a process forked now, for what it leaves behind, and return
@@ -231,10 +226,7 @@ def ahead(task: Callable[[], object], initializer: Callable[[], None] | None = N
     this process may have no children (a daemon), nothing runs."""
     if not can_fork():
         return lambda stop=None: None
-    child = multiprocessing.get_context("fork").Process(
-        target=_run_ahead, args=(os.getpid(), initializer, task), daemon=True)
-    with forking():
-        child.start()
+    child = start(task, initializer=initializer)
 
     def wait(stop: Callable[[], bool] = lambda: False) -> None:
         while child.is_alive() and not stop():

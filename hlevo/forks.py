@@ -2,8 +2,9 @@
 solving processes, the process that compiles ahead, the figures drawn beside a report).
 
 A child is forked with this process's data as it is: nothing is pickled. Around the fork
-(:func:`forking`) what is buffered on stdout and stderr is written first (the child would
-write it again) and Ctrl-C is held back; the child first runs :func:`forked_init`, from
+(:func:`forking`; :func:`start` forks a task) what is buffered on stdout and stderr is
+written first (the child would write it again) and Ctrl-C is held back; the child first
+runs :func:`forked_init`, from
 which on Ctrl-C is its parent's to answer, and it ends with its parent. Where the system
 cannot fork, or this process may have no children (a daemon, such as a
 ``multiprocessing.Pool`` worker), :func:`can_fork` says so, and the callers do the work
@@ -21,7 +22,7 @@ import sys
 import warnings
 from collections.abc import Callable
 
-__all__ = ["can_fork", "forked_init", "forking"]
+__all__ = ["can_fork", "forked_init", "forking", "start"]
 
 #: Linux's prctl option that signals a process when its parent ends.
 _PR_SET_PDEATHSIG = 1
@@ -65,3 +66,20 @@ def forked_init(parent: int, initializer: Callable[[], None] | None = None) -> N
         os._exit(1)
     if initializer is not None:
         initializer()
+
+
+def start(task: Callable[..., object], *args, initializer: Callable[[], None] | None = None,
+          name: str | None = None) -> multiprocessing.Process:
+    """A daemon child forked now that runs :func:`forked_init` (with ``initializer``) and
+    then ``task(*args)``; the caller joins it (or ends it)."""
+    child = multiprocessing.get_context("fork").Process(
+        target=_run, args=(os.getpid(), initializer, task, args), name=name, daemon=True)
+    with forking():
+        child.start()
+    return child
+
+
+def _run(parent: int, initializer: Callable[[], None] | None, task: Callable[..., object],
+         args: tuple) -> None:
+    forked_init(parent, initializer)
+    task(*args)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import io
-import multiprocessing
 import os
 import traceback
 from collections.abc import Callable
@@ -19,7 +18,7 @@ from matplotlib.colors import BoundaryNorm, Normalize  # noqa: E402
 from matplotlib.text import Text  # noqa: E402
 
 from .config import Experiment  # noqa: E402
-from .forks import can_fork, forked_init, forking  # noqa: E402
+from .forks import can_fork, start  # noqa: E402
 from .quantities import DISPLAY, DOMINANCE_TOL, display_value  # noqa: E402
 from .store import write_atomic  # noqa: E402
 
@@ -98,15 +97,10 @@ class Drawing:
         if not can_fork():
             self._here.append((folder, name, make))
             return
-        child = multiprocessing.get_context("fork").Process(
-            target=self._draw, args=(os.getpid(), folder, name, make), name=name, daemon=True)
-        with forking():
-            child.start()
-        self._children.append(child)
+        self._children.append(start(self._draw, folder, name, make, name=name))
 
     @staticmethod
-    def _draw(parent, folder, name, make):
-        forked_init(parent)
+    def _draw(folder, name, make):
         os.nice(5)  # below this process, which goes on with what the figures do not need
         save(make(), folder, name)
 
