@@ -2,11 +2,14 @@
 study, reproduce.
 
 Exit codes: 0 done; 1 a bug of hlevo (traceback printed) or failed runs of a sweep or study;
-2 a user error (one line); 3 ``hlevo run`` found no feasible design; 130 interrupted.
+2 a user error (one line); 3 ``hlevo run`` found no feasible design; 130 interrupted; 141
+the output's reader stopped reading (``| head``).
 """
 
 import argparse
 import json
+import math
+import os
 import shlex
 import sys
 import traceback
@@ -26,6 +29,7 @@ from .schema import ConfigError, UserError
 from .store import RUN_FILES, make_folder, write_atomic
 
 NO_FEASIBLE_DESIGN = 3  # the exit code of hlevo run when no evaluated design is feasible
+BROKEN_PIPE = 141  # the output's reader stopped reading, as a shell says it (128 + SIGPIPE)
 RUN_FIGURES = ("pareto", "hypervolume")  # the explorer's; the report draws the others
 
 
@@ -63,18 +67,35 @@ def _overrides(args) -> dict:
                   if getattr(args, key, None) is not None}  # hlevo run's shorthands
 
 
+def _own_folder(args) -> None:
+    """A what-if (``--set``, ``--seed``, ``--generations``) of a command that writes a run
+    folder must be given one (``--out`` or ``--set output=...``): the experiment's own
+    ``output`` holds its own run, the what-if's base, which it would replace."""
+    overrides = dict(args.exp.overrides)
+    if "out" in args and args.out is None and overrides and "output" not in overrides:
+        raise ConfigError(args.experiment, "--out", "a run with --set, --seed or --generations "
+                          "is a what-if: give it a folder of its own with --out DIR (the "
+                          "default folder is the experiment's own run's, which it would replace)")
+
+
 def _cmd_evaluate(args) -> int | None:
     exp = args.exp
     sim = simulate(exp, constant_per_zone(exp.route, args.accel_g), args.np, args.ns)
     m = sim.metrics
-    if args.json:
-        print(json.dumps({"metrics": m, "violations": sim.violations}, indent=2))
+    if args.json:  # what the experiment does not model (NaN) is null
+        print(json.dumps({"metrics": {k: None if isinstance(v, float) and math.isnan(v) else v
+                                      for k, v in m.items()},
+                          "violations": sim.violations}, indent=2))
         return None
     zones = ", ".join(f"{z.name} {a:g} g" for z, a in zip(exp.route.propelled_zones, args.accel_g))
     print(f"{exp.route.name} ({exp.route.length_km:g} km, {exp.route.t_max_label}), "
           f"Ns x Np = {m['n_series']} x {m['n_parallel']}, {zones}")
-    for key, d in DISPLAY.items():
-        print(f"  {d.label:<28}{format_value(exp, key, m[key]):>14} {d.unit}")
+    shown = [(k, d) for k, d in DISPLAY.items() if not math.isnan(m[k])]
+    width = max(len(d.label) for _, d in shown) + 2
+    for key, d in shown:
+        print(f"  {d.label:<{width}}{format_value(exp, key, m[key]):>12} {d.unit}".rstrip())
+    if unmodelled := [d.label for k, d in DISPLAY.items() if math.isnan(m[k])]:
+        print(f"  not modelled by this experiment: {'; '.join(unmodelled)}")
     bad = ", ".join(f"{CONSTRAINTS[k].label} by {CONSTRAINTS[k].format(v)}"
                     for k, v in sim.violations.items() if v > 0)
     print("feasible: yes" if m["feasible"] else f"feasible: no ({bad})")
@@ -222,7 +243,8 @@ _COMMANDS = {
         "--json": dict(**_FLAG, help="print metrics as JSON")}),
     "run": (_cmd_run, "NSGA-II and the edge stage: the front of pack size vs ||a||_2", _RUN, {
         "--resume": dict(**_FLAG, help="continue an interrupted run"),
-        "--force": dict(**_FLAG, help="replace the run in the folder (its files are removed)"),
+        "--force": dict(**_FLAG, help="replace an interrupted run in the folder instead of "
+                         "resuming it (a finished one is replaced without it)"),
         "--seed": dict(type=int, metavar="N", help="--set search.seed=N"),
         "--generations": dict(type=int, metavar="N", help="--set search.generations=N"),
         "--no-report": dict(**_FLAG, help="skip the design-review report")}),
@@ -283,11 +305,15 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if hasattr(args, "experiment"):
             args.exp = load_experiment(args.experiment, _overrides(args))
+            _own_folder(args)
             sys.stderr.writelines(f"hlevo: warning: {line}\n" for line in args.exp.warnings)
         return args.func(args) or 0  # a command returns None when done
     except UserError as exc:  # ConfigError included
         print(f"hlevo: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the output's reader stopped reading (| head): not a bug
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # nor at exit
+        return BROKEN_PIPE
     except KeyboardInterrupt as exc:  # (what was done before it, where it says so)
         print(f"hlevo: interrupted{f': {exc}' if str(exc) else ''}", file=sys.stderr)
         return 130

@@ -13,7 +13,7 @@ from . import html, plots
 from .dominance import front_indices
 from .quantities import DOMINANCE_TOL
 from .runs import load_run
-from .schema import ConfigError
+from .schema import ConfigError, UserError
 from .store import write_atomic, write_frame_csv
 from .study import median_run
 
@@ -160,6 +160,9 @@ def compare_runs(paths: list[str | Path], out: str | Path, marks: dict | None = 
     overlaid in a browser, :func:`hlevo.html.compare_page`) into ``out``; ``marks`` are
     vertical lines on the figure (see :func:`hlevo.plots.compare_figure`).
     """
+    if len({str(p) for p in paths}) < 2:
+        raise UserError(f"compare: {', '.join(map(str, paths))}: give two or more run (or "
+                        "study) folders to compare")
     runs = {str(p): load_front(p) for p in paths}
     first = next(iter(runs.values()))
     objectives = first.info["objectives"]

@@ -555,6 +555,10 @@ class Experiment(FromDict):
             except (KeyError, IndexError, ValueError) as exc:
                 err(key, f"{template!r} is not a folder template ({exc}); '{{name}}' is the "
                     "only placeholder")
+        if self.pack.n_series is None and self.pack.v_pack_target_V < self.cell.v_max_V:
+            err("pack.v_pack_target_V", f"{self.pack.v_pack_target_V:g} V is below one cell's "
+                f"v_max_V ({self.cell.v_max_V:g} V): give the pack's voltage in V (the paper's "
+                "1500), or set pack.n_series")
         names = [z.name for z in self.route.propelled_zones]
         for field_, least, what in (("knots", 1, "at least 1 knot"),
                                     ("edge_knots", 1, "at least 1 knot"),
@@ -731,7 +735,9 @@ def load_experiment(path: str | Path, overrides=None) -> Experiment:
             except ConfigError as exc:
                 if exc.key or exc.file != str(path.parent / ref):
                     raise  # a mistake inside the part's file: that file and key
-                raise ConfigError(path, key, f"{ref}: {exc.reason}") from None
+                where = (f" (looked for {(path.parent / ref).resolve()}: a path is relative to "
+                         "the experiment file's folder)" if exc.reason == "file not found" else "")
+                raise ConfigError(path, key, f"{ref}: {exc.reason}{where}") from None
         elif isinstance(ref, dict):
             data[key] = build(cls, ref, path, key)
         elif key in data:

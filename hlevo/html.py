@@ -358,7 +358,8 @@ def energy_breakdown(experiment: Experiment, sim: Simulation) -> list[tuple[str,
 
     Every row is a sum over the kernel's steps in its own discrete form (docs/model.md):
     the traction energy ``sum P dt`` over the propelled steps splits into the work that
-    accelerates the capsule ``sum m a v dt`` and the work against drag
+    accelerates the capsule ``sum m a v dt`` (``v`` the step's end speed, as the model's
+    power has it: ``sum m dv^2 / 2`` more than the kinetic energy) and the work against drag
     ``sum F_drag(v) v dt``; the pack delivers ``sum P / eta dt`` at its terminals, the rest
     being the motor and inverter's losses; the cells' resistive loss is ``sum Ns Np I^2 R
     dt`` (the new cell, whole trip); braking from ``v_q`` takes the kinetic energy
@@ -393,7 +394,9 @@ def energy_breakdown(experiment: Experiment, sim: Simulation) -> list[tuple[str,
         ("drive", "drawn from the pack (at its terminals)", drawn),
         ("drive", "· of it, motor + inverter losses", drawn - traction),
         ("drive", "· of it, traction work against drag", against_drag),
-        ("drive", "· of it, traction work accelerating the capsule", traction - against_drag),
+        ("drive", "· of it, traction work accelerating the capsule (the model's m a v at "
+         "each step's end speed: above the kinetic energy by m Δv² / 2 a step)",
+         traction - against_drag),
         ("drive", "kinetic energy at peak speed (m v² / 2)",
          0.5 * mass * m["peak_speed_m_s"] ** 2),
         ("cells", "resistive losses in the cells (I² R, whole trip)",

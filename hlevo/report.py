@@ -441,8 +441,9 @@ def base_text(run: Run, base: Base, weights=None) -> tuple[str, list[str], list[
     table = base_differences(run, base.run, weights)
     how = ("given with `--base`" if base.how == "given" else
            "found: the experiment's default output folder")
+    own = base.run.info.get("overrides") or {}
     head = (f"Base run: `{base.run.path}` ({how}), a finished run of {base.run.experiment.name} "
-            f"with the overrides {_sets(base.run.info.get('overrides') or {})}; this run "
+            + (f"with the overrides {_sets(own)}" if own else "without overrides") + "; this run "
             f"differs from it by {_sets(base.changed)}"
             + (f" and has none of its {', '.join(f'`{k}`' for k in base.dropped)}"
                if base.dropped else "") + ". Each cell: base -> this run (difference).")

@@ -1,6 +1,7 @@
 """The command line: what a designer types, and the one-line errors they get."""
 
 import json
+import shlex
 import shutil
 import subprocess
 import sys
@@ -42,6 +43,50 @@ def test_user_errors_are_one_line_with_exit_code_2(capsys, args, expected):
     assert main(["evaluate", GZ, *args]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and expected in err
+
+
+def test_evaluate_leaves_out_what_the_experiment_does_not_model(capsys):
+    assert main(["evaluate", GZ, "--np", "20", "--accel-g", "0.2,0.05,0.001"]) == 0
+    out = capsys.readouterr().out
+    assert "nan" not in out
+    assert ("not modelled by this experiment: peak cell temperature; peak cell current, end of "
+            "life;") in out
+    assert main(["evaluate", GZ, "--np", "20", "--accel-g", "0.2,0.05,0.001", "--json"]) == 0
+
+    def strict(constant):
+        raise AssertionError(f"{constant} is not JSON")
+    metrics = json.loads(capsys.readouterr().out, parse_constant=strict)["metrics"]
+    assert metrics["peak_cell_temperature_C"] is None and metrics["accel_norm"] > 0
+
+
+def test_output_read_by_head_is_no_traceback():
+    """A reader that stops (``| head -1``) ends hlevo quietly, as a shell says it: 141."""
+    proc = subprocess.run(f"{shlex.quote(sys.executable)} -m hlevo.cli evaluate {GZ} --np 20 "
+                          "--accel-g 0.2,0.05,0.001 | head -1; exit ${PIPESTATUS[0]}",
+                          shell=True, executable="/bin/bash", capture_output=True, text=True)
+    assert proc.stdout.startswith("Geneva-Zurich") and proc.stdout.count("\n") == 1
+    assert proc.returncode == 141 and proc.stderr == ""
+
+
+def test_a_what_if_needs_a_folder_of_its_own(tmp_path, capsys, monkeypatch):
+    """--set, --seed or --generations without --out would replace the experiment's own run
+    (its base): refused, nothing written; --set output=... gives the folder too."""
+    monkeypatch.chdir(tmp_path)
+    for argv in (["--set", "pack.n_parallel_max=80"], ["--generations", "20"], ["--seed", "2"]):
+        assert main(["run", GZ, "--quiet", *argv]) == 2
+        err = capsys.readouterr().err
+        assert err == (f"hlevo: error: {GZ}: --out: a run with --set, --seed or --generations is "
+                       "a what-if: give it a folder of its own with --out DIR (the default "
+                       "folder is the experiment's own run's, which it would replace)\n")
+    assert main(["baseline", GZ, "--quiet", "--set", "search.seed=2"]) == 2
+    assert "--out: a run with --set" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_compare_needs_two_runs(tiny, capsys):
+    assert main(["compare", str(tiny)]) == 2
+    assert capsys.readouterr().err == (f"hlevo: error: compare: {tiny}: give two or more run "
+                                       "(or study) folders to compare\n")
 
 
 def test_console_script_reports_config_errors_without_traceback(tmp_path):
@@ -111,7 +156,7 @@ def test_a_what_if_names_its_overrides_and_differs_from_its_base(tiny, capsys):
     assert report.splitlines()[0] == f"# Design review: geneva_zurich ({sets})"
     assert "What-if: the experiment `" in report and "`--set pack.n_parallel_max=80`" in report
     assert ("Base run: `runs/geneva_zurich` (found: the experiment's default output folder), "
-            "a finished run of geneva_zurich with the overrides none; this run differs from it "
+            "a finished run of geneva_zurich without overrides; this run differs from it "
             "by `--set search.population_size=16`") in report
     ours = {p.name: run.front.loc[p.row] for p in pick_designs(run.front)}
     theirs = {p.name: base.front.loc[p.row] for p in pick_designs(base.front)}

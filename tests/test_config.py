@@ -122,6 +122,14 @@ def test_error_in_a_referenced_file_names_that_file(tmp_path):
 def test_missing_file_and_bad_yaml(tmp_path):
     with pytest.raises(ConfigError, match="nope.yaml: file not found"):
         hlevo.load_experiment(tmp_path / "nope.yaml")
+    moved = tmp_path / "moved.yaml"  # an experiment copied away from its problem files
+    moved.write_text((ROOT / "experiments" / "geneva_zurich.yaml").read_text())
+    with pytest.raises(ConfigError) as info:
+        hlevo.load_experiment(moved)
+    looked = (tmp_path / "../problems/routes/geneva_zurich_226km.yaml").resolve()
+    assert str(info.value) == (f"{moved}: route: ../problems/routes/geneva_zurich_226km.yaml: "
+                               f"file not found (looked for {looked}: a path is relative to the "
+                               "experiment file's folder)")
     bad = tmp_path / "bad.yaml"
     bad.write_text("name: [unclosed\n")
     with pytest.raises(ConfigError, match="bad.yaml: line 2: not valid YAML"):
@@ -222,6 +230,8 @@ def test_overrides_replace_values_before_validation(gz):
     ({"route.zones.0.a_max_g": 9}, "with --set: route.zones[0].a_max_g: 9 is outside"),
     ({"route.zones.9.a_max_g": 0.1}, "--set: route.zones.9: no item 9 in a list of 4"),
     ({"name.first": 1}, "--set: name: holds 'geneva_zurich', not keys to set"),
+    ({"pack.v_pack_target_V": 1.5}, "with --set: pack.v_pack_target_V: 1.5 V is below one "
+     "cell's v_max_V (4.2 V): give the pack's voltage in V"),
 ])
 def test_a_wrong_override_is_a_one_line_error_naming_its_key(gz, overrides, expected):
     with pytest.raises(ConfigError) as info:

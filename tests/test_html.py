@@ -59,6 +59,13 @@ def test_the_energy_breakdown_adds_up_to_the_energy_metric(tiny):
                   / (exp.capsule.passengers * exp.route.length_km))
     assert per_pax_km == pytest.approx(sim.metrics["energy_Wh_per_pax_km"], rel=1e-9)
     assert all(kwh >= 0 for kwh in value.values())
+    # the work accelerating the capsule is the kinetic energy at braking's start, plus the
+    # m dv^2 / 2 a step of the model's power at the step's end speed (as its label says)
+    accelerating = next(kwh for what, kwh in value.items() if "accelerating" in what)
+    dv = np.diff(sim.profile["speed_m_s"].to_numpy())[:exp.route.n_propelled]
+    extra = sim.metrics["mass_kg"] * np.sum(dv**2) / 2 / 3.6e6
+    assert accelerating == pytest.approx(value["kinetic energy when braking starts"] + extra,
+                                         rel=1e-9)
 
 
 def test_profiles_are_decimated_keeping_the_ends(gz, tiny):
