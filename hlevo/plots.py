@@ -282,7 +282,8 @@ def pareto_figure(experiment: Experiment, evaluations: pd.DataFrame, front: pd.D
         x, y = _draw_front(fig, ax, experiment, front, picks)
         ax.set_title(title or f"{experiment.route.name} ({experiment.route.length_km:g} km): "
                      "Pareto front")
-        ax.legend(loc="lower right")
+        # under the axes: inside, it would hide dominated designs or the front's end
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, frameon=False)
         _label_picks(ax, experiment, front, picks, x, y)
     return fig
 
