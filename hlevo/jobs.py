@@ -246,7 +246,8 @@ def run_baseline(experiment: Experiment, out=None, *, method: str = "weighted-su
                     if future.status != "finished":  # the run itself solves it again
                         say(f"a solve failed on its worker ({future.exception()})")
         else:
-            say(f"serially: {len(todo)} independent solves to go, fewer than {SERIAL_BELOW}"
+            say(f"serially: {len(todo)} independent solve{'s' * (len(todo) > 1)} to go, fewer "
+                f"than {SERIAL_BELOW}"
                 if todo else "serially: every independent solve is stored")
     if eps:
         return baseline.run_epsilon(experiment, folder, n_parallel=n_parallel,
