@@ -307,7 +307,9 @@ def main(argv: list[str] | None = None) -> int:
             args.exp = load_experiment(args.experiment, _overrides(args))
             _own_folder(args)
             sys.stderr.writelines(f"hlevo: warning: {line}\n" for line in args.exp.warnings)
-        return args.func(args) or 0  # a command returns None when done
+        code = args.func(args) or 0  # a command returns None when done
+        sys.stdout.flush()  # a reader that stopped reading shows here, not at exit
+        return code
     except UserError as exc:  # ConfigError included
         print(f"hlevo: error: {exc}", file=sys.stderr)
         return 2

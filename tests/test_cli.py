@@ -1,7 +1,7 @@
 """The command line: what a designer types, and the one-line errors they get."""
 
 import json
-import shlex
+import os
 import shutil
 import subprocess
 import sys
@@ -59,13 +59,16 @@ def test_evaluate_leaves_out_what_the_experiment_does_not_model(capsys):
     assert metrics["peak_cell_temperature_C"] is None and metrics["accel_norm"] > 0
 
 
-def test_output_read_by_head_is_no_traceback():
-    """A reader that stops (``| head -1``) ends hlevo quietly, as a shell says it: 141."""
-    proc = subprocess.run(f"{shlex.quote(sys.executable)} -m hlevo.cli evaluate {GZ} --np 20 "
-                          "--accel-g 0.2,0.05,0.001 | head -1; exit ${PIPESTATUS[0]}",
-                          shell=True, executable="/bin/bash", capture_output=True, text=True)
-    assert proc.stdout.startswith("Geneva-Zurich") and proc.stdout.count("\n") == 1
-    assert proc.returncode == 141 and proc.stderr == ""
+def test_a_reader_that_stops_reading_is_no_traceback(capsys, monkeypatch):
+    """Output into a pipe whose reader has gone (``| head``) ends hlevo quietly, with the
+    code a shell gives it (141), not as a bug."""
+    read, write = os.pipe()
+    os.close(read)
+    with os.fdopen(write, "w", buffering=1) as out:
+        monkeypatch.setattr(sys, "stdout", out)
+        assert main(["evaluate", GZ, "--np", "20", "--accel-g", "0.2,0.05,0.001"]) == 141
+        monkeypatch.undo()
+    assert capsys.readouterr().err == ""
 
 
 def test_a_what_if_needs_a_folder_of_its_own(tmp_path, capsys, monkeypatch):
