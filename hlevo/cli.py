@@ -90,12 +90,14 @@ def _cmd_evaluate(args) -> int | None:
     zones = ", ".join(f"{z.name} {a:g} g" for z, a in zip(exp.route.propelled_zones, args.accel_g))
     print(f"{exp.route.name} ({exp.route.length_km:g} km, {exp.route.t_max_label}), "
           f"Ns x Np = {m['n_series']} x {m['n_parallel']}, {zones}")
-    shown = [(k, d) for k, d in DISPLAY.items() if not math.isnan(m[k])]
-    width = max(len(d.label) for _, d in shown) + 2
-    for key, d in shown:
+    unmodelled = {k for k in DISPLAY if math.isnan(m[k])}
+    shown = {k: d for k, d in DISPLAY.items() if k not in unmodelled}
+    width = max(len(d.label) for d in shown.values()) + 2
+    for key, d in shown.items():
         print(f"  {d.label:<{width}}{format_value(exp, key, m[key]):>12} {d.unit}".rstrip())
-    if unmodelled := [d.label for k, d in DISPLAY.items() if math.isnan(m[k])]:
-        print(f"  not modelled by this experiment: {'; '.join(unmodelled)}")
+    if unmodelled:
+        print("  not modelled by this experiment: "
+              + "; ".join(d.label for k, d in DISPLAY.items() if k in unmodelled))
     bad = ", ".join(f"{CONSTRAINTS[k].label} by {CONSTRAINTS[k].format(v)}"
                     for k, v in sim.violations.items() if v > 0)
     print("feasible: yes" if m["feasible"] else f"feasible: no ({bad})")

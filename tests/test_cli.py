@@ -1,5 +1,6 @@
 """The command line: what a designer types, and the one-line errors they get."""
 
+import argparse
 import json
 import os
 import shutil
@@ -10,7 +11,8 @@ import numpy as np
 import pytest
 from conftest import EXPERIMENTS
 
-from hlevo.cli import main
+from hlevo.cli import _overrides, _own_folder, main
+from hlevo.config import load_experiment
 
 GZ = str(EXPERIMENTS["geneva_zurich"])
 
@@ -84,6 +86,10 @@ def test_a_what_if_needs_a_folder_of_its_own(tmp_path, capsys, monkeypatch):
     assert main(["baseline", GZ, "--quiet", "--set", "search.seed=2"]) == 2
     assert "--out: a run with --set" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
+    for folder in ({"out": "runs/np80"}, {"out": None, "set": ["output=runs/np80"]}):
+        args = argparse.Namespace(experiment=GZ, **folder)
+        args.exp = load_experiment(GZ, {"pack.n_parallel_max": 80, **_overrides(args)})
+        _own_folder(args)  # a folder of its own: no error
 
 
 def test_compare_needs_two_runs(tiny, capsys):
