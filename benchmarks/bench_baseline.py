@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 import hlevo
-from hlevo.baseline import WeightedSumNLP
+from hlevo.references.gradient import WeightedSumNLP
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -8,7 +8,7 @@ folder) that calls what a first ``hlevo run`` compiles: a population of NSGA-II'
 (one block, on the calling thread) and one of their gradients (the tangent kernel), and one
 design's profile, one after the other. It prints the seconds of each kernel's compilation
 (its callees included) and their sum. A first ``hlevo run`` compiles the tangent kernel in
-a process of its own while it compiles the batch kernel (``hlevo.edge.ahead``), so the
+a process of its own while it compiles the batch kernel (``hlevo.search.edge.ahead``), so the
 difference of a cold and a warm run (``bench_explore.py``, which moves by a second from
 run to run) is about the batch kernel's alone.
 """
@@ -40,7 +40,7 @@ class Count(event.Listener):
 event.register("numba:compile", Count())
 import numpy as np
 import hlevo
-from hlevo.explore import CapsuleProblem
+from hlevo.search.explorer import CapsuleProblem
 
 exp = hlevo.load_experiment(EXPERIMENT)
 problem = CapsuleProblem(exp)

@@ -24,11 +24,12 @@ import argparse
 
 import numpy as np
 import pandas as pd
+from hlevo.runs.folder import load_run
+from hlevo.runs.study import load_study
 
-from hlevo.dominance import pick_designs
-from hlevo.quantities import CONSTRAINTS
-from hlevo.runs import load_run
-from hlevo.study import load_study, small_end_table
+from hlevo.problem.quantities import CONSTRAINTS
+from hlevo.search.dominance import pick_designs
+from hlevo.studies.study import small_end_table
 
 
 def _smallest(frame: pd.DataFrame) -> tuple[int, float]:
@@ -94,7 +95,7 @@ def summary(name: str, t: pd.DataFrame) -> str:
 
 def below(experiment: str, reference: str, cpu_s: float, fixed: bool) -> None:
     import hlevo
-    from hlevo.baseline import EPSILON_W, WARM_START, WeightedSumNLP
+    from hlevo.references.gradient import EPSILON_W, WARM_START, WeightedSumNLP
 
     exp, ref = hlevo.load_experiment(experiment), load_run(reference)
     n = int(ref.front.n_parallel.min()) - 1

@@ -10,9 +10,9 @@ family, at the middle of the pack's bounds; the first feasible one), best of 20:
    of genes + 1 designs (``CapsuleProblem.edge_evaluations``), all threads;
 2. forward mode, as the edge stage takes them (``CapsuleProblem.edge_gradient``): one
    simulation per thread, each carrying its share of the genes' derivatives
-   (``hlevo.kernel.blend_tangents``), then the objective's and margins' derivatives from
+   (``hlevo.model.kernel.blend_tangents``), then the objective's and margins' derivatives from
    the results' (central differences of the metrics' algebra);
-3. the tangent pass of 2 alone (``hlevo.model._blend_tangents``);
+3. the tangent pass of 2 alone (``hlevo.model.forward._blend_tangents``);
 4. the design alone (one design in one kernel call, with the Python around the call, as
    the edge stage evaluates a line-search point);
 5. the design, then its gradient, as a line search's accepted point is evaluated and
@@ -27,8 +27,8 @@ from pathlib import Path
 import numpy as np
 
 import hlevo
-from hlevo import model
-from hlevo.explore import STEP, CapsuleProblem, ProfileSampling
+from hlevo.model import forward as model
+from hlevo.search.explorer import STEP, CapsuleProblem, ProfileSampling
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -17,9 +17,8 @@ import sys
 from pathlib import Path
 
 import pandas as pd
-
-from hlevo.runs import load_run
-from hlevo.study import load_study
+from hlevo.runs.folder import load_run
+from hlevo.runs.study import load_study
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from test_regression import EPSILON  # noqa: E402

@@ -15,11 +15,11 @@ from pathlib import Path
 
 import numba
 import numpy as np
+from hlevo.model.forward import kernel_params
+from hlevo.model.spaces import ArcSpace
 
 import hlevo
-from hlevo import kernel
-from hlevo.model import kernel_params
-from hlevo.profile import ArcSpace
+from hlevo.model import kernel
 
 sys.path.insert(0, str(Path(__file__).parent))
 from numpy_model import simulate_population  # noqa: E402

@@ -14,10 +14,11 @@ import dataclasses
 import tempfile
 from pathlib import Path
 
+from hlevo.model.forward import current_limited_accel, evaluate
+from hlevo.model.spaces import ArcSpace
+from hlevo.runs.explorer import run_explorer
+
 import hlevo
-from hlevo.explore import run_explorer
-from hlevo.model import current_limited_accel, evaluate
-from hlevo.profile import ArcSpace
 
 ROOT = Path(__file__).resolve().parents[1]
 

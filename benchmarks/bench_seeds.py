@@ -13,11 +13,11 @@ import time
 from pathlib import Path
 
 import numpy as np
+from hlevo.runs.explorer import run_explorer
 
 import hlevo
-from hlevo import store
-from hlevo.dominance import pick_designs
-from hlevo.explore import run_explorer
+from hlevo.runs import store
+from hlevo.search.dominance import pick_designs
 
 ROOT = Path(__file__).resolve().parents[1]
 

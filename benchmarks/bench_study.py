@@ -29,9 +29,9 @@ import pandas as pd
 import yaml
 
 import hlevo
-from hlevo.jobs import run_point
-from hlevo.study import run_study
-from hlevo.sweep import grid, load_sweep, run_sweep
+from hlevo.studies.jobs import run_point
+from hlevo.studies.study import run_study
+from hlevo.studies.sweep import grid, load_sweep, run_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 

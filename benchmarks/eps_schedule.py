@@ -3,7 +3,7 @@
     python benchmarks/eps_schedule.py RUN [--workers 1,2,16]
 
 RUN is a finished ``hlevo baseline --method epsilon`` folder; its ``solves.csv`` has every
-solve's start and seconds. The task graph (``hlevo.baseline.solve_plan``) has three parts:
+solve's start and seconds. The task graph (``hlevo.runs.gradient.solve_plan``) has three parts:
 
 1. the search for the grid's smallest pack (starts ``min cells``), serial, before the rest;
 2. the independent solves (the constant starts and the starts from ``--start-from``'s

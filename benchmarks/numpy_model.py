@@ -6,11 +6,11 @@ agree before timing them. Same equations as hlevo.kernel (docs/model.md).
 
 import numpy as np
 
-from hlevo import kernel
+from hlevo.model import kernel
 
 
 def simulate_population(accel, n_cells, mass, p: kernel.Params):
-    """Return (raw, violations) arrays shaped like hlevo.kernel.batch's outputs."""
+    """Return (raw, violations) arrays shaped like hlevo.model.kernel.batch's outputs."""
     n, n_prop = accel.shape
     v_prev = np.zeros(n)
     soc = np.full(n, p.soc_start)

@@ -8,7 +8,7 @@ For each experiment (default: Geneva-Zurich, its own budget), after a short warm
 generations and the edge stage) with the batch kernel wrapped in a wall-clock timer: the one
 pass that decodes the genes into per-step accelerations and simulates the designs on the
 kernel's threads; and the edge stage's gradients, each one pass of the tangent kernel on its
-threads (``hlevo.model._blend_tangents``); the kernel's time in NSGA-II's generations and in
+threads (``hlevo.model.forward._blend_tangents``); the kernel's time in NSGA-II's generations and in
 the edge stage apart. The edge stage's solves and sampled designs in the processes it forks
 are timed there, and a process's share of their sum counts (they run side by side, one a
 core), as a kernel call in the run's own process counts its wall time on the threads it has.
@@ -18,7 +18,7 @@ overstate their share, not the kernel's.
 
 With ``--numpy``, then the same budget the way a user would write it without hlevo's kernel:
 pymoo's own NSGA2 (pymoo's objects; SBX, PM, no duplicates) on a pymoo problem that decodes
-spline genes in NumPy (:class:`hlevo.profile.SplineSpace`) and simulates the population with
+spline genes in NumPy (:class:`hlevo.model.spaces.SplineSpace`) and simulates the population with
 the NumPy model (``numpy_model.py``, checked against the kernel in ``bench_kernel.py``); its
 wall time end to end against hlevo's loop, and both fronts' hypervolumes in one box.
 """
@@ -33,6 +33,9 @@ import time
 from pathlib import Path
 
 import numpy as np
+from hlevo.model.forward import kernel_params
+from hlevo.model.spaces import SplineSpace
+from hlevo.runs.explorer import run_explorer
 from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.core.problem import Problem
 from pymoo.operators.crossover.sbx import SBX
@@ -40,12 +43,13 @@ from pymoo.operators.mutation.pm import PM
 from pymoo.optimize import minimize
 
 import hlevo
-from hlevo import edge, explore, kernel, model
-from hlevo.dominance import front_indices
-from hlevo.explore import ProfileSampling, WholeNp, run_explorer
-from hlevo.model import kernel_params
-from hlevo.profile import SplineSpace
-from hlevo.quantities import constraint_matrix
+from hlevo.model import forward as model
+from hlevo.model import kernel
+from hlevo.problem.quantities import constraint_matrix
+from hlevo.search import edge
+from hlevo.search import explorer as explore
+from hlevo.search.dominance import front_indices
+from hlevo.search.explorer import ProfileSampling, WholeNp
 
 sys.path.insert(0, str(Path(__file__).parent))
 from numpy_model import simulate_population  # noqa: E402

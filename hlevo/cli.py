@@ -19,14 +19,14 @@ import pandas as pd
 import yaml
 
 from .api import run as run_explorer
-from .config import load_experiment
-from .model import simulate
-from .profile import constant_per_zone
+from .model.forward import simulate
+from .model.spaces import constant_per_zone
+from .problem.config import load_experiment
+from .problem.quantities import CONSTRAINTS, DISPLAY, format_value
+from .problem.schema import ConfigError, UserError
 from .progress import ProgressPrinter, SolvePrinter
-from .quantities import CONSTRAINTS, DISPLAY, format_value
-from .runs import load_run
-from .schema import ConfigError, UserError
-from .store import RUN_FILES, make_folder, write_atomic
+from .runs.folder import load_run
+from .runs.store import RUN_FILES, make_folder, write_atomic
 
 NO_FEASIBLE_DESIGN = 3  # the exit code of hlevo run when no evaluated design is feasible
 BROKEN_PIPE = 141  # the output's reader stopped reading, as a shell says it (128 + SIGPIPE)
@@ -139,7 +139,7 @@ def _print_picks(report: Path) -> None:
 
 
 def _cmd_report(args) -> int | None:
-    from .report import write_report
+    from .review.report import write_report
     diagnosis = load_run(args.run).diagnosis
     if diagnosis is not None:  # nothing to report on: say why instead
         print(diagnosis.text(), end="")
@@ -165,7 +165,7 @@ def _cmd_export(args) -> int | None:
 
 
 def _cmd_baseline(args) -> int | None:
-    from .jobs import run_baseline
+    from .studies.jobs import run_baseline
     exp, eps = args.exp, args.method == "epsilon"
     for option, value in ({"--profile": args.profile} if eps else
                           {"--np": args.np, "--start-from": args.start_from}).items():
@@ -194,7 +194,7 @@ def _cmd_baseline(args) -> int | None:
 
 
 def _cmd_compare(args) -> int | None:
-    from .compare import compare_runs
+    from .review.compare import compare_runs
     compare_runs(args.runs, args.out)
     out = Path(args.out)
     print((out / "compare.md").read_text(encoding="utf-8"), end="")  # table, coverage, conclusion
@@ -202,7 +202,7 @@ def _cmd_compare(args) -> int | None:
 
 
 def _cmd_sweep(args) -> int | None:
-    from .sweep import run_sweep
+    from .studies.sweep import run_sweep
     table = run_sweep(args.sweep, args.out, args.jobs, args.on_progress, scheduler=args.scheduler)
     view = table[[*table.columns[:table.columns.get_loc("run")], "n_cells", "n_parallel"]].copy()
     view["T_avg_min"] = table["travel_time_avg_s"] / 60
@@ -210,7 +210,7 @@ def _cmd_sweep(args) -> int | None:
 
 
 def _cmd_study(args) -> int | None:
-    from .study import run_study
+    from .studies.study import run_study
     study = run_study(args.exp, args.seeds, args.out, reference=args.reference,
                       scheduler=args.scheduler, jobs=args.jobs, on_progress=args.on_progress)
     print((study.path / "study.md").read_text(encoding="utf-8"), end="")
@@ -219,7 +219,7 @@ def _cmd_study(args) -> int | None:
 
 
 def _cmd_reproduce(args) -> int | None:
-    from .reproduce import reproduce
+    from .studies.reproduce import reproduce
     table = reproduce(args.exp, args.out, args.figures, docs=args.docs,
                       say=lambda text: print(text, file=sys.stderr, flush=True),
                       on_solve=args.on_solve, on_progress=args.on_progress)
@@ -322,7 +322,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"hlevo: interrupted{f': {exc}' if str(exc) else ''}", file=sys.stderr)
         return 130
     except Exception as exc:  # a bug: its traceback, then one line saying so
-        from .jobs import TasksFailed  # (failed runs of a batch: the message names each error)
+        from .studies.jobs import (
+            TasksFailed,  # (failed runs of a batch: the message names each error)
+        )
         if not isinstance(exc, TasksFailed):
             traceback.print_exception(exc)
         print(f"hlevo: error: {exc}" if isinstance(exc, TasksFailed) else f"hlevo: internal "

@@ -37,8 +37,9 @@ def small(exp, population=24, generations=8, seed=3, **search):
 @pytest.fixture(scope="session")
 def tiny(gz, tmp_path_factory):
     """A tiny explorer run of Geneva-Zurich with its report."""
-    from hlevo.explore import run_explorer
-    from hlevo.report import write_report
+    from hlevo.runs.explorer import run_explorer
+
+    from hlevo.review.report import write_report
 
     path = tmp_path_factory.mktemp("report") / "run"
     run_explorer(small(gz, population=40, generations=10), path)
@@ -49,7 +50,7 @@ def tiny(gz, tmp_path_factory):
 def constant_profiles(exp):
     """Constant-per-zone profiles of a 3-zone route: a 12 x 8 x 3 grid inside the paper's
     bounds (20), one row of per-step accelerations each."""
-    from hlevo.profile import constant_per_zone
+    from hlevo.model.spaces import constant_per_zone
 
     levels = [(a1, a2, a3) for a1 in np.linspace(0.05, 0.9, 12)
               for a2 in np.linspace(0.05, 0.6, 8) for a3 in np.linspace(0, 0.001, 3)]
@@ -59,7 +60,7 @@ def constant_profiles(exp):
 def short_route():
     """A 30 km route in the paper's zone pattern (300 steps: an NLP solve takes about a
     second), T_max 4 min."""
-    return hlevo.config.Route.from_dict(dict(
+    return hlevo.problem.config.Route.from_dict(dict(
         name="short", length_km=30, dx_m=100.0, v_max_km_h=1200.0, t_max_min=4.0,
         tube_air_density_kg_m3=0.0594, gravity_m_s2=9.81,
         zones=[{"name": "M1", "end_km": 2, "a_min_g": 0.05, "a_max_g": 0.9},

@@ -5,11 +5,13 @@ import dataclasses
 import numpy as np
 import pytest
 from conftest import short_route
+from hlevo.model.spaces import SplineSpace
+from hlevo.review.figures import Drawing, run_figures
+from hlevo.runs.gradient import run_baseline
 
 import hlevo
-from hlevo.baseline import WeightedSumNLP, run_baseline
 from hlevo.cli import main
-from hlevo.profile import SplineSpace
+from hlevo.references.gradient import WeightedSumNLP
 
 
 def with_baseline(exp, **kw):
@@ -58,6 +60,8 @@ def test_baseline_run_folder(gz, tmp_path):
         assert sim.metrics["feasible"] == front.feasible[i]
     assert front.n_parallel[1] > front.n_parallel[0]  # a larger w buys a larger pack
     assert run.info["kind"] == "baseline" and run.info["n_solves"] == 2
+    with Drawing() as figures:  # a run folder's figures are the review's, drawn from it
+        run_figures(run, figures)
     assert (tmp_path / "run" / "pareto.png").exists()
     # a baseline folder exports its designs like the explorer's: by pick or by row
     smallest = int(run.picks.loc["smallest", "front_row"])
@@ -110,8 +114,9 @@ def test_a_stopped_baseline_resumes_with_its_finished_solves(short_ws, tmp_path)
 def test_the_epsilon_reference_on_a_local_cluster_is_the_serial_one(gz, tmp_path):
     """The independent solves on two worker processes, the chain of warm starts after
     them: the same front and designs as the serial run, and a rerun solves nothing."""
-    from hlevo.baseline import run_epsilon
-    from hlevo.jobs import run_baseline as run_on_cluster
+    from hlevo.runs.gradient import run_epsilon
+
+    from hlevo.studies.jobs import run_baseline as run_on_cluster
 
     exp = dataclasses.replace(gz, route=short_route())
     serial = run_epsilon(exp, tmp_path / "serial", n_parallel=[20, 30])

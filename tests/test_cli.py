@@ -12,7 +12,7 @@ import pytest
 from conftest import EXPERIMENTS
 
 from hlevo.cli import _overrides, _own_folder, main
-from hlevo.config import load_experiment
+from hlevo.problem.config import load_experiment
 
 GZ = str(EXPERIMENTS["geneva_zurich"])
 
@@ -156,8 +156,8 @@ def test_a_what_if_names_its_overrides_and_differs_from_its_base(tiny, capsys):
     import re
 
     import hlevo
-    from hlevo.dominance import pick_designs
-    from hlevo.report import default_base, load_base
+    from hlevo.review.report import default_base, load_base
+    from hlevo.search.dominance import pick_designs
 
     run, report = hlevo.load_run(tiny), (tiny / "report.md").read_text()
     base = hlevo.load_run(tiny.parent / "runs" / "geneva_zurich")
@@ -192,7 +192,7 @@ def test_a_what_if_names_its_overrides_and_differs_from_its_base(tiny, capsys):
 
 def test_overrides_are_applied_and_recorded(tiny, gz):
     import hlevo
-    from hlevo import store
+    from hlevo.runs import store
 
     run = hlevo.load_run(tiny)
     exp = run.experiment
@@ -228,7 +228,7 @@ def test_a_wrong_override_is_a_one_line_error(tmp_path, capsys, argv, expected):
 
 def test_run_picks_and_designs(tiny):
     import hlevo
-    from hlevo.dominance import pick_designs
+    from hlevo.search.dominance import pick_designs
 
     run = hlevo.load_run(tiny)
     assert repr(run) == f"Run({str(tiny)!r}: nsga2, complete, {len(run.front)} designs)"
@@ -341,8 +341,8 @@ def test_a_user_error_raised_anywhere_is_one_line_with_exit_code_2(capsys, monke
 
 
 def test_failed_runs_of_a_sweep_are_one_line_with_exit_code_1(tmp_path, capsys, monkeypatch):
-    from hlevo import sweep
-    from hlevo.jobs import TasksFailed
+    from hlevo.studies import sweep
+    from hlevo.studies.jobs import TasksFailed
 
     def fail(*args, **kwargs):
         raise TasksFailed("1 of 2 points failed (point_001: KilledWorker: ...); the 1 finished "
@@ -356,9 +356,9 @@ def test_failed_runs_of_a_sweep_are_one_line_with_exit_code_1(tmp_path, capsys, 
 
 
 def test_one_progress_printer_for_generations_edge_solves_and_runs(capsys):
-    from hlevo.explore import Progress
-    from hlevo.jobs import JobProgress
     from hlevo.progress import ProgressPrinter
+    from hlevo.search.explorer import Progress
+    from hlevo.studies.jobs import JobProgress
 
     class EdgeSolve:
         def line(self):
@@ -385,8 +385,8 @@ def test_one_progress_printer_for_generations_edge_solves_and_runs(capsys):
 
 
 def test_the_solve_lines_say_the_time_to_go_where_the_count_is_known(capsys):
-    from hlevo.baseline import Solve
     from hlevo.progress import SolvePrinter
+    from hlevo.references.gradient import Solve
 
     printer = SolvePrinter()
     s = Solve(100.0, 0.6, 2000.0, "Solve_Succeeded", True, 12, -1.0, 0.5, 17.2, None, None)

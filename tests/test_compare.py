@@ -7,12 +7,12 @@ import numpy as np
 import pandas as pd
 import pytest
 from conftest import small
+from hlevo.runs.explorer import run_explorer
+from hlevo.runs.gradient import run_baseline
 from test_baseline import with_baseline
 
-from hlevo.baseline import run_baseline
 from hlevo.cli import main
-from hlevo.compare import compare_runs, conclusion, coverage
-from hlevo.explore import run_explorer
+from hlevo.review.compare import compare_runs, conclusion, coverage
 
 
 def test_coverage():

@@ -160,7 +160,7 @@ def test_ratings_are_optional_and_in_si_inside(tmp_path):
 
 
 def test_every_shipped_experiment_loads():
-    from hlevo.sweep import load_sweep
+    from hlevo.studies.sweep import load_sweep
 
     for path in sorted((ROOT / "experiments").glob("*.yaml")):
         if "factors" in yaml.safe_load(path.read_text()):

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hlevo.dominance import front_indices, pick_designs
+from hlevo.search.dominance import front_indices, pick_designs
 
 
 def synthetic_front(cells, accel, o1, o2, feasible=None):

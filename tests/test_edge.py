@@ -9,14 +9,15 @@ import numpy as np
 import pandas as pd
 import pytest
 from conftest import EXPERIMENTS
+from hlevo.model.forward import single_threaded
+from hlevo.model.spaces import BlendSpace
+from hlevo.runs.folder import ExplorerRun
 from test_explore import small
 
 import hlevo
-from hlevo import explore
-from hlevo.edge import Evaluations, ahead, polish, search_edge
-from hlevo.model import single_threaded
-from hlevo.profile import BlendSpace
-from hlevo.runs import ExplorerRun
+from hlevo.runs import explorer as explorer_runs
+from hlevo.search import explorer as explore
+from hlevo.search.edge import Evaluations, ahead, polish, search_edge
 
 
 @pytest.fixture(scope="module")
@@ -152,7 +153,7 @@ def test_polish_finds_a_feasible_design_from_an_infeasible_start_and_improves_it
 
 
 def test_edge_designs_join_the_front_and_resimulate(gz, tmp_path, monkeypatch):
-    run = explore.run_explorer(small(gz, population=30, generations=10), tmp_path / "run")
+    run = explorer_runs.run_explorer(small(gz, population=30, generations=10), tmp_path / "run")
     edge = run.info["edge"]
     assert edge and {e["phase"] for e in edge} <= {"front", "below"}
     ev = run.evaluations
@@ -179,23 +180,23 @@ def test_edge_designs_join_the_front_and_resimulate(gz, tmp_path, monkeypatch):
 
 
 def test_no_edge_stage_with_edge_packs_zero(gz, tmp_path):
-    run = explore.run_explorer(small(gz, edge_packs=0), tmp_path / "run")
+    run = explorer_runs.run_explorer(small(gz, edge_packs=0), tmp_path / "run")
     assert run.info["edge"] == [] and set(run.evaluations.stage) == {"nsga2"}
 
 
 def test_ctrl_c_in_the_edge_stage_resumes_to_the_same_front(gz, tmp_path):
     exp = small(gz, generations=6)
-    reference = explore.run_explorer(exp, tmp_path / "ref")
+    reference = explorer_runs.run_explorer(exp, tmp_path / "ref")
 
     def ctrl_c_at_the_first_edge_solve(progress):
         if isinstance(progress, explore.EdgeProgress):
             signal.raise_signal(signal.SIGINT)
 
-    stopped = explore.run_explorer(exp, tmp_path / "run",
+    stopped = explorer_runs.run_explorer(exp, tmp_path / "run",
                                    on_progress=ctrl_c_at_the_first_edge_solve)
     assert stopped.info["status"] == "interrupted" and stopped.info["generations_done"] == 6
     assert stopped.info["edge"] is None and set(stopped.evaluations.stage) == {"nsga2"}
-    resumed = explore.run_explorer(exp, tmp_path / "run", resume=True)
+    resumed = explorer_runs.run_explorer(exp, tmp_path / "run", resume=True)
     assert resumed.info["status"] == "complete"
     pd.testing.assert_frame_equal(resumed.front, reference.front)
     assert resumed.info["edge"] == [dict(e, seconds=r["seconds"]) for e, r in

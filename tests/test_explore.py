@@ -8,13 +8,15 @@ import numpy as np
 import pandas as pd
 import pytest
 from conftest import constant_profiles, small
+from hlevo.runs.folder import load_run
 
 import hlevo
-from hlevo import explore, store
 from hlevo.cli import main
-from hlevo.dominance import front_indices
-from hlevo.quantities import constraint_matrix
-from hlevo.runs import load_run
+from hlevo.problem.quantities import constraint_matrix
+from hlevo.runs import store
+from hlevo.runs import explorer as explorer_runs
+from hlevo.search import explorer as explore
+from hlevo.search.dominance import front_indices
 
 
 def test_population_is_evaluated_in_one_kernel_call(gz, monkeypatch):
@@ -51,44 +53,44 @@ def test_population_is_evaluated_in_one_kernel_call(gz, monkeypatch):
 
 
 def test_same_seed_same_front(gz, tmp_path):
-    a = explore.run_explorer(small(gz), tmp_path / "a").front
-    b = explore.run_explorer(small(gz), tmp_path / "b").front
+    a = explorer_runs.run_explorer(small(gz), tmp_path / "a").front
+    b = explorer_runs.run_explorer(small(gz), tmp_path / "b").front
     pd.testing.assert_frame_equal(a, b)
-    c = explore.run_explorer(small(gz, seed=4), tmp_path / "c").front
+    c = explorer_runs.run_explorer(small(gz, seed=4), tmp_path / "c").front
     assert not c.equals(a)
 
 
 def test_interrupted_run_resumes_to_the_uninterrupted_front(gz, tmp_path):
     exp = small(gz, generations=10, checkpoint_every=3)
-    reference = explore.run_explorer(exp, tmp_path / "ref").front
+    reference = explorer_runs.run_explorer(exp, tmp_path / "ref").front
 
     def ctrl_c_at_generation_5(progress):
         if progress.generation == 5:
             signal.raise_signal(signal.SIGINT)
 
-    stopped = explore.run_explorer(exp, tmp_path / "run", on_progress=ctrl_c_at_generation_5)
+    stopped = explorer_runs.run_explorer(exp, tmp_path / "run", on_progress=ctrl_c_at_generation_5)
     assert stopped.info["status"] == "interrupted"
     assert stopped.info["generations_done"] == 5
     assert (tmp_path / "run" / "checkpoint.pkl").exists()
     assert len(stopped.front) > 0  # the front so far is written
     with pytest.raises(hlevo.ConfigError, match="interrupted run"):
-        explore.run_explorer(exp, tmp_path / "run")  # would overwrite it
+        explorer_runs.run_explorer(exp, tmp_path / "run")  # would overwrite it
     with pytest.raises(hlevo.ConfigError, match="differs"):
-        explore.run_explorer(small(gz, generations=11), tmp_path / "run", resume=True)
-    resumed = explore.run_explorer(exp, tmp_path / "run", resume=True)
+        explorer_runs.run_explorer(small(gz, generations=11), tmp_path / "run", resume=True)
+    resumed = explorer_runs.run_explorer(exp, tmp_path / "run", resume=True)
     assert resumed.info["status"] == "complete"
     assert not (tmp_path / "run" / "checkpoint.pkl").exists()
     pd.testing.assert_frame_equal(resumed.front, reference)
     assert resumed.info["n_eval"] == load_run(tmp_path / "ref").info["n_eval"]
     with pytest.raises(hlevo.ConfigError, match="complete: nothing to resume"):
-        explore.run_explorer(exp, tmp_path / "run", resume=True)
+        explorer_runs.run_explorer(exp, tmp_path / "run", resume=True)
 
 
 def test_ctrl_c_while_the_run_folder_is_written_waits_for_it(gz, tmp_path, monkeypatch):
     """A finished search is never lost to a Ctrl-C in the second its folder takes to
     write: the folder is written whole, then the interrupt is raised (before a report)."""
     exp = small(gz, generations=6)
-    reference = explore.run_explorer(exp, tmp_path / "ref")
+    reference = explorer_runs.run_explorer(exp, tmp_path / "ref")
     write = store.write_frame_parquet
 
     def ctrl_c_then_write(path, frame):
@@ -97,7 +99,7 @@ def test_ctrl_c_while_the_run_folder_is_written_waits_for_it(gz, tmp_path, monke
 
     monkeypatch.setattr(store, "write_frame_parquet", ctrl_c_then_write)
     with pytest.raises(KeyboardInterrupt, match="complete; hlevo report .*run writes"):
-        explore.run_explorer(exp, tmp_path / "run")
+        explorer_runs.run_explorer(exp, tmp_path / "run")
     done = load_run(tmp_path / "run")
     assert done.info["status"] == "complete"
     assert not (tmp_path / "run" / "checkpoint.pkl").exists()
@@ -108,7 +110,7 @@ def test_ctrl_c_while_the_run_folder_is_written_waits_for_it(gz, tmp_path, monke
 def test_a_figure_that_fails_loses_none_of_the_run_folder(gz, tmp_path, monkeypatch):
     """Where the figures are drawn here (a daemon, such as a Dask worker), as where they
     are forked: the tables and run.json are written before a figure's error is raised."""
-    from hlevo import plots
+    from hlevo.review import figures as plots
 
     def broken(history):
         raise ValueError("no such column")
@@ -118,13 +120,13 @@ def test_a_figure_that_fails_loses_none_of_the_run_folder(gz, tmp_path, monkeypa
         monkeypatch.setattr(plots, "can_fork", lambda fork=fork: fork)
         out = tmp_path / f"fork_{fork}"
         with pytest.raises(RuntimeError, match="drawing the figure hypervolume failed"):
-            explore.run_explorer(small(gz, population=24, generations=4), out)
+            hlevo.run(small(gz, population=24, generations=4), out, report=False)
         assert load_run(out).info["status"] == "complete"
         assert (out / "front.csv").exists() and (out / "evaluations.parquet").exists()
 
 
 def test_run_folder_and_front_rows_resimulate(gz, tmp_path):
-    run = explore.run_explorer(small(gz, population=40, generations=15), tmp_path / "run")
+    run = hlevo.run(small(gz, population=40, generations=15), tmp_path / "run", report=False)
     for name in ("front.csv", "evaluations.parquet", "config.yaml", "run.json", "pareto.png",
                  "pareto.svg", "hypervolume.png", "hypervolume.svg"):
         assert (tmp_path / "run" / name).stat().st_size > 0, name
@@ -160,7 +162,7 @@ def constant_profile_front_hv(exp):
 @pytest.mark.slow
 def test_front_beats_brute_force_over_constant_profiles(gz, tmp_path):
     exp = small(gz, population=100, generations=60, seed=1)
-    run = explore.run_explorer(exp, tmp_path / "run")
+    run = explorer_runs.run_explorer(exp, tmp_path / "run")
     hv = exp.objectives.hypervolume(run.F)
     assert hv > 1.02 * constant_profile_front_hv(exp)
 
@@ -183,7 +185,7 @@ def test_cli_run_and_its_errors(gz, tmp_path, capsys):
 @pytest.mark.parametrize("objectives", [("n_cells", "travel_time_avg_s"),
                                         ("n_cells", "-accel_norm", "energy_Wh_per_pax_km")])
 def test_other_objectives_from_the_metric_names(gz, tmp_path, objectives):
-    run = explore.run_explorer(small(gz, objectives=objectives), tmp_path / "run")
+    run = explorer_runs.run_explorer(small(gz, objectives=objectives), tmp_path / "run")
     assert [c for c in run.front if c.startswith("f:")] == [f"f:{o}" for o in objectives]
     assert len(run.front) > 0 and run.front.feasible.all()
     F = run.front.filter(like="f:").to_numpy()
@@ -204,7 +206,7 @@ def test_explorer_run_never_resumes_or_deletes_another_runs_checkpoint(gz, tmp_p
         if progress.generation == 3:
             signal.raise_signal(signal.SIGINT)
 
-    stopped, outcome = explore.explorer_run(exp, folder, on_progress=ctrl_c_at_generation_3)
+    stopped, outcome = explorer_runs.explorer_run(exp, folder, on_progress=ctrl_c_at_generation_3)
     assert outcome == "computed" and stopped.info["status"] == "interrupted"
     files = {p.name: p.read_bytes() for p in folder.iterdir()}
     said = []
@@ -214,28 +216,28 @@ def test_explorer_run_never_resumes_or_deletes_another_runs_checkpoint(gz, tmp_p
                                                                     n_parallel_max=60))):
         with pytest.raises(hlevo.ConfigError, match="checkpoint.pkl of an interrupted run that "
                            "is not this one .*: it is neither resumed nor deleted"):
-            explore.explorer_run(other, folder, say=said.append)
+            explorer_runs.explorer_run(other, folder, say=said.append)
     assert said == [] and {p.name: p.read_bytes() for p in folder.iterdir()} == files
     damaged = tmp_path / "damaged"
     damaged.mkdir()
     (damaged / "checkpoint.pkl").write_bytes(b"\x80\x05 truncated")
     with pytest.raises(hlevo.ConfigError, match="neither resumed nor deleted"):
-        explore.explorer_run(exp, damaged)
+        explorer_runs.explorer_run(exp, damaged)
     assert (damaged / "checkpoint.pkl").read_bytes() == b"\x80\x05 truncated"
 
-    resumed, outcome = explore.explorer_run(exp, folder, say=said.append)
+    resumed, outcome = explorer_runs.explorer_run(exp, folder, say=said.append)
     assert outcome == "resumed" and resumed.info["status"] == "complete"
     assert said == [f"continuing the interrupted run in {folder}"]
     assert not (folder / "checkpoint.pkl").exists()
-    reference = explore.run_explorer(exp, tmp_path / "ref").front
+    reference = explorer_runs.run_explorer(exp, tmp_path / "ref").front
     pd.testing.assert_frame_equal(resumed.front, reference, check_exact=True)
     stamp = (folder / "run.json").stat().st_mtime_ns
-    again, outcome = explore.explorer_run(exp, folder, say=said.append)
+    again, outcome = explorer_runs.explorer_run(exp, folder, say=said.append)
     assert outcome == "reused" and (folder / "run.json").stat().st_mtime_ns == stamp
     assert said[-1] == f"reusing the finished run in {folder}"
     pd.testing.assert_frame_equal(again.front, resumed.front)
     # hlevo run's flags decide over what the folder holds: --force replaces the damaged file
-    replaced, outcome = explore.explorer_run(small(gz, generations=2), damaged, force=True)
+    replaced, outcome = explorer_runs.explorer_run(small(gz, generations=2), damaged, force=True)
     assert outcome == "computed" and replaced.info["status"] == "complete"
     assert not (damaged / "checkpoint.pkl").exists()
 
@@ -247,20 +249,20 @@ def test_force_replaces_an_interrupted_run(gz, tmp_path, capsys):
         if progress.generation == 3:
             signal.raise_signal(signal.SIGINT)
 
-    stopped = explore.run_explorer(exp, tmp_path / "run", on_progress=ctrl_c_at_generation_3)
+    stopped = explorer_runs.run_explorer(exp, tmp_path / "run", on_progress=ctrl_c_at_generation_3)
     assert stopped.info["status"] == "interrupted"
     (tmp_path / "run" / "notes.txt").write_text("mine")
     with pytest.raises(hlevo.ConfigError, match="continue it with --resume, replace it with "
                        "--force, or choose another folder"):
-        explore.run_explorer(exp, tmp_path / "run")
+        explorer_runs.run_explorer(exp, tmp_path / "run")
     with pytest.raises(hlevo.ConfigError, match="give one of them"):
-        explore.run_explorer(exp, tmp_path / "run", resume=True, force=True)
-    replaced = explore.run_explorer(small(gz, generations=5, seed=4), tmp_path / "run", force=True)
+        explorer_runs.run_explorer(exp, tmp_path / "run", resume=True, force=True)
+    replaced = explorer_runs.run_explorer(small(gz, generations=5, seed=4), tmp_path / "run", force=True)
     assert replaced.info["status"] == "complete" and replaced.info["seed"] == 4
     assert not (tmp_path / "run" / "checkpoint.pkl").exists()
     assert (tmp_path / "run" / "notes.txt").read_text() == "mine"  # only a run's files go
     (tmp_path / "run" / "report.md").write_text("the report of the run before")
-    explore.run_explorer(small(gz, generations=2), tmp_path / "run")  # a finished run: replaced
+    explorer_runs.run_explorer(small(gz, generations=2), tmp_path / "run")  # a finished run: replaced
     assert (not (tmp_path / "run" / "report.md").exists()
             and (tmp_path / "run" / "notes.txt").exists())
     (tmp_path / "other").mkdir()
@@ -276,14 +278,16 @@ def test_the_pareto_figure_is_drawn_once(gz, tmp_path, monkeypatch, report):
     """``hlevo.run`` draws it once: with the report's picks marked, or without a report as
     the explorer's own."""
     log = tmp_path / "drawn.txt"  # (the report draws in child processes: a file sees it)
-    original = explore.plots.pareto_figure
+    from hlevo.review import figures as plots
+
+    original = plots.pareto_figure
 
     def counted(*args, **kwargs):
         with log.open("a") as f:
             f.write(f"{kwargs.get('picks') is not None}\n")
         return original(*args, **kwargs)
 
-    monkeypatch.setattr(explore.plots, "pareto_figure", counted)
+    monkeypatch.setattr(plots, "pareto_figure", counted)
     hlevo.run(small(gz, population=16, generations=3), tmp_path / "run", report=report)
     assert log.read_text().split() == [str(report)]
     assert (tmp_path / "run" / "pareto.png").stat().st_size > 0

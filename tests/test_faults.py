@@ -16,13 +16,13 @@ import pandas as pd
 import pytest
 import yaml
 from conftest import ROOT, small
+from hlevo.runs.explorer import explorer_run
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import hlevo
-from hlevo import store
 from hlevo.cli import main
-from hlevo.explore import explorer_run
+from hlevo.runs import store
 
 GZ = ROOT / "experiments" / "geneva_zurich.yaml"
 
@@ -34,7 +34,7 @@ QUICK = {"search.population_size": 12, "search.generations": 12, "search.seed": 
 
 
 def quick(gz):
-    return hlevo.config.changed(gz, QUICK)
+    return hlevo.problem.config.changed(gz, QUICK)
 
 
 def test_sigkill_at_random_moments_resumes_to_the_same_front(gz, tmp_path):
@@ -48,7 +48,7 @@ def test_sigkill_at_random_moments_resumes_to_the_same_front(gz, tmp_path):
     want = pd.read_csv(reference.path / "front.csv")
     # the child imports hlevo only (not the tests' pytest and hypothesis): a quick start
     script = ("import sys, hlevo; from hlevo.config import changed; "
-              "from hlevo.explore import explorer_run; "
+              "from hlevo.runs.explorer import explorer_run; "
               f"exp = changed(hlevo.load_experiment(sys.argv[1]), {QUICK!r}); hlevo.evaluate("
               "exp, [exp.route.accel_bounds_m_s2()[0]], [20]); print('ready', flush=True); "
               "explorer_run(exp, sys.argv[2])")

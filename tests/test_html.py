@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from browser import available, chromium, click_point, front_points, open_page, severe_console
 
-from hlevo.compare import compare_runs
-from hlevo.html import energy_breakdown, profile_rows, report_page, rounded, yaml_sources
-from hlevo.report import binding_along_front, front_designs, pick_table, review_designs
+from hlevo.review.compare import compare_runs
+from hlevo.review.html import energy_breakdown, profile_rows, report_page, rounded, yaml_sources
+from hlevo.review.report import binding_along_front, front_designs, pick_table, review_designs
 
 MAX_BYTES = 10 * 2**20
 

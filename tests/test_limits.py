@@ -6,14 +6,16 @@ import dataclasses
 import numpy as np
 import pytest
 from conftest import short_route
+from hlevo.model.spaces import ArcSpace, constant_per_zone
+from hlevo.runs.explorer import run_explorer
+from hlevo.runs.gradient import run_epsilon
 from naive import simulate_naive
 from test_kernel_vs_naive import assert_equals_naive, random_designs
 
 import hlevo
-from hlevo.baseline import BACKOFF, EPSILON_W, WeightedSumNLP, run_epsilon
-from hlevo.explore import CapsuleProblem, run_explorer
-from hlevo.profile import ArcSpace, constant_per_zone
-from hlevo.quantities import CONSTRAINTS, constraint_matrix
+from hlevo.problem.quantities import CONSTRAINTS, constraint_matrix
+from hlevo.references.gradient import BACKOFF, EPSILON_W, WeightedSumNLP
+from hlevo.search.explorer import CapsuleProblem
 
 NEW = ("trip_time", "traction_power", "thrust", "voltage")
 
@@ -167,9 +169,9 @@ def test_trip_time_limit_is_checked_when_the_route_is_read(gz):
     data = {f.name: getattr(between, f.name) for f in dataclasses.fields(between)}
     data["zones"] = [{k: v for k, v in dataclasses.asdict(z).items() if v is not None}
                      for z in between.zones]
-    hlevo.config.Route.from_dict(data)  # reachable on T_avg
+    hlevo.problem.config.Route.from_dict(data)  # reachable on T_avg
     with pytest.raises(hlevo.ConfigError, match=r"unreachable .*\(fastest trip time = 12.62 min\)"):
-        hlevo.config.Route.from_dict({**data, "time_limit": "trip"})
+        hlevo.problem.config.Route.from_dict({**data, "time_limit": "trip"})
     assert gz.route.t_max_label == "T_max 20 min on T_avg"
 
 
@@ -247,7 +249,7 @@ SERVICE = {"thermal": {"t_start_C": 25, "t_coolant_C": 25, "r_th_K_W": None},
 
 
 def in_service(exp, **changes):
-    return hlevo.config.changed(exp, SERVICE | changes)
+    return hlevo.problem.config.changed(exp, SERVICE | changes)
 
 
 THERMAL_ONLY = {k: v for k, v in SERVICE.items() if k != "ageing"}
@@ -260,9 +262,9 @@ def test_nlp_without_service_sections_is_the_papers(short):
     n = short.route.n_propelled
     paper = WeightedSumNLP(short)
     assert (paper._lbx.size, paper._lbg.size) == (4 * n + 2, 3 * n + 2)
-    thermal = WeightedSumNLP(hlevo.config.changed(short, THERMAL_ONLY))
+    thermal = WeightedSumNLP(hlevo.problem.config.changed(short, THERMAL_ONLY))
     assert (thermal._lbx.size, thermal._lbg.size) == (5 * n + 2, 4 * n + 3)
-    ageing = WeightedSumNLP(hlevo.config.changed(short, {"ageing": SERVICE["ageing"]}))
+    ageing = WeightedSumNLP(hlevo.problem.config.changed(short, {"ageing": SERVICE["ageing"]}))
     # and the cut-off of both cells: implied for the new cell, not at 1.5 R
     assert ageing.experiment.cell.v_cutoff_implied and not ageing.experiment.v_cutoff_implied
     assert (ageing._lbx.size, ageing._lbg.size) == (6 * n + 2, 7 * n + 2)
@@ -277,7 +279,7 @@ def test_nlp_design_in_service_is_feasible(short, sections):
     cells than the paper's model."""
     changes = {"thermal": THERMAL_ONLY, "ageing": {"ageing": SERVICE["ageing"]},
                "both": SERVICE}[sections]
-    exp = hlevo.config.changed(short, changes)
+    exp = hlevo.problem.config.changed(short, changes)
     s = WeightedSumNLP(exp).solve(100.0, 0.6, 2000.0)
     assert s.success, s.status
     n = int(np.ceil(s.n_parallel_continuous - 1e-6))
@@ -326,8 +328,8 @@ def test_nlp_honours_the_end_of_life_cutoff(short):
     not at the end-of-life cell's resistance: the optimum without it goes below it, the
     NLP's optimum with it (no thermal section) stays on it."""
     n, ageing = 16, {"ageing": SERVICE["ageing"]}
-    free = hlevo.config.changed(short, ageing | {"cell.soc_min_percent": 20.0})
-    exp = hlevo.config.changed(free, {"cell.v_cutoff_V": 2.9})
+    free = hlevo.problem.config.changed(short, ageing | {"cell.soc_min_percent": 20.0})
+    exp = hlevo.problem.config.changed(free, {"cell.v_cutoff_V": 2.9})
     assert exp.cell.v_cutoff_implied and not exp.v_cutoff_implied and exp.thermal is None
     sims = {}
     for key, e in (("free", free), ("cut", exp)):

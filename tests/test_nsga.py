@@ -13,7 +13,7 @@ from pymoo.operators.mutation.pm import PM
 from pymoo.operators.sampling.rnd import FloatRandomSampling
 from pymoo.problems import get_problem
 
-from hlevo.nsga import ArrayNSGA2
+from hlevo.search.nsga import ArrayNSGA2
 
 
 def zdt(problem, X):

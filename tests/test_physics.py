@@ -5,9 +5,9 @@ import math
 
 import numpy as np
 import pytest
+from hlevo.model.spaces import constant_per_zone
 
 import hlevo
-from hlevo.config import Route
 from hlevo.physics import (
     cell_current_A,
     cell_temperature_C,
@@ -16,7 +16,7 @@ from hlevo.physics import (
     regen_current_limit_A,
     series_cells,
 )
-from hlevo.profile import constant_per_zone
+from hlevo.problem.config import Route
 
 
 def straight_route(accel_max_g=1.0, a_min_g=0.0, t_max_min=1000.0, **kw):

@@ -8,11 +8,8 @@ import dataclasses
 import numpy as np
 import pytest
 from conftest import ROOT, short_route
-
-import hlevo
-from hlevo import model
-from hlevo.model import current_limited_accel
-from hlevo.profile import (
+from hlevo.model.forward import current_limited_accel
+from hlevo.model.spaces import (
     ArcSpace,
     BlendSpace,
     SplineSpace,
@@ -21,6 +18,9 @@ from hlevo.profile import (
     design_space,
     hat_basis,
 )
+
+import hlevo
+from hlevo.model import forward as model
 
 
 @pytest.mark.parametrize("n_knots", [1, 2, 3, 4, 7])
@@ -124,7 +124,7 @@ def test_arc_shares_equal_their_definition_with_overlapping_arcs(gz):
     """The arcs' shares equal their definition written with NumPy masks: an arc
     covers the steps [floor(start n), first + ceil(length (n - first))) of its zone, genes
     clipped to [0, 1], the larger share where arcs overlap, 0 off every arc."""
-    exp = hlevo.config.changed(gz, {"search.arcs": {"M1": 3, "M2": 0, "M3": 2}})
+    exp = hlevo.problem.config.changed(gz, {"search.arcs": {"M1": 3, "M2": 0, "M3": 2}})
     space = ArcSpace(exp)
     X = np.random.default_rng(1).random((400, space.n_var)) * 1.2 - 0.1  # some outside [0, 1]
     X[:40, :-1] = np.random.default_rng(2).choice([0.0, 0.5, 1.0], (40, space.n_var - 1))
@@ -145,7 +145,7 @@ def test_arcs_evaluate_as_their_shares_bit_for_bit(gz):
     """The explorer's evaluations, the kernel filling each design's shares from its arcs'
     steps, give what the shares written out give: overlapping arcs, genes outside [0, 1],
     arcs of no step and arcs to the zone's end, a population of several kernel blocks."""
-    exp = hlevo.config.changed(gz, {"search.arcs": {"M1": 3, "M2": 0, "M3": 2}})
+    exp = hlevo.problem.config.changed(gz, {"search.arcs": {"M1": 3, "M2": 0, "M3": 2}})
     space = ArcSpace(exp)
     rng = np.random.default_rng(4)
     X = rng.random((150, space.n_var)) * 1.2 - 0.1
@@ -239,7 +239,7 @@ def test_the_largest_acceleration_is_the_last_that_keeps_every_cap():
     (relative to the bounds) breaks one, unless it is the upper bound; from random states,
     with and without ratings. The returned root starts the next step's solve: from it the
     same state gives the same acceleration, to rounding."""
-    from hlevo import kernel
+    from hlevo.model import kernel
 
     rng = np.random.default_rng(11)
     for _ in range(2000):

@@ -13,25 +13,26 @@ import numpy as np
 import pandas as pd
 import pytest
 from conftest import small
+from hlevo.model.spaces import BlendSpace, constant_per_zone, design_space
+from hlevo.runs.explorer import run_explorer
 from matplotlib.text import Text
 
 import hlevo
-from hlevo import plots, quantities
 from hlevo.cli import main
-from hlevo.config import scaled
-from hlevo.dominance import pick_designs
-from hlevo.explore import run_explorer
-from hlevo.profile import BlendSpace, constant_per_zone, design_space
-from hlevo.quantities import CONSTRAINTS, LIMITS, Limit, margins
-from hlevo.report import (
+from hlevo.problem import quantities
+from hlevo.problem.config import scaled
+from hlevo.problem.quantities import CONSTRAINTS, LIMITS, Limit, margins
+from hlevo.review import figures as plots
+from hlevo.review.designs import Design
+from hlevo.review.report import (
     TABLE,
-    Design,
     design_figures,
     one_string_fewer,
     pick_table,
     review_designs,
     write_report,
 )
+from hlevo.search.dominance import pick_designs
 
 
 def test_every_constraint_has_a_margin_line():
@@ -154,7 +155,7 @@ def test_warning_when_and_only_when_the_front_ends_at_the_pack_bound(gz, tmp_pat
     assert "the front ends at the bound `pack.n_parallel_max` = 22" in report
     # the same folder with the front's end removed: no warning
     front = pd.read_csv(run.path / "front.csv")
-    from hlevo.report import _front_bound_warning
+    from hlevo.review.report import _front_bound_warning
     cut = dataclasses.replace(hlevo.load_run(run.path), front=front[front.n_parallel < 22])
     assert _front_bound_warning(cut) == ""
     assert "n_parallel_max" in _front_bound_warning(hlevo.load_run(run.path))
@@ -348,8 +349,9 @@ def test_run_writes_the_report_unless_told_not_to(gz, tmp_path, capsys):
 
 
 def test_the_summary_is_one_page_on_the_o1_design_its_margins_and_the_front(tiny):
-    from hlevo.report import binding_along_front, binding_text
-    from hlevo.store import RUN_FILES
+    from hlevo.runs.store import RUN_FILES
+
+    from hlevo.review.report import binding_along_front, binding_text
 
     text = (tiny.path / "summary.md").read_text()
     o1 = next(d for d in review_designs(tiny) if any(p.name == "O1" for p in d.picks))
@@ -375,7 +377,7 @@ def test_the_summary_is_one_page_on_the_o1_design_its_margins_and_the_front(tiny
 
 
 def test_pack_current_and_the_time_at_i_max(tiny, gz):
-    from hlevo.report import AT_I_MAX, seconds_at_i_max
+    from hlevo.review.report import AT_I_MAX, seconds_at_i_max
 
     i_max = gz.current_limit_A
     profile = pd.DataFrame({"time_s": [0.0, 1.0, 3.0, 6.0, 10.0],
@@ -397,7 +399,7 @@ def test_pack_current_and_the_time_at_i_max(tiny, gz):
 
 
 def test_the_report_says_what_the_performance_axis_and_the_large_packs_are(tiny):
-    from hlevo.report import large_pack_end
+    from hlevo.review.report import large_pack_end
 
     report = (tiny.path / "report.md").read_text()
     route = tiny.experiment.route
@@ -420,7 +422,7 @@ def test_the_report_says_what_the_performance_axis_and_the_large_packs_are(tiny)
 
 
 def test_braking_shows_the_mechanical_power_and_the_pack_s_small_part(tiny):
-    from hlevo.plots import braking_pack_power
+    from hlevo.review.figures import braking_pack_power
 
     exp = tiny.experiment
     sim = tiny.simulate(int(tiny.front.n_cells.idxmax()))

@@ -10,8 +10,8 @@ from test_baseline import with_baseline
 from test_explore import small
 
 from hlevo import load_run
-from hlevo.dominance import weighted_sum_picks
-from hlevo.reproduce import (
+from hlevo.search.dominance import weighted_sum_picks
+from hlevo.studies.reproduce import (
     PAPER,
     PAPER_FILE,
     PAPER_SOLVES,
@@ -75,8 +75,8 @@ def test_the_papers_numbers_come_from_their_sourced_file():
 def test_the_papers_file_ships_with_the_package():
     tomllib = pytest.importorskip("tomllib")  # Python 3.11 on
     pyproject = tomllib.loads((Path(__file__).parents[1] / "pyproject.toml").read_text())
-    globs = pyproject["tool"]["setuptools"]["package-data"]["hlevo"]
-    package = Path(__file__).parents[1] / "hlevo"
+    globs = pyproject["tool"]["setuptools"]["package-data"]["hlevo.studies"]
+    package = Path(__file__).parents[1] / "hlevo" / "studies"
     assert any(Path(str(PAPER_FILE)) in package.glob(g) for g in globs)
 
 

@@ -4,15 +4,15 @@ import dataclasses
 
 import numpy as np
 import pytest
+from hlevo.model.forward import NEVER_ARRIVES_S, kernel_params
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from test_physics import straight_route
 
 import hlevo
-from hlevo import kernel
-from hlevo.config import changed
-from hlevo.model import NEVER_ARRIVES_S, kernel_params
-from hlevo.quantities import CELL_STATE
+from hlevo.model import kernel
+from hlevo.problem.config import changed
+from hlevo.problem.quantities import CELL_STATE
 
 FINITE = dict(allow_nan=False, allow_infinity=False)
 
@@ -101,7 +101,7 @@ def test_public_functions_reject_bad_designs(gz):
 
 
 def test_metrics_are_the_documented_ones(gz):
-    from hlevo.model import METRICS
+    from hlevo.model.forward import METRICS
     lo, _ = gz.route.accel_bounds_m_s2()
     sim = hlevo.simulate(gz, lo, 10)
     assert tuple(sim.metrics) == METRICS

@@ -8,11 +8,18 @@ import numpy as np
 import pandas as pd
 import pytest
 from conftest import small
+from hlevo.runs.explorer import run_explorer
+from hlevo.runs.folder import (
+    KINDS,
+    EpsilonRun,
+    ExplorerRun,
+    MedianSurface,
+    WeightedSumRun,
+    load_run,
+)
 
 import hlevo
 from hlevo.cli import main
-from hlevo.explore import run_explorer
-from hlevo.runs import KINDS, EpsilonRun, ExplorerRun, MedianSurface, WeightedSumRun, load_run
 
 
 def test_a_folder_of_an_unknown_kind_is_refused_naming_run_json(gz, tmp_path):
@@ -65,7 +72,8 @@ def test_an_infeasible_run_is_diagnosed_not_plotted(gz, tmp_path):
     best = int(np.argmin(np.clip(G, 0, None).sum(axis=1)))
     assert d.n_parallel == run.evaluations["n_parallel"].iloc[best] <= 10
     by_name = {f.constraint: f for f in d.failures}
-    for k, name in enumerate(hlevo.quantities.CONSTRAINTS):  # counted and measured as stored
+    # counted and measured as stored
+    for k, name in enumerate(hlevo.problem.quantities.CONSTRAINTS):
         assert (name in by_name) == bool(np.any(G[:, k] > 0))
         if name in by_name:
             assert by_name[name].n_designs == np.count_nonzero(G[:, k] > 0)
@@ -100,13 +108,13 @@ def test_the_diagnosis_names_the_one_constraint_that_fails(gz, tmp_path, capsys)
 
 
 def test_every_constraint_has_advice():
-    from hlevo.runs import RELAX
-    assert set(RELAX) == set(hlevo.quantities.CONSTRAINTS)
+    from hlevo.runs.folder import RELAX
+    assert set(RELAX) == set(hlevo.problem.quantities.CONSTRAINTS)
 
 
 def test_the_speed_advice_names_a_min_only_where_a_min_alone_passes_v_max(gz):
-    from hlevo.runs import _advice
+    from hlevo.runs.folder import _advice
 
     assert "a_min_g" not in _advice(gz, "speed", "speed")  # a_min alone stays below v_max
-    fast = hlevo.config.changed(gz, {"route.v_max_km_h": 500.0, "route.t_max_min": 40.0})
+    fast = hlevo.problem.config.changed(gz, {"route.v_max_km_h": 500.0, "route.t_max_min": 40.0})
     assert _advice(fast, "speed", "speed").startswith("lower a_min_g in the zones")

@@ -8,14 +8,14 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
+from hlevo.model.spaces import constant_per_zone
 from naive import simulate_naive
 from test_kernel_vs_naive import assert_close, random_designs
 from test_physics import straight_route
 
 import hlevo
-from hlevo.config import ConfigError, changed
-from hlevo.profile import constant_per_zone
-from hlevo.quantities import CELL_STATE
+from hlevo.problem.config import ConfigError, changed
+from hlevo.problem.quantities import CELL_STATE
 
 #: The new cell's metrics of its state, beside the end-of-life cell's ``eol_<metric>``.
 EOL = {f"eol_{m}": m for m in CELL_STATE}

@@ -5,12 +5,12 @@ import json
 import shutil
 
 import pytest
+from hlevo.runs.explorer import run_explorer
 from test_explore import small
 
 import hlevo
-from hlevo import store
 from hlevo.cli import main
-from hlevo.explore import run_explorer
+from hlevo.runs import store
 
 
 @pytest.fixture(scope="module")
@@ -145,16 +145,19 @@ def test_the_code_version_covers_every_module_a_stage_imports(monkeypatch):
     """The modules of a reuse key are read from the import graph: one imported anywhere,
     even inside a function and through another module, counts; none is left out."""
     explorer = set(store.stage_modules("explorer"))
-    assert {"explore", "edge", "profile", "model", "kernel", "physics", "config"} <= explorer
-    assert "baseline" not in explorer and "cli" not in explorer
-    assert "baseline" in store.stage_modules("baseline")
-    sources = {"explore": "from .edge import x\n", "edge": "def f():\n    from . import extra\n",
-               "extra": "import numpy\n"}
+    assert {"runs.explorer", "search.explorer", "search.edge", "model.spaces", "model.forward",
+            "model.kernel", "physics", "problem.config"} <= explorer
+    assert "references.gradient" not in explorer and "cli" not in explorer
+    assert not any(m.startswith(("review.", "studies.")) for m in explorer)
+    assert "references.gradient" in store.stage_modules("baseline")
+    sources = {"runs.explorer": "from ..search.edge import x\n",
+               "search.edge": "def f():\n    from . import extra\n",
+               "search.extra": "import numpy\n"}
     monkeypatch.setattr(store, "_source", sources.__getitem__)
     store._parsed.cache_clear()
     store.stage_modules.cache_clear()
     try:
-        assert store.stage_modules("explorer") == ("edge", "explore", "extra")
+        assert store.stage_modules("explorer") == ("runs.explorer", "search.edge", "search.extra")
     finally:
         store._parsed.cache_clear()
         store.stage_modules.cache_clear()
@@ -176,7 +179,7 @@ def test_a_folder_has_one_writer_and_a_killed_one_does_not_block(tmp_path):
     message = str(info.value)
     assert f"is being written by process {os.getpid()} on " in message and "\n" not in message
     with subprocess.Popen(
-            [sys.executable, "-c", "import sys, time; from hlevo import store; "
+            [sys.executable, "-c", "import sys, time; from hlevo.runs import store; "
              f"cm = store.folder_lock({str(folder)!r}); cm.__enter__(); "
              "print('held', flush=True); time.sleep(60)"],
             stdout=subprocess.PIPE, text=True) as holder:

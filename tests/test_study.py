@@ -14,15 +14,16 @@ import pandas as pd
 import pytest
 import yaml
 from conftest import ROOT
+from hlevo.runs.study import load_study
 
 import hlevo
 from hlevo import ConfigError
 from hlevo.cli import main
-from hlevo.compare import compare_runs
-from hlevo.jobs import JobProgress
 from hlevo.progress import ProgressPrinter
-from hlevo.study import attainment_surfaces, load_study, run_study
-from hlevo.sweep import grid, load_sweep, run_sweep
+from hlevo.review.compare import compare_runs
+from hlevo.studies.jobs import JobProgress
+from hlevo.studies.study import attainment_surfaces, run_study
+from hlevo.studies.sweep import grid, load_sweep, run_sweep
 
 #: Dask's clients leave a socket to the garbage collector when they close (distributed's own,
 #: not hlevo's): not an error of these tests.
@@ -241,7 +242,7 @@ def test_study_and_scheduler_errors_are_one_line(tmp_path, capsys):
     exp = str(ROOT / "experiments" / "geneva_zurich.yaml")
     assert main(["study", exp, "--seeds", "3", "--out", str(tmp_path / "s")]) == 2
     assert "--seeds: a study needs two seeds or more, got [3]" in capsys.readouterr().err
-    from hlevo.jobs import Task, run_tasks
+    from hlevo.studies.jobs import Task, run_tasks
 
     task = Task("point_000", hlevo.load_experiment(exp), tmp_path / "p")
     with pytest.raises(ConfigError, match="--scheduler: no Dask scheduler answers there"):
@@ -253,9 +254,9 @@ def test_gaps_within_the_tolerance_are_equal_and_drawn_at_the_floor(tmp_path, re
     is "equal", drawn at the tolerance and said so; a gap above it stays data."""
     import shutil
 
-    from hlevo import plots
-    from hlevo.quantities import DOMINANCE_TOL
-    from hlevo.study import _gap_table, gap_tolerance, summarise
+    from hlevo.problem.quantities import DOMINANCE_TOL
+    from hlevo.review import figures as plots
+    from hlevo.studies.study import _gap_table, gap_tolerance, summarise
 
     run = request.getfixturevalue("tiny")  # conftest's run (this module's tiny is a helper)
     for seed in (1, 2, 3):

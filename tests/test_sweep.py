@@ -8,7 +8,7 @@ from conftest import ROOT
 
 from hlevo import ConfigError, load_run
 from hlevo.cli import main
-from hlevo.sweep import grid, load_sweep, run_sweep
+from hlevo.studies.sweep import grid, load_sweep, run_sweep
 
 
 def sweep_file(tmp_path, **overrides):

@@ -1,5 +1,5 @@
-"""The edge stage's gradients by forward mode (hlevo.kernel.blend_tangents,
-hlevo.model.blend_linearised) against the kernel they differentiate."""
+"""The edge stage's gradients by forward mode (hlevo.model.kernel.blend_tangents,
+hlevo.model.forward.blend_linearised) against the kernel they differentiate."""
 
 import dataclasses
 
@@ -8,9 +8,9 @@ import pytest
 from conftest import ROOT
 
 import hlevo
-from hlevo import model
-from hlevo.explore import STEP, CapsuleProblem, ProfileSampling
-from hlevo.schema import UserError
+from hlevo.model import forward as model
+from hlevo.problem.schema import UserError
+from hlevo.search.explorer import STEP, CapsuleProblem, ProfileSampling
 
 
 def _variant(name: str, **parts):

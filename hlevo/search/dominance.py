@@ -23,8 +23,8 @@ from pymoo.mcdm.high_tradeoff import HighTradeoffPoints
 from pymoo.mcdm.pseudo_weights import PseudoWeights
 from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
 
-from .quantities import Objectives
-from .schema import UserError
+from ..problem.quantities import Objectives
+from ..problem.schema import UserError
 
 __all__ = ["Pick", "front_indices", "pick_designs", "weighted_sum_picks"]
 

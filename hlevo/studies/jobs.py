@@ -42,11 +42,11 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import store
-from .config import Experiment
-from .explore import explorer_run
-from .model import single_threaded
-from .schema import ConfigError
+from ..model.forward import single_threaded
+from ..problem.config import Experiment
+from ..problem.schema import ConfigError
+from ..runs import store
+from ..runs.explorer import explorer_run
 
 __all__ = ["SERIAL_BELOW", "JobProgress", "Task", "TasksFailed", "run_baseline", "run_point",
            "run_tasks"]
@@ -99,8 +99,14 @@ def run_point(experiment: Experiment, folder: str) -> str:
     """Reuse, resume or compute one explorer run into ``folder``, by the rule of
     :func:`hlevo.explore.explorer_run`: what a worker executes. Returns ``"reused"``,
     ``"resumed"`` or ``"computed"``."""
+    from ..review.figures import Drawing, run_figures  # matplotlib loads with the figures
+
     single_threaded()  # one single-threaded worker per core
-    return explorer_run(experiment, Path(folder))[1]
+    run, how = explorer_run(experiment, Path(folder))
+    if how != "reused":
+        with Drawing() as figures:
+            run_figures(run, figures)
+    return how
 
 
 def _running(client, keys: set[str]) -> int:
@@ -220,11 +226,13 @@ def run_baseline(experiment: Experiment, out=None, *, method: str = "weighted-su
     Without ``scheduler`` and ``jobs``, fewer than :data:`SERIAL_BELOW` such solves run
     serially. A worker lost mid-solve costs that solve only: the scheduler runs it again.
     ``say`` gets one line saying which and why. Returns the run read back."""
-    from . import baseline
+    from ..references.gradient import check_grid, with_profile
+    from ..review.figures import Drawing, run_figures
+    from ..runs import gradient as baseline
 
     eps = method == "epsilon"
-    baseline.check_grid(experiment, n_parallel)
-    experiment = baseline.with_profile(experiment, profile)
+    check_grid(experiment, n_parallel)
+    experiment = with_profile(experiment, profile)
     folder = Path(out) if out is not None else (experiment.epsilon_dir if eps
                                                 else experiment.baseline_dir)
     say = say or (lambda line: None)
@@ -250,7 +258,11 @@ def run_baseline(experiment: Experiment, out=None, *, method: str = "weighted-su
                 f"than {SERIAL_BELOW}"
                 if todo else "serially: every independent solve is stored")
     if eps:
-        return baseline.run_epsilon(experiment, folder, n_parallel=n_parallel,
-                                    start_from=start_from, on_solve=on_solve)
-    return baseline.run_baseline(experiment, folder, on_solve=on_solve)
+        run = baseline.run_epsilon(experiment, folder, n_parallel=n_parallel,
+                                   start_from=start_from, on_solve=on_solve)
+    else:
+        run = baseline.run_baseline(experiment, folder, on_solve=on_solve)
+    with Drawing() as figures:
+        run_figures(run, figures)
+    return run
 

@@ -20,11 +20,11 @@ from typing import ClassVar
 import numpy as np
 import pandas as pd
 
-from .config import Experiment, load_experiment
-from .model import METRICS, Simulation, evaluate, simulate
-from .profile import BlendSpace, DesignSpace, design_space
-from .quantities import CONSTRAINTS, DISPLAY, Objective, format_value
-from .schema import ConfigError, UserError
+from ..problem.config import Experiment, load_experiment
+from ..model.forward import METRICS, Simulation, evaluate, simulate
+from ..model.spaces import BlendSpace, DesignSpace, design_space
+from ..problem.quantities import CONSTRAINTS, DISPLAY, Objective, format_value
+from ..problem.schema import ConfigError, UserError
 from .store import STAGE_KINDS, check_file, read_csv, read_json, read_npy, read_parquet
 
 __all__ = ["KINDS", "RELAX", "Diagnosis", "EpsilonRun", "ExplorerRun", "Failure", "MedianSurface",
@@ -242,7 +242,7 @@ class Run:
         """The designs a review looks at (:func:`hlevo.dominance.pick_designs`, equal
         pseudo-weights), indexed by pick name: ``criterion``, ``front_row`` and the
         front's columns of that row. A design chosen by several criteria has several rows."""
-        from .dominance import pick_designs
+        from ..search.dominance import pick_designs
 
         if self.diagnosis is not None or not len(self.front):
             raise UserError("the run has no feasible design, nothing to pick"

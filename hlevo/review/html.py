@@ -3,12 +3,13 @@ folder (the design review, interactive), ``compare.html`` of ``hlevo compare`` a
 ``study.html`` of ``hlevo study``.
 
 Each page is one file: plotly.js is embedded, the data is embedded as JSON
-(``<script type="application/json" id="hlevo-data">``) and a short script draws it. The
-front is an SVG scatter (plotly ``scatter``), one marker per front row; ``report.html``
-adds, for the design a click chooses, its profiles (decimated to at most about
-:data:`PROFILE_POINTS` points, :data:`DIGITS` significant digits) with the limits drawn,
-its energy breakdown (:func:`energy_breakdown`), the inputs with their sources
-(:func:`inputs_table`) and the report's tables of picks, margins and binding limits.
+(``<script type="application/json" id="hlevo-data">``) and a short script draws it; the
+page's skeleton, style sheet and scripts are package data, in ``assets/``. The front is an
+SVG scatter (plotly ``scatter``), one marker per front row; ``report.html`` adds, for the
+design a click chooses, its profiles (decimated to at most about :data:`PROFILE_POINTS`
+points, :data:`DIGITS` significant digits) with the limits drawn, its energy breakdown
+(:func:`energy_breakdown`), the inputs with their sources (:func:`inputs_table`) and the
+report's tables of picks, margins and binding limits.
 
 This module renders what :mod:`hlevo.report` computes (the distinct chosen designs, every
 front design's figures and margins, the table of picks), which it is handed: it computes
@@ -23,22 +24,21 @@ import math
 import re
 from collections.abc import Sequence
 from html import escape
+from importlib.resources import files
 from pathlib import Path
-from typing import TYPE_CHECKING
+from string import Template
 
 import numpy as np
 import pandas as pd
 
-from .config import PARTS, Experiment
-from .plots import PICK_COLORS, PROFILE_PANELS, panel_scale, zoom_km
-from .quantities import LIMITS, display_of, display_value, format_value
-from .runs import Run
-from .schema import load_yaml
-from .store import write_atomic
-
-if TYPE_CHECKING:  # pragma: no cover
-    from .model import Simulation
-    from .report import Design
+from ..model.forward import Simulation
+from ..problem.config import PARTS, Experiment
+from ..problem.quantities import LIMITS, display_of, display_value, format_value
+from ..problem.schema import load_yaml
+from ..runs.folder import Run
+from ..runs.store import write_atomic
+from .designs import Design
+from .figures import PICK_COLORS, PROFILE_PANELS, panel_scale, zoom_km
 
 __all__ = ["DIGITS", "PROFILE_POINTS", "Y_OPTIONS", "compare_page", "energy_breakdown",
            "front_figure", "inputs_table", "page", "profile_data", "profile_rows",
@@ -56,33 +56,23 @@ Y_OPTIONS = (("accel_norm", "‖a‖₂"), ("travel_time_avg_s", "T_avg"),
              ("energy_Wh_per_pax_km", "energy per passenger-km"))
 FRONT_COLOR = "#d62728"
 LIMIT_COLOR = "#c00000"
-#: The page's one style sheet.
-CSS = """
-body{font-family:system-ui,-apple-system,"Segoe UI",Helvetica,Arial,sans-serif;margin:0;
- color:#222;background:#fff}
-main{max-width:1280px;margin:0 auto;padding:12px 24px 40px}
-h1{font-size:22px;margin:10px 0 4px}h2{font-size:18px;margin:22px 0 6px}
-h3{font-size:15px;margin:14px 0 4px}
-p.meta{color:#555;margin:2px 0;font-size:13px}
-table{border-collapse:collapse;font-size:12.5px;margin:6px 0 10px}
-th,td{border-bottom:1px solid #ddd;padding:3px 8px;text-align:right;vertical-align:top;
- white-space:nowrap}
-th,td.l,td.src,td.w,table.inputs td{white-space:normal}
-div.scroll{overflow-x:auto;max-width:100%}td.w{min-width:150px}
-table.inputs{width:100%}table.inputs td:first-child{width:16%}
-table.inputs td:nth-child(2){width:22%}
-th{background:#f4f4f4;font-weight:600}
-.l,.src,.w{text-align:left}
-tr.pick{cursor:pointer}tr.pick:hover{background:#eef4fb}
-td.src{color:#444;font-size:11.5px}
-.proxy{background:#fff3cd}
-.badge{display:inline-block;background:#b26a00;color:#fff;border-radius:3px;padding:0 4px;
- font-size:10.5px;margin-right:4px}
-.note{color:#555;font-size:12px;margin:2px 0 8px}
-#profile-title{border-top:2px solid #1f77b4;padding-top:8px}
-.cols{display:flex;gap:28px;flex-wrap:wrap;align-items:flex-start}
-"""
 PLOT_CONFIG = {"displaylogo": False, "responsive": True}
+
+
+def _asset(name: str) -> str:
+    """A file of the package data in ``assets/``, as text."""
+    return files(__package__).joinpath("assets", name).read_text(encoding="utf-8")
+
+
+#: The skeleton of every page: ``$title``, ``$css``, ``$plotly``, ``$body``, ``$data``,
+#: ``$config`` and ``$script`` are filled in (:func:`page`).
+_PAGE = Template(_asset("page.html"))
+#: The pages' one style sheet.
+CSS = _asset("style.css")
+#: ``report.html``'s script: the front, and a clicked design's profiles and energy.
+_REPORT_JS = _asset("report.js")
+#: ``compare.html``'s and ``study.html``'s script: one figure, ``DATA.figure``.
+_FIGURE_JS = _asset("figure.js")
 
 
 # ----------------------------------------------------------------------------- the page
@@ -128,24 +118,9 @@ def _figure(fig) -> dict:
 
 def page(title: str, body: str, data: dict, script: str) -> str:
     """One self-contained HTML page: ``body`` (HTML), plotly.js, ``data`` embedded as JSON
-    (read back by ``script`` as ``DATA``) and ``script``."""
-    return f"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8">
-<meta name="viewport" content="width=device-width, initial-scale=1">
-<title>{escape(title)}</title><link rel="icon" href="data:,">
-<style>{CSS}</style>
-<script>{_plotly_js()}</script>
-</head><body><main>
-{body}
-</main>
-<script type="application/json" id="hlevo-data">{_json(data)}</script>
-<script>
-const DATA = JSON.parse(document.getElementById("hlevo-data").textContent);
-const CONFIG = {_json(PLOT_CONFIG)};
-{script}
-</script>
-</body></html>
-"""
+    (read back by ``script`` as ``DATA``) and ``script`` (``assets/page.html``)."""
+    return _PAGE.substitute(title=escape(title), css=CSS, plotly=_plotly_js(), body=body,
+                            data=_json(data), config=_json(PLOT_CONFIG), script=script)
 
 
 def unit_html(key: str) -> str:
@@ -734,57 +709,6 @@ def _design_data(run: Run, d: Design, labels: dict[int, str]) -> dict:
     return {"title": title, "profile": profile_data(exp, d.simulation), "energy": energy}
 
 
-_REPORT_JS = r"""
-const front = document.getElementById("front"), prof = document.getElementById("profiles");
-Plotly.newPlot(front, DATA.front.data, DATA.front.layout, CONFIG);
-const COLOR = "#1f77b4";
-function show(row) {
-  const d = DATA.designs[row];
-  const traces = [];
-  DATA.panels.forEach((p, k) => {
-    traces.push({type: "scatter", mode: "lines", x: d.profile[p.x], y: d.profile[p.col],
-      xaxis: p.xaxis, yaxis: p.yaxis, name: "new cell", legendgroup: "new",
-      showlegend: k === 0, line: {color: COLOR, width: 1.4, shape: p.shape},
-      hovertemplate: p.name + " %{y}<extra></extra>"});
-    const eol = d.profile["eol_" + p.col];
-    if (eol) traces.push({type: "scatter", mode: "lines", x: d.profile[p.x], y: eol,
-      xaxis: p.xaxis, yaxis: p.yaxis, name: "end-of-life cell", legendgroup: "eol",
-      showlegend: !traces.some(t => t.legendgroup === "eol"),
-      line: {color: COLOR, width: 1, dash: "dash"},
-      hovertemplate: p.name + " (end of life) %{y}<extra></extra>"});
-  });
-  traces.push({type: "scatter", mode: "lines", x: [null], y: [null], name: "limits",
-    line: {color: "#c00000", width: 1, dash: "dash"}, hoverinfo: "skip"});
-  Plotly.react(prof, traces, JSON.parse(JSON.stringify(DATA.profile_layout)), CONFIG);
-  document.getElementById("profile-title").textContent = d.title;
-  const body = document.querySelector("#energy tbody");
-  body.innerHTML = "";
-  let group = null;
-  d.energy.forEach(([g, what, kwh]) => {
-    const tr = document.createElement("tr");
-    [g === group ? "" : g, what, kwh].forEach((text, k) => {
-      const td = document.createElement("td");
-      td.textContent = text;
-      if (k < 2) td.className = "l";
-      tr.appendChild(td);
-    });
-    group = g;
-    body.appendChild(tr);
-  });
-  const rows = DATA.front.data[0].customdata;
-  Plotly.restyle(front, {"marker.size": [rows.map(r => r === row ? 15 : 8)],
-                         "marker.line.width": [rows.map(r => r === row ? 3 : 1)]}, [0]);
-  DATA.shown = row;
-}
-front.on("plotly_click", ev => { if (ev.points.length) show(ev.points[0].customdata); });
-document.querySelectorAll("tr.pick").forEach(tr => tr.addEventListener("click", () => {
-  show(Number(tr.dataset.row));
-  document.getElementById("profile-title").scrollIntoView({behavior: "smooth"});
-}));
-show(DATA.first);
-"""
-
-
 def report_page(run: Run, designs: list[Design], along: list[Design], table: pd.DataFrame,
                 bound: pd.DataFrame, base: tuple | None = None) -> str:
     """``report.html`` of a run: ``designs`` the distinct chosen designs
@@ -878,11 +802,6 @@ def write_report_html(run: Run, designs: list[Design], along: list[Design],
 # ----------------------------------------------------------------------------- compare, study
 
 
-_COMPARE_JS = r"""
-Plotly.newPlot(document.getElementById("front"), DATA.figure.data, DATA.figure.layout, CONFIG);
-"""
-
-
 def _front_axes(experiment: Experiment) -> tuple[str, str]:
     return tuple(o.metric for o in experiment.objectives.items[:2])
 
@@ -935,7 +854,7 @@ for its method and Np. Indicators in the first run's fixed box (compare.md).</p>
 {_table(cols, cells, left=2)}
 """
     return page(f"Fronts compared: {experiment.route.name}", body,
-                {"figure": _figure(fig)}, _COMPARE_JS)
+                {"figure": _figure(fig)}, _FIGURE_JS)
 
 
 def study_page(experiment: Experiment, fronts: dict[int, pd.DataFrame],
@@ -991,4 +910,4 @@ between the best and the worst) and each seed's front; click a legend entry to h
 it. The numbers are in study.md.</p>
 <div id="front"></div>
 """
-    return page(f"Seed study: {experiment.name}", body, {"figure": _figure(fig)}, _COMPARE_JS)
+    return page(f"Seed study: {experiment.name}", body, {"figure": _figure(fig)}, _FIGURE_JS)

@@ -16,10 +16,10 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from ..problem.config import Experiment
+from ..problem.quantities import CELL_STATE
+from ..problem.schema import UserError
 from . import kernel
-from .config import Experiment
-from .quantities import CELL_STATE
-from .schema import UserError
 
 __all__ = ["METRICS", "NEVER_ARRIVES_S", "Evaluation", "Simulation",
            "blend_linearised", "blend_shares", "current_limited_accel", "evaluate",

@@ -15,39 +15,38 @@ explorer once per seed (:mod:`hlevo.jobs`: locally or on a Dask cluster) into
 - ``study.md``: the tables above with their spread; ``study.html``: the surfaces and each
   seed's front in a browser (:func:`hlevo.html.study_page`); ``study.json``: what was run.
 
-A study folder is read back with :func:`load_study`; ``hlevo compare`` takes one in place
-of a run and compares its median attainment surface (:func:`median_run`).
+A study folder is read back with :func:`hlevo.runs.study.load_study`; ``hlevo compare``
+takes one in place of a run and compares its median attainment surface
+(:func:`hlevo.runs.study.median_run`).
 """
 
 from __future__ import annotations
 
 import json
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from . import html, plots
-from .config import Experiment, changed
-from .dominance import pick_designs
-from .jobs import JobProgress, Task, run_tasks
-from .quantities import DISPLAY, DOMINANCE_TOL, display_value
-from .runs import MedianSurface, Run, load_run
-from .schema import ConfigError, UserError
-from .store import (
-    check_file,
+from ..problem.config import Experiment, changed
+from ..problem.quantities import DISPLAY, DOMINANCE_TOL, display_value
+from ..problem.schema import ConfigError, UserError
+from ..review import figures as plots
+from ..review import html
+from ..runs.folder import MedianSurface, Run, load_run
+from ..runs.store import (
     folder_lock,
-    read_csv,
-    read_json,
     sha256_of,
     write_atomic,
     write_frame_csv,
 )
+from ..runs.study import Study, load_study
+from ..search.dominance import pick_designs
+from .jobs import JobProgress, Task, run_tasks
 
-__all__ = ["STUDY_PICKS", "Study", "attainment_surfaces", "gap_tolerance", "load_study",
-           "median_run", "run_study", "small_end_table", "study_folder", "summarise"]
+__all__ = ["STUDY_PICKS", "attainment_surfaces", "gap_tolerance", "run_study", "small_end_table",
+           "study_folder", "summarise"]
 
 #: The picks a study follows across seeds (names of :func:`hlevo.dominance.pick_designs`).
 STUDY_PICKS = ("O1", "O2", "knee")
@@ -55,30 +54,6 @@ STUDY_PICKS = ("O1", "O2", "knee")
 PICK_METRICS = ("n_parallel", "n_cells", "accel_norm", "O1_MW_per_min", "O2_Wh_per_km_pax_min",
                 "travel_time_avg_s")
 _FILES = ("attainment.csv", "attainment_gap.csv", "seeds.csv", "picks.csv")
-
-
-@dataclass(frozen=True, repr=False)
-class Study:
-    """A study folder: ``info`` (study.json), the seeds' runs, and the attainment surfaces
-    (``attainment``: one row per point, ``surface`` best/median/worst/vorobev)."""
-
-    path: Path
-    info: dict
-    runs: dict[int, Run]
-    attainment: pd.DataFrame
-
-    def __repr__(self) -> str:
-        return f"Study({str(self.path)!r}: seeds {self.info['seeds']})"
-
-    @property
-    def experiment(self) -> Experiment:
-        """The experiment of the first seed's run (the seeds differ in ``search.seed`` only)."""
-        return next(iter(self.runs.values())).experiment
-
-    def surface(self, name: str) -> np.ndarray:
-        """(points, objectives): the minimised objectives of attainment surface ``name``."""
-        rows = self.attainment[self.attainment["surface"] == name]
-        return rows[self.experiment.objectives.columns].to_numpy(dtype=float)
 
 
 def study_folder(experiment: Experiment) -> Path:
@@ -395,31 +370,3 @@ def summarise(folder: str | Path, experiment: Experiment, seeds: Sequence[int],
 
 
 # ----------------------------------------------------------------------------- reading back
-
-
-def load_study(path: str | Path) -> Study:
-    """Read a study folder written by ``hlevo study`` (every file checked)."""
-    path = Path(path)
-    if not (path / "study.json").exists():
-        raise ConfigError(path, "", "not a study folder (no study.json)")
-    info = read_json(path / "study.json", required=("kind", "seeds", "runs", "objectives"))
-    runs = {int(seed): load_run(path / name) for seed, name in info["runs"].items()}
-    attainment = read_csv(check_file(path / "attainment.csv", info),
-                          required=("surface", "percent"))
-    return Study(path, info, runs, attainment)
-
-
-def median_run(path: str | Path) -> Run:
-    """A study's median attainment surface as a front that :mod:`hlevo.compare` reads like a
-    run's (kind ``study``: its objectives and metrics, no designs behind its points)."""
-    study = load_study(path)
-    rows = study.attainment[study.attainment["surface"] == "median"].reset_index(drop=True)
-    if "n_cells" in rows:  # the pack size of each point, as a run's front has it
-        rows["n_parallel"] = np.rint(rows["n_cells"] / study.experiment.n_series).astype(int)
-    runs = study.runs.values()
-    info = {"kind": MedianSurface.kind, "status": "complete",
-            "objectives": study.info["objectives"],
-            "seeds": study.info["seeds"],
-            "wall_time_s": sum(r.info.get("wall_time_s") or 0 for r in runs),
-            "n_eval": sum(r.info.get("n_eval") or 0 for r in runs)}
-    return MedianSurface(study.path, rows, info, study.experiment)

@@ -36,36 +36,33 @@ Written in the linear forms that keep the problem sparse:
   row uses.)
 
 With Np fixed the weighted sum is ``max ||a||_2`` for any ``w > 0``: the epsilon-constraint
-problem of the front at that Np. :func:`run_epsilon` solves it on a grid of whole Np, each
-from several starts (constant profiles, the best design of the Np below, a run's designs),
-and keeps the best design that the kernel finds feasible.
+problem of the front at that Np. :func:`hlevo.runs.gradient.run_epsilon` solves it on a
+grid of whole Np, each from several starts (constant profiles, the best design of the Np
+below, a run's designs), and keeps the best design that the kernel finds feasible.
 """
 
 from __future__ import annotations
 
-import hashlib
-import io
-import json
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
-from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import pandas as pd
 from scipy.linalg import block_diag
 
-from . import plots, store
-from .config import Experiment, changed
-from .dominance import front_indices
-from .model import evaluate, kernel_params, simulate
-from .profile import SplineSpace
-from .runs import Run, load_run
-from .schema import ConfigError
+from ..model.forward import evaluate, kernel_params, simulate
+from ..model.spaces import SplineSpace
+from ..problem.config import Experiment, changed
+from ..problem.schema import ConfigError
+from ..search.dominance import front_indices
 
-__all__ = ["Solve", "WeightedSumNLP", "epsilon_grid", "run_baseline", "run_epsilon",
-           "check_grid", "solve_plan", "with_profile", "solve_spec", "store_solve", "stored_solves"]
+__all__ = ["EPSILON_W", "WARM_START", "Log", "Solve", "WeightedSumNLP", "check_grid",
+           "constant_name", "constant_starts", "designs_frame", "epsilon_grid",
+           "epsilon_grid_solves", "feasible_best", "run_starts", "smallest_pack",
+           "solves_frame", "warm_name", "with_profile", "ws_name"]
 
 _OK = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 
@@ -88,80 +85,21 @@ class Solve:
     start: str = "constant"  # what the start profile was
 
 
-class _Solves:
-    """The solves of a gradient-method run, each stored as it finishes, atomically, in
-    ``folder/solves/`` under the run's reuse key, and logged to ``solves.csv``. A rerun of
-    the same inputs (after Ctrl-C, a crash or a SIGKILL) takes the stored ones instead of
-    solving them again (``reused`` counts them). Ctrl-C (``stop``) ends the run before the
-    next solve: the solve in progress is finished and kept."""
-
-    def __init__(self, folder: Path, key: dict, stop, on_solve=None, total=None):
-        self.folder, self.stop, self.on_solve, self.total = folder, stop, on_solve, total
-        self.key = json.dumps(key, sort_keys=True)
-        self.done, self.log, self.reused = {}, [], 0
-        for path in sorted((folder / "solves").glob("*.npz")):
-            try:
-                with np.load(path, allow_pickle=False) as data:
-                    meta = json.loads(str(data["meta"]))
-                    accel, coef = _array(data["accel"]), _array(data["coef"])
-            except (OSError, ValueError, KeyError):
-                meta = None  # a damaged file: that solve runs again
-            if meta is None or meta.pop("key", None) != self.key:
-                path.unlink()  # damaged, or a solve of other inputs: this folder's run is new
-                continue
-            name = meta.pop("name")
-            self.done[name] = Solve(**meta, accel_m_s2=accel, coefficients=coef)
-
-    def __call__(self, name: str, solve) -> Solve:
-        """The solve called ``name``: stored, or ``solve()`` now and stored."""
-        if self.stop.requested:
-            raise KeyboardInterrupt
-        s = self.done.get(name)
-        if s is None:
-            s = solve()
-            store_solve(self.folder, self.key, name, s)
-        else:
-            self.reused += 1
-        self.log.append(s)
-        store.write_frame_csv(self.folder / "solves.csv", _log(self.log))
-        if self.on_solve is not None:
-            self.on_solve(len(self.log), self.total, s)
-        return s
+#: How a method takes a solve: ``log(name, solve)`` gives the solve called ``name``, from a
+#: store of finished solves (:class:`hlevo.runs.gradient.Solves`) or ``solve()`` now.
+Log = Callable[[str, Callable[[], Solve]], Solve]
 
 
-def store_solve(folder: Path, key: str, name: str, s: Solve) -> None:
-    """Store one finished solve of the run ``key`` (its JSON) in ``folder/solves/``."""
-    meta = {k: getattr(s, k) for k in _SCALARS} | {"name": name, "key": key}
-    buf = io.BytesIO()
-    np.savez(buf, meta=json.dumps(meta), accel=_stored(s.accel_m_s2), coef=_stored(s.coefficients))
-    digest = hashlib.sha256(name.encode()).hexdigest()[:16]
-    store.make_folder(Path(folder) / "solves")
-    store.write_atomic(Path(folder) / "solves" / f"{digest}.npz", buf.getvalue())
-
-
-def _ws_name(w, a, c) -> str:
+def ws_name(w, a, c) -> str:
     return f"w {w!r} a_init {a!r} nsnp_init {c!r}"
 
 
-def _constant_name(n, a) -> str:
+def constant_name(n, a) -> str:
     return f"Np {n} constant {a!r}"
 
 
-def _warm_name(n, label) -> str:
+def warm_name(n, label) -> str:
     return f"Np {n} from {label}"
-
-
-#: The scalar fields of a :class:`Solve`, as stored.
-_SCALARS = ("w", "a_init_m_s2", "nsnp_init", "status", "success", "iterations", "objective",
-            "seconds", "n_parallel_continuous", "start")
-
-
-def _stored(a: np.ndarray | None) -> np.ndarray:
-    return np.empty(0) if a is None else np.asarray(a, dtype=float)
-
-
-def _array(a: np.ndarray) -> np.ndarray | None:
-    return None if a.size == 0 else np.array(a)
 
 
 #: Relative margin on the speed, current, SoC, time and temperature limits (SoC: of the
@@ -424,59 +362,7 @@ def with_profile(experiment: Experiment, profile: str | None) -> Experiment:
     return changed(experiment, {"baseline.profile": profile}, "--profile")
 
 
-def run_baseline(experiment: Experiment, out=None, *, profile: str | None = None,
-                 on_solve=None) -> Run:
-    """Algorithm 1 into a run folder: every weight x start solved, the best per weight kept,
-    rounded up to whole Np and re-simulated. Ctrl-C writes what is done (status interrupted).
-
-    ``profile`` overrides ``baseline.profile`` (and is recorded as such in the run's
-    config). ``on_solve(k, total, solve)`` is called after each solve. Returns the run
-    read back.
-    """
-    experiment = with_profile(experiment, profile)
-    folder = Path(out) if out is not None else experiment.baseline_dir
-    with store.folder_lock(folder), store.stop_on_sigint() as stop:
-        return _weighted_sum(experiment, folder, stop, on_solve)
-
-
-def _weighted_sum(experiment: Experiment, folder: Path, stop, on_solve) -> Run:
-    """:func:`run_baseline` in its locked ``folder``, until done or ``stop``."""
-    cfg = experiment.baseline
-    store.write_config(folder, experiment)
-    t0 = time.perf_counter()
-    nlp = WeightedSumNLP(experiment, cfg.profile, cfg.max_iter)
-    grid = [(w, a, c) for w in cfg.weights for a in cfg.a_init_m_s2 for c in cfg.nsnp_init]
-    log = _Solves(folder, store.stage_key(experiment, "baseline"), stop, on_solve, len(grid))
-    complete = True
-    try:
-        for w, a, c in grid:
-            log(_ws_name(w, a, c), lambda w=w, a=a, c=c: nlp.solve(w, a, c))
-    except KeyboardInterrupt:
-        complete = False
-    solves, best = log.log, {}
-    for s in solves:  # Algorithm 1, line 7: per weight, the solve with the smallest objective
-        if s.success and (s.w not in best or s.objective < best[s.w].objective):
-            best[s.w] = s
-    chosen = [best[w] for w in cfg.weights if w in best]
-    accel = np.array([s.accel_m_s2 for s in chosen]).reshape(len(chosen), nlp._n)
-    # rounded up; IPOPT may step past a bound by its bound_relax_factor (1e-8 relative)
-    n_max = experiment.pack.n_parallel_max
-    n_parallel = np.array([min(math.ceil(s.n_parallel_continuous - 1e-6), n_max)
-                           for s in chosen], int)
-    frame = _designs_frame(experiment, _log(chosen).drop(columns=["success"]), accel,
-                           n_parallel)
-    ok = [s for s in solves if s.success]
-    run = _write_run(folder, experiment, "baseline", complete, t0, solves, frame, accel,
-                     profile=cfg.profile, weights=list(cfg.weights),
-                     a_init_m_s2=list(cfg.a_init_m_s2), nsnp_init=list(cfg.nsnp_init),
-                     n_success=len(ok), n_reused=log.reused,
-                     without_design=[w for w in cfg.weights if w not in best])
-    if len(run.front):
-        plots.save(plots.weighted_sum_figure(experiment, run.front), folder, "pareto")
-    return run
-
-
-def _designs_frame(experiment: Experiment, frame: pd.DataFrame, accel: np.ndarray,
+def designs_frame(experiment: Experiment, frame: pd.DataFrame, accel: np.ndarray,
                    n_parallel: np.ndarray) -> pd.DataFrame:
     """``frame`` (one row per design) with the designs' objectives, every metric of a fresh
     kernel simulation and whether each is non-dominated among the feasible ones."""
@@ -493,24 +379,6 @@ def _designs_frame(experiment: Experiment, frame: pd.DataFrame, accel: np.ndarra
     G = np.where(result.metrics["feasible"][:, None], 0.0, 1.0)
     frame["nondominated"] = np.isin(np.arange(len(frame)), front_indices(F, G))
     return frame
-
-
-def _write_run(folder: Path, experiment: Experiment, stage: str, complete: bool, t0: float,
-               solves: list[Solve], frame: pd.DataFrame, accel: np.ndarray, **fields) -> Run:
-    """The run folder of a gradient-method stage: solves.csv, front.csv, accelerations.npy
-    and run.json; the run read back."""
-    store.write_frame_csv(folder / "solves.csv", _log(solves))
-    store.write_frame_csv(folder / "front.csv", frame)
-    store.write_npy(folder / "accelerations.npy", accel)
-    store.write_run_info(
-        folder, experiment, stage, "complete" if complete else "interrupted",
-        files=("front.csv", "solves.csv", "accelerations.npy"),
-        wall_time_s=round(time.perf_counter() - t0, 3), n_solves=len(solves),
-        seconds_per_solve=round(float(np.mean([s.seconds for s in solves])), 3)
-        if solves else None, n_eval=len(solves), n_front=len(frame),
-        failed=[f"{s.start}, w {s.w:g}, Np {s.n_parallel_continuous:g}: {s.status}"
-                for s in solves if not s.success], **fields)
-    return load_run(folder)
 
 
 #: The weight of the epsilon-constraint solves: with Np fixed any w > 0 gives max ||a||_2;
@@ -532,7 +400,7 @@ def epsilon_grid(smallest: int, largest: int) -> list[int]:
     return sorted(n for n in grid if smallest <= n <= largest)
 
 
-def _feasible_best(experiment: Experiment, candidates: list[tuple[str, np.ndarray]],
+def feasible_best(experiment: Experiment, candidates: list[tuple[str, np.ndarray]],
                    n_parallel: int) -> tuple[str, np.ndarray] | None:
     """The candidate profile with the largest ||a||_2 that the kernel finds feasible at
     ``n_parallel`` (one kernel call), or None."""
@@ -545,21 +413,21 @@ def _feasible_best(experiment: Experiment, candidates: list[tuple[str, np.ndarra
     return candidates[ok[np.argmax(result.metrics["accel_norm"][ok])]]
 
 
-def _constant_starts(experiment: Experiment, nlp: WeightedSumNLP, n: int, log: _Solves,
+def constant_starts(experiment: Experiment, nlp: WeightedSumNLP, n: int, log: Log,
                      solved: dict) -> list[tuple[str, np.ndarray]]:
     """The epsilon-constraint solves at ``n`` from the constant starts (once per Np:
     kept in ``solved``), as (label, profile) candidates."""
     if n not in solved:
         solved[n] = []
         for a in experiment.baseline.a_init_m_s2:
-            s = log(_constant_name(n, a), lambda a=a: nlp.solve(
+            s = log(constant_name(n, a), lambda a=a: nlp.solve(
                 EPSILON_W, a, 0.0, n_parallel=n, start=f"constant {a:g}"))
             if s.success:
                 solved[n].append((f"IPOPT from {s.start}", s.accel_m_s2))
     return solved[n]
 
 
-def _smallest_pack(experiment: Experiment, nlp: WeightedSumNLP, log: _Solves,
+def smallest_pack(experiment: Experiment, nlp: WeightedSumNLP, log: Log,
                    solved: dict) -> int | None:
     """The smallest Np with a feasible profile that the method finds: the relaxed
     minimum-cells solves (w = 1) give a lower bound, and whole Np from it upwards are
@@ -579,14 +447,15 @@ def _smallest_pack(experiment: Experiment, nlp: WeightedSumNLP, log: _Solves,
     def feasible(n):
         if not pack.n_parallel_min <= n <= pack.n_parallel_max:
             return False
-        found = _constant_starts(experiment, nlp, n, log, solved)
-        return _feasible_best(experiment, found, n) is not None
+        found = constant_starts(experiment, nlp, n, log, solved)
+        return feasible_best(experiment, found, n) is not None
 
     return next((n for n in range(guess, pack.n_parallel_max + 1) if feasible(n)), None)
 
 
-def _run_starts(run: Run | None, n_parallel: int) -> list[tuple[str, np.ndarray]]:
-    """The design of ``run`` with the most cells in parallel up to ``n_parallel``: feasible
+def run_starts(run: Any, n_parallel: int) -> list[tuple[str, np.ndarray]]:
+    """The design of ``run`` (a run folder read back, :class:`hlevo.runs.folder.Run`, or
+    None) with the most cells in parallel up to ``n_parallel``: feasible
     at ``n_parallel`` too, since more cells relax every constraint of the paper's model
     (docs/model.md; a propulsion rating is the exception, and only a start then)."""
     if run is None:
@@ -598,68 +467,31 @@ def _run_starts(run: Run | None, n_parallel: int) -> list[tuple[str, np.ndarray]
     return [(f"{run.path} row {i} (Np {int(fit.loc[i, 'n_parallel'])})", run.accel(i))]
 
 
-def run_epsilon(experiment: Experiment, out=None, *, n_parallel=None, start_from=None,
-                on_solve=None) -> Run:
-    """The epsilon-constraint reference front: for each whole Np of a grid, max ||a||_2
-    over one acceleration per step with Np fixed, into a run folder.
-
-    Each Np is solved from the constant starts ``baseline.a_init_m_s2``, and with IPOPT's
-    warm-start options (:data:`WARM_START`) from the best design of the Np below and
-    (``start_from``, a run folder) from that run's design with the most cells up to Np;
-    every result and every start is re-simulated by the kernel, and the best feasible one
-    is kept. Without ``n_parallel`` the grid is
-    :func:`epsilon_grid` from the smallest pack the method finds feasible. Ctrl-C writes
-    what is done (status interrupted). Returns the run read back.
-    """
-    check_grid(experiment, n_parallel)
-    folder = Path(out) if out is not None else experiment.epsilon_dir
-    reference = load_run(start_from) if start_from is not None else None
-    inputs = {"n_parallel": None if n_parallel is None else sorted(set(map(int, n_parallel))),
-              "start_from": None if reference is None else reference.info["key"]}
-    with store.folder_lock(folder), store.stop_on_sigint() as stop:
-        store.write_config(folder, experiment)
-        t0 = time.perf_counter()
-        log = _Solves(folder, store.stage_key(experiment, "epsilon", inputs), stop, on_solve)
-        grid, rows, designs, complete = _epsilon_grid_solves(experiment, log, n_parallel,
-                                                            reference)
-        accel = np.array(designs).reshape(len(designs), experiment.route.n_propelled)
-        frame = pd.DataFrame(rows, columns=["start", "n_parallel_continuous"])
-        frame = _designs_frame(experiment, frame, accel,
-                               frame["n_parallel_continuous"].to_numpy(dtype=np.int64))
-        found = set(frame["n_parallel_continuous"].astype(int))
-        run = _write_run(folder, experiment, "epsilon", complete, t0, log.log, frame, accel,
-                         key_extra=inputs, n_parallel_grid=grid, n_reused=log.reused,
-                         without_design=[n for n in grid if n not in found],
-                         start_from=None if start_from is None else str(start_from))
-        if len(run.front):
-            plots.save(plots.epsilon_figure(experiment, run.front), folder, "pareto")
-        return run
-
-
-def _epsilon_grid_solves(experiment: Experiment, log: _Solves, n_parallel, reference):
-    """The solves of :func:`run_epsilon`, Np by Np, until done or stopped: the grid, the
-    best feasible design's row and profile per Np, and whether the grid was completed."""
+def epsilon_grid_solves(experiment: Experiment, log: Log, n_parallel, reference):
+    """The solves of :func:`hlevo.runs.gradient.run_epsilon`, Np by Np, until done or
+    stopped: the grid, the best feasible design's row and profile per Np, and whether the
+    grid was completed."""
     pack = experiment.pack
     nlp = WeightedSumNLP(experiment, "steps", experiment.baseline.max_iter)
     warm_nlp = WeightedSumNLP(experiment, "steps", experiment.baseline.max_iter, ipopt=WARM_START)
     rows, designs, grid, solved = [], [], [], {}
     try:
         if n_parallel is None:
-            smallest = _smallest_pack(experiment, nlp, log, solved)
+            smallest = smallest_pack(experiment, nlp, log, solved)
             grid = [] if smallest is None else epsilon_grid(smallest, pack.n_parallel_max)
         else:
             grid = sorted(set(int(n) for n in n_parallel))
         previous = []
         for n in grid:
-            warm = previous + _run_starts(reference, n)  # feasible at n unless a rating binds
-            candidates = list(warm) + _constant_starts(experiment, nlp, n, log, solved)
+            warm = previous + run_starts(reference, n)  # feasible at n unless a rating binds
+            candidates = list(warm) + constant_starts(experiment, nlp, n, log, solved)
             for label, accel in warm:
-                s = log(_warm_name(n, label), lambda n=n, label=label, accel=accel:
+                s = log(warm_name(n, label), lambda n=n, label=label, accel=accel:
                         warm_nlp.solve(EPSILON_W, 0.0, 0.0, n_parallel=n, accel=accel,
                                        start=label))
                 if s.success:
                     candidates.append((f"IPOPT from {label}", s.accel_m_s2))
-            best = _feasible_best(experiment, candidates, n)
+            best = feasible_best(experiment, candidates, n)
             if best is not None:
                 rows.append({"start": best[0], "n_parallel_continuous": float(n)})
                 designs.append(best[1])
@@ -669,7 +501,7 @@ def _epsilon_grid_solves(experiment: Experiment, log: _Solves, n_parallel, refer
     return grid, rows, designs, True
 
 
-def _log(solves: list[Solve]) -> pd.DataFrame:
+def solves_frame(solves: list[Solve]) -> pd.DataFrame:
     """The per-solve log: weight, start, status, iterations, objective, seconds, Np."""
     columns = ["w", "a_init_m_s2", "nsnp_init", "start", "status", "success", "iterations",
                "objective", "seconds", "n_parallel_continuous"]
@@ -684,61 +516,4 @@ def check_grid(experiment: Experiment, n_parallel) -> None:
         raise ConfigError(experiment.source, "--np", f"Np {outside[0]} is outside the pack's "
                           f"bounds [{pack.n_parallel_min}, {pack.n_parallel_max}]")
 
-
-def solve_plan(experiment: Experiment, folder: Path, method: str, n_parallel=None,
-               start_from=None) -> tuple[str, list[tuple[str, tuple]]]:
-    """The solves of a baseline run that depend on no other solve, to run in parallel
-    (:func:`hlevo.jobs.run_baseline`) before the run itself takes them from the store:
-    the run's key (JSON) and ``(name, spec)`` per solve. The weighted sum's are all of its
-    solves; the epsilon reference's are, at each Np of its grid, the constant starts and
-    the start from ``start_from``'s design (its grid's smallest pack is searched first, here,
-    serially, and stored too); only its warm starts from the Np below wait for the chain."""
-    if method != "epsilon":
-        cfg = experiment.baseline
-        key = json.dumps(store.stage_key(experiment, "baseline"), sort_keys=True)
-        return key, [(_ws_name(w, a, c), ("ws", w, a, c)) for w in cfg.weights
-                     for a in cfg.a_init_m_s2 for c in cfg.nsnp_init]
-    reference = load_run(start_from) if start_from is not None else None
-    inputs = {"n_parallel": None if n_parallel is None else sorted(set(map(int, n_parallel))),
-              "start_from": None if reference is None else reference.info["key"]}
-    stage_key = store.stage_key(experiment, "epsilon", inputs)
-    grid = inputs["n_parallel"]
-    if grid is None:
-        with store.stop_on_sigint() as stop:
-            log = _Solves(folder, stage_key, stop)
-            nlp = WeightedSumNLP(experiment, "steps", experiment.baseline.max_iter)
-            smallest = _smallest_pack(experiment, nlp, log, {})
-        grid = [] if smallest is None else epsilon_grid(smallest, experiment.pack.n_parallel_max)
-    specs = [(_constant_name(n, a), ("eps", n, a)) for n in grid
-             for a in experiment.baseline.a_init_m_s2]
-    specs += [(_warm_name(n, label), ("warm", n, label, accel)) for n in grid
-              for label, accel in _run_starts(reference, n)]
-    return json.dumps(stage_key, sort_keys=True), specs
-
-
-def stored_solves(folder: Path, key: str) -> set[str]:
-    """The names of the solves of the run ``key`` (JSON) already stored in ``folder``."""
-    return set(_Solves(folder, json.loads(key), store.StopRequest()).done)
-
-
-#: Each worker's NLPs, built once per experiment and kind of start.
-_NLPS: dict = {}
-
-
-def solve_spec(experiment: Experiment, folder: str, key: str, name: str, spec: tuple) -> str:
-    """Solve one planned solve (:func:`solve_plan`) and store it: what a worker runs."""
-    kind = spec[0]
-    nlps = _NLPS.setdefault((key, kind), WeightedSumNLP(
-        experiment, experiment.baseline.profile if kind == "ws" else "steps",
-        experiment.baseline.max_iter, ipopt=WARM_START if kind == "warm" else None))
-    if kind == "ws":
-        s = nlps.solve(*spec[1:])
-    elif kind == "eps":
-        n, a = spec[1:]
-        s = nlps.solve(EPSILON_W, a, 0.0, n_parallel=n, start=f"constant {a:g}")
-    else:
-        n, label, accel = spec[1:]
-        s = nlps.solve(EPSILON_W, 0.0, 0.0, n_parallel=n, accel=accel, start=label)
-    store_solve(Path(folder), key, name, s)
-    return name
 

@@ -41,10 +41,10 @@ import numpy as np
 from numba import njit
 from scipy.interpolate import BSpline
 
-from . import model
-from .config import Experiment, Route
-from .model import Evaluation, blend_shares, current_limited_accel
-from .schema import UserError
+from ..problem.config import Experiment, Route
+from ..problem.schema import UserError
+from . import forward as model
+from .forward import Evaluation, blend_shares, current_limited_accel
 
 __all__ = ["ArcSpace", "BlendSpace", "DesignSpace", "SplineSpace", "bspline_basis",
            "constant_per_zone", "design_space", "hat_basis"]

@@ -17,14 +17,15 @@ import pandas as pd  # noqa: E402
 from matplotlib.colors import BoundaryNorm, Normalize  # noqa: E402
 from matplotlib.text import Text  # noqa: E402
 
-from .config import Experiment  # noqa: E402
-from .forks import can_fork, start  # noqa: E402
-from .quantities import DISPLAY, DOMINANCE_TOL, display_value  # noqa: E402
-from .store import write_atomic  # noqa: E402
+from ..problem.config import Experiment  # noqa: E402
+from ..problem.quantities import DISPLAY, DOMINANCE_TOL, display_value  # noqa: E402
+from ..runs.folder import ExplorerRun, Run, WeightedSumRun  # noqa: E402
+from ..runs.store import write_atomic  # noqa: E402
+from ..search.forks import can_fork, start  # noqa: E402
 
 __all__ = ["Drawing", "attainment_figure", "axis_label", "braking_pack_power", "by_weight_figure",
            "compare_figure", "epsilon_figure", "front_metrics_figure", "hypervolume_figure",
-           "panel_scale", "pareto_figure", "place_labels", "profiles_figure", "save",
+           "panel_scale", "pareto_figure", "place_labels", "profiles_figure", "run_figures", "save",
            "summary_figure", "sweep_figure", "t_avg_colours", "weighted_sum_figure", "zoom_km"]
 
 #: The figures' style, in force while a figure is made; :func:`save` runs outside it, with
@@ -130,6 +131,24 @@ class Drawing:
         if failed and exc[0] is None:
             raise RuntimeError(f"drawing the figure {', '.join(failed)} failed (the traceback "
                                "is above)")
+
+
+def run_figures(run: Run, drawing: Drawing, pareto: bool = True) -> None:
+    """A run folder's own figures, drawn from its data into ``drawing``: an explorer run's
+    Pareto front (``pareto``; the report draws it instead, its picks marked) and its
+    convergence; a gradient reference's front. None where no design is feasible."""
+    exp, front = run.experiment, run.front
+    if not len(front):
+        return
+    if isinstance(run, ExplorerRun):
+        if pareto:
+            evaluations = run.evaluations  # read here: a forked child has no Arrow threads
+            drawing.save(run.path, "pareto", lambda: pareto_figure(exp, evaluations, front))
+        history = pd.DataFrame(run.info["history"])
+        drawing.save(run.path, "hypervolume", lambda: hypervolume_figure(history))
+    else:
+        make = weighted_sum_figure if isinstance(run, WeightedSumRun) else epsilon_figure
+        drawing.save(run.path, "pareto", lambda: make(exp, front))
 
 
 #: Offsets [points] tried for a label around its point, nearest first (then farther out).
@@ -422,7 +441,7 @@ def profiles_figure(experiment: Experiment, simulations: dict, title: str | None
     :func:`braking_pack_power`), the part of it regenerated, is dash-dotted. With an end-of-life
     cell (``ageing``) its current, SoC and temperature are the thin dashed lines.
     """
-    from .quantities import LIMITS
+    from ..problem.quantities import LIMITS
 
     panels = [p for p in PROFILE_PANELS
               if p[0] != "cell_temperature_C" or experiment.thermal is not None]
@@ -519,7 +538,7 @@ def front_metrics_figure(experiment: Experiment, front: pd.DataFrame, picks: dic
     rather than over w). ``picks`` maps a label to a front row, marked on every panel with
     its own hollow marker (one label per distinct design: see :mod:`hlevo.report`). The
     limits of :data:`hlevo.quantities.LIMITS` on a panel's metrics are red dashed lines."""
-    from .quantities import LIMITS
+    from ..problem.quantities import LIMITS
 
     x = front["n_cells"]
     with plt.rc_context(STYLE):

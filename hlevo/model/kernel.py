@@ -30,7 +30,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import config, njit
 
-from .physics import (
+from ..physics import (
     cell_current_A,
     cell_temperature_C,
     drag_force_N,

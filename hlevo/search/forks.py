@@ -9,6 +9,9 @@ which on Ctrl-C is its parent's to answer, and it ends with its parent. Where th
 cannot fork, or this process may have no children (a daemon, such as a
 ``multiprocessing.Pool`` worker), :func:`can_fork` says so, and the callers do the work
 in this process instead.
+
+Ctrl-C as a request to stop between two units of work (generations, solves, the writing
+of a run folder): :func:`stop_on_sigint`.
 """
 
 from __future__ import annotations
@@ -22,7 +25,7 @@ import sys
 import warnings
 from collections.abc import Callable
 
-__all__ = ["can_fork", "forked_init", "forking", "start"]
+__all__ = ["StopRequest", "can_fork", "forked_init", "forking", "start", "stop_on_sigint"]
 
 #: Linux's prctl option that signals a process when its parent ends.
 _PR_SET_PDEATHSIG = 1
@@ -83,3 +86,32 @@ def _run(parent: int, initializer: Callable[[], None] | None, task: Callable[...
          args: tuple) -> None:
     forked_init(parent, initializer)
     task(*args)
+
+
+class StopRequest:
+    """Ctrl-C as a request to stop between two units of work (generations, solves): the
+    first SIGINT sets ``requested``, a second one interrupts at once."""
+
+    def __init__(self):
+        self.requested = False
+
+    def __call__(self, signum, frame):
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
+
+
+@contextlib.contextmanager
+def stop_on_sigint():
+    """A :class:`StopRequest` installed as the SIGINT handler while the block runs (none
+    outside the main thread, where signals cannot be handled)."""
+    stop = StopRequest()
+    try:
+        previous = signal.signal(signal.SIGINT, stop)
+    except ValueError:
+        previous = None
+    try:
+        yield stop
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)

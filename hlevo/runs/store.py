@@ -52,15 +52,14 @@ try:
 except ImportError:  # pragma: no cover - Windows: folders are not locked
     fcntl = None
 
-from .config import Experiment, as_data
-from .profile import ArcSpace, BlendSpace, SplineSpace
-from .schema import ConfigError
+from ..problem.config import Experiment, as_data
+from ..model.spaces import ArcSpace, BlendSpace, SplineSpace
+from ..problem.schema import ConfigError
 
-__all__ = ["CHECKPOINT", "LOCK", "RUN_FILES", "STAGE_INPUTS", "STAGE_KINDS", "StopRequest",
-           "check_file", "clear_run_folder", "code_version", "folder_lock", "make_folder",
+__all__ = ["CHECKPOINT", "LOCK", "RUN_FILES", "STAGE_INPUTS", "STAGE_KINDS",            "check_file", "clear_run_folder", "code_version", "folder_lock", "make_folder",
            "read_csv", "read_json", "read_npy", "read_parquet", "remove_checkpoint",
            "resolved_config", "reuse",
-           "sha256_of", "stage_key", "stage_modules", "stop_on_sigint", "write_atomic",
+           "sha256_of", "stage_key", "stage_modules", "write_atomic",
            "write_config", "write_frame_csv", "write_frame_parquet", "write_run_info"]
 
 CHECKPOINT = "checkpoint.pkl"
@@ -80,8 +79,9 @@ STAGE_INPUTS = {
 }
 #: Each stage's module and the packages it relies on. Its results are computed by that
 #: module and every hlevo module it imports, directly or not (:func:`stage_modules`).
-_STAGE_CODE = {"explorer": ("explore", ("pymoo",)), "baseline": ("baseline", ("casadi",)),
-               "epsilon": ("baseline", ("casadi",))}
+_STAGE_CODE = {"explorer": ("runs.explorer", ("pymoo",)),
+               "baseline": ("runs.gradient", ("casadi",)),
+               "epsilon": ("runs.gradient", ("casadi",))}
 #: run.json's ``kind`` of each stage's folder (:data:`hlevo.runs.KINDS` reads them back).
 STAGE_KINDS = {"explorer": "nsga2", "baseline": "baseline", "epsilon": "epsilon"}
 
@@ -194,35 +194,6 @@ def folder_lock(folder: Path):
         fh.close()  # releases the lock
 
 
-class StopRequest:
-    """Ctrl-C as a request to stop between two units of work (generations, solves): the
-    first SIGINT sets ``requested``, a second one interrupts at once."""
-
-    def __init__(self):
-        self.requested = False
-
-    def __call__(self, signum, frame):
-        if self.requested:
-            raise KeyboardInterrupt
-        self.requested = True
-
-
-@contextmanager
-def stop_on_sigint():
-    """A :class:`StopRequest` installed as the SIGINT handler while the block runs (none
-    outside the main thread, where signals cannot be handled)."""
-    stop = StopRequest()
-    try:
-        previous = signal.signal(signal.SIGINT, stop)
-    except ValueError:
-        previous = None
-    try:
-        yield stop
-    finally:
-        if previous is not None:
-            signal.signal(signal.SIGINT, previous)
-
-
 def clear_run_folder(folder: Path, option: str = "--force") -> None:
     """Remove the files a run wrote into ``folder`` (:data:`RUN_FILES`, figures, exports):
     only in a folder that holds a run (``run.json`` or a checkpoint); other files stay."""
@@ -322,17 +293,32 @@ def _strip_docstring(node: ast.AST) -> None:
         node.body = body[1:] or [ast.Pass()]
 
 
+def _imported(module: str, node: ast.ImportFrom) -> list[str]:
+    """The hlevo modules (dotted, under ``hlevo``) that ``node`` in ``module`` imports:
+    ``from .x import y`` and ``from ..pkg.x import y`` name module ``x``; ``from . import x``
+    and ``from ..pkg import x`` name module ``x`` of the package (no package of hlevo
+    exports anything else)."""
+    if node.level == 0:
+        return []
+    parts = module.split(".")
+    target = ".".join(parts[:len(parts) - node.level] + (node.module or "").split(".")).strip(".")
+    spec = importlib.util.find_spec(f"hlevo.{target}") if target else None
+    if node.module and (spec is None or spec.submodule_search_locations is None):
+        return [target]
+    return [f"{target}.{a.name}".lstrip(".") for a in node.names]
+
+
 @cache
 def _parsed(module: str) -> tuple[frozenset[str], str]:
-    """A module's code, parsed once: the hlevo modules it imports anywhere in it (``from .
-    import x``, ``from .x import y``), and the SHA-256 of its syntax tree without
-    docstrings, so that comments, docstrings and layout do not count, and every change of
-    what it computes does."""
+    """A module's code, parsed once: the hlevo modules it imports anywhere in it
+    (:func:`_imported`), and the SHA-256 of its syntax tree without docstrings, so that
+    comments, docstrings and layout do not count, and every change of what it computes
+    does."""
     tree = ast.parse(_source(module))
     found = set()
     for node in list(_statements([tree])):
-        if isinstance(node, ast.ImportFrom) and node.level == 1:
-            found.update([node.module] if node.module else [a.name for a in node.names])
+        if isinstance(node, ast.ImportFrom):
+            found.update(_imported(module, node))
         elif isinstance(node, (ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
             _strip_docstring(node)
     _strip_docstring(tree)

@@ -34,13 +34,13 @@ from pathlib import Path
 
 import pandas as pd
 
-from . import plots
-from .config import PARTS, Experiment, as_data, changed, load_experiment, load_part
-from .dominance import pick_designs
+from ..problem.config import PARTS, Experiment, as_data, changed, load_experiment, load_part
+from ..problem.schema import ConfigError, FromDict, load_yaml
+from ..review import figures as plots
+from ..runs.folder import load_run
+from ..runs.store import folder_lock, write_atomic, write_frame_csv
+from ..search.dominance import pick_designs
 from .jobs import Task, run_tasks
-from .runs import load_run
-from .schema import ConfigError, FromDict, load_yaml
-from .store import folder_lock, write_atomic, write_frame_csv
 
 __all__ = ["Factor", "Sweep", "grid", "load_sweep", "run_sweep"]
 

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .physics import capsule_mass_kg, max_cell_power_W, series_cells
+from ..physics import capsule_mass_kg, max_cell_power_W, series_cells
 from .quantities import Objective, Objectives
 from .schema import ConfigError, FromDict, build, load_yaml, num
 

@@ -9,13 +9,14 @@ import pandas as pd
 from moocore import epsilon_additive
 from pymoo.indicators.igd_plus import IGDPlus
 
-from . import html, plots
-from .dominance import front_indices
-from .quantities import DOMINANCE_TOL
-from .runs import load_run
-from .schema import ConfigError, UserError
-from .store import write_atomic, write_frame_csv
-from .study import median_run
+from ..problem.quantities import DOMINANCE_TOL
+from ..problem.schema import ConfigError, UserError
+from ..runs.folder import load_run
+from ..runs.store import write_atomic, write_frame_csv
+from ..runs.study import median_run
+from ..search.dominance import front_indices
+from . import figures as plots
+from . import html
 
 __all__ = ["compare_runs", "conclusion", "coverage", "coverage_matrix", "load_front", "small_end"]
 
@@ -145,7 +146,7 @@ def conclusion(table: pd.DataFrame, fronts: dict, n_parallel: dict, objectives=N
 
 def load_front(path: str | Path):
     """The front that ``path`` stands for: a run folder's, or a seed study's median
-    attainment surface (a folder with ``study.json``, :func:`hlevo.study.median_run`)."""
+    attainment surface (a folder with ``study.json``, :func:`hlevo.runs.study.median_run`)."""
     return median_run(path) if (Path(path) / "study.json").exists() else load_run(path)
 
 

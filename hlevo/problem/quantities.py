@@ -14,21 +14,22 @@ The one place for each quantity's name, sign, scale, unit and display:
 * :data:`LIMITS`: each limit as a review reads it (metric, limit value, side), from which
   :func:`margins` gives a design's margin to every limit.
 
-This module imports nothing else of hlevo: every layer above may use it.
+This module imports only :mod:`hlevo.problem.schema`: every module above may use it.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Any
 
 import numpy as np
 
 from .schema import UserError
 
-if TYPE_CHECKING:  # pragma: no cover
-    from .config import Experiment
+#: An experiment (:class:`hlevo.problem.config.Experiment`, which builds its objectives
+#: from this module): what is read of it here are its attributes.
+Experiment = Any
 
 __all__ = ["CELL_STATE", "CONSTRAINTS", "DISPLAY", "DOMINANCE_TOL", "FIGURES", "LIMITS",
            "OBJECTIVE_METRICS", "Constraint", "Limit", "Margin", "Objective", "Objectives",

@@ -27,12 +27,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import html, plots
-from .config import Experiment, load_experiment
-from .dominance import Pick, pick_designs
-from .model import Simulation, simulate
-from .physics import cell_power_share, open_circuit_energy_Wh
-from .quantities import (
+from ..model.forward import Simulation, simulate
+from ..physics import cell_power_share, open_circuit_energy_Wh
+from ..problem.config import Experiment, load_experiment
+from ..problem.quantities import (
     DISPLAY,
     LIMITS,
     Margin,
@@ -41,9 +39,13 @@ from .quantities import (
     format_value,
     margins,
 )
-from .runs import Run, load_run
-from .schema import ConfigError, UserError
-from .store import write_atomic, write_frame_csv
+from ..problem.schema import ConfigError, UserError
+from ..runs.folder import Run, load_run
+from ..runs.store import write_atomic, write_frame_csv
+from ..search.dominance import Pick, pick_designs
+from . import figures as plots
+from . import html
+from .designs import AT_LIMIT, Design
 
 __all__ = ["AT_I_MAX", "AT_LIMIT", "BASE_METRICS", "FLAT_T_AVG", "KEY_FIGURES", "TABLE", "Base",
            "Design", "accel_norm_note", "base_differences", "base_text", "binding_along_front",
@@ -63,8 +65,6 @@ KEY_FIGURES = ("n_cells", "bess_mass_kg", "mass_kg", "pack_energy_Wh", "usable_e
                "time_at_i_max_s")
 #: A cell current at or above this share of its limit counts as at I_max.
 AT_I_MAX = 0.999
-#: A relative margin at or below this counts as at the limit (several limits may bind).
-AT_LIMIT = 1e-3
 
 
 def design_figures(experiment: Experiment, sim: Simulation) -> dict:
@@ -93,31 +93,6 @@ def seconds_at_i_max(experiment: Experiment, profile: pd.DataFrame) -> float:
     bound = AT_I_MAX * experiment.current_limit_A
     return max(float(dt[profile[col].to_numpy()[1:] >= bound].sum())
                for col in ("cell_current_A", "eol_cell_current_A") if col in profile)
-
-
-@dataclass(frozen=True)
-class Design:
-    """A distinct chosen design: the picks that chose it, its front row, its simulation,
-    figures (:func:`design_figures`) and margins to every limit."""
-
-    picks: tuple[Pick, ...]
-    row: int
-    simulation: Simulation
-    figures: dict
-    margins: tuple[Margin, ...]
-
-    @property
-    def label(self) -> str:
-        """Its picks' names: ``"O1 = O2 = smallest"``."""
-        return " = ".join(p.name for p in self.picks)
-
-    @property
-    def binding(self) -> tuple[Margin, ...]:
-        """The limits at the smallest relative margin: every limit within :data:`AT_LIMIT`
-        of being reached, or else the one closest to it."""
-        ordered = sorted(self.margins, key=lambda m: m.relative)
-        reached = tuple(m for m in ordered if m.relative <= AT_LIMIT)
-        return reached or tuple(ordered[:1])
 
 
 def front_designs(run: Run) -> list[Design]:

@@ -30,12 +30,12 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from .config import Experiment, scaled
-from .dominance import pick_designs, weighted_sum_picks
-from .quantities import display_value
-from .runs import load_run
-from .schema import ConfigError, UserError
-from .store import make_folder, reuse, write_atomic, write_frame_csv
+from ..problem.config import Experiment, scaled
+from ..problem.quantities import display_value
+from ..problem.schema import ConfigError, UserError
+from ..runs.folder import load_run
+from ..runs.store import make_folder, reuse, write_atomic, write_frame_csv
+from ..search.dominance import pick_designs, weighted_sum_picks
 
 __all__ = ["PAPER", "PAPER_FILE", "PAPER_SOLVES", "ROWS", "SENSITIVITY_CORNER", "load_paper",
            "paper_values", "reproduce"]
@@ -325,20 +325,29 @@ def _raw(values: dict[str, dict]) -> pd.DataFrame:
 
 
 def _explorer(exp: Experiment, folder: Path, say, on_progress=None):
-    from .explore import explorer_run
+    from ..review import figures as plots
+    from ..runs.explorer import explorer_run
 
-    return explorer_run(exp, folder, on_progress=on_progress,
-                        say=lambda line: say(f"explorer: {line}"))[0]
+    run, how = explorer_run(exp, folder, on_progress=on_progress,
+                            say=lambda line: say(f"explorer: {line}"))
+    if how != "reused":
+        with plots.Drawing() as figures:
+            plots.run_figures(run, figures)
+    return run
 
 
 def _baseline(exp: Experiment, folder: Path, say, on_solve=None):
-    from .baseline import run_baseline
+    from ..review import figures as plots
+    from ..runs.gradient import run_baseline
 
     done, why = reuse(folder, exp, "baseline")
     say(f"weighted sum: {why}")
     if done:
         return load_run(folder)
-    return run_baseline(exp, folder, on_solve=on_solve)
+    run = run_baseline(exp, folder, on_solve=on_solve)
+    with plots.Drawing() as figures:
+        plots.run_figures(run, figures)
+    return run
 
 
 def docs_block(exp: Experiment, table: pd.DataFrame, compared: pd.DataFrame,
@@ -389,8 +398,8 @@ def reproduce(exp: Experiment, out: str | Path | None = None, figures: str | Pat
     (default ``runs/{name}_reproduction``); ``figures`` also gets the figures as
     ``{name}_reproduction_{compare,by_w}.png``, and the Markdown page ``docs`` the tables
     (:func:`replace_block`). Returns the table."""
-    from . import plots
-    from .compare import compare_runs
+    from ..review import figures as plots
+    from ..review.compare import compare_runs
 
     paper = paper_values(exp)
     folder = make_folder(Path(out) if out else exp.output_dir.parent / f"{exp.name}_reproduction")

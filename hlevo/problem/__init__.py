@@ -1,0 +1,10 @@
+"""What is asked: experiment and problem files read into validated records, and the
+quantities a designer reads.
+
+- :mod:`.schema`: YAML into validated dataclasses; ``UserError`` and ``ConfigError``;
+- :mod:`.quantities`: every metric's label, unit and scale; objectives, constraints and the
+  limits a review reads margins against;
+- :mod:`.config`: the experiment and its parts (route, capsule, cell, propulsion, pack).
+
+May import: :mod:`hlevo.physics`. Nothing here computes a design.
+"""

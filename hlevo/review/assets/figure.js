@@ -1,0 +1,1 @@
+Plotly.newPlot(document.getElementById("front"), DATA.figure.data, DATA.figure.layout, CONFIG);
