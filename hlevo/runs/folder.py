@@ -20,9 +20,9 @@ from typing import ClassVar
 import numpy as np
 import pandas as pd
 
-from ..problem.config import Experiment, load_experiment
 from ..model.forward import METRICS, Simulation, evaluate, simulate
 from ..model.spaces import BlendSpace, DesignSpace, design_space
+from ..problem.config import Experiment, load_experiment
 from ..problem.quantities import CONSTRAINTS, DISPLAY, Objective, format_value
 from ..problem.schema import ConfigError, UserError
 from .store import STAGE_KINDS, check_file, read_csv, read_json, read_npy, read_parquet
