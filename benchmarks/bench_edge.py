@@ -24,10 +24,10 @@ import argparse
 
 import numpy as np
 import pandas as pd
-from hlevo.runs.folder import load_run
-from hlevo.runs.study import load_study
 
 from hlevo.problem.quantities import CONSTRAINTS
+from hlevo.runs.folder import load_run
+from hlevo.runs.study import load_study
 from hlevo.search.dominance import pick_designs
 from hlevo.studies.study import small_end_table
 

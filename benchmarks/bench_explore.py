@@ -19,9 +19,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from hlevo.runs.explorer import run_explorer
-
 import hlevo
+from hlevo.runs.explorer import run_explorer
 
 ROOT = Path(__file__).resolve().parents[1]
 EXPERIMENT = ROOT / "experiments" / "geneva_zurich.yaml"

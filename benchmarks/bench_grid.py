@@ -17,6 +17,7 @@ import sys
 from pathlib import Path
 
 import pandas as pd
+
 from hlevo.runs.folder import load_run
 from hlevo.runs.study import load_study
 

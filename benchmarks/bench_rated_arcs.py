@@ -14,11 +14,10 @@ import dataclasses
 import tempfile
 from pathlib import Path
 
+import hlevo
 from hlevo.model.forward import current_limited_accel, evaluate
 from hlevo.model.spaces import ArcSpace
 from hlevo.runs.explorer import run_explorer
-
-import hlevo
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -13,10 +13,10 @@ import time
 from pathlib import Path
 
 import numpy as np
-from hlevo.runs.explorer import run_explorer
 
 import hlevo
 from hlevo.runs import store
+from hlevo.runs.explorer import run_explorer
 from hlevo.search.dominance import pick_designs
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -37,9 +37,8 @@ def small(exp, population=24, generations=8, seed=3, **search):
 @pytest.fixture(scope="session")
 def tiny(gz, tmp_path_factory):
     """A tiny explorer run of Geneva-Zurich with its report."""
-    from hlevo.runs.explorer import run_explorer
-
     from hlevo.review.report import write_report
+    from hlevo.runs.explorer import run_explorer
 
     path = tmp_path_factory.mktemp("report") / "run"
     run_explorer(small(gz, population=40, generations=10), path)

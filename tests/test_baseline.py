@@ -5,13 +5,13 @@ import dataclasses
 import numpy as np
 import pytest
 from conftest import short_route
-from hlevo.model.spaces import SplineSpace
-from hlevo.review.figures import Drawing, run_figures
-from hlevo.runs.gradient import run_baseline
 
 import hlevo
 from hlevo.cli import main
+from hlevo.model.spaces import SplineSpace
 from hlevo.references.gradient import WeightedSumNLP
+from hlevo.review.figures import Drawing, run_figures
+from hlevo.runs.gradient import run_baseline
 
 
 def with_baseline(exp, **kw):
@@ -115,7 +115,6 @@ def test_the_epsilon_reference_on_a_local_cluster_is_the_serial_one(gz, tmp_path
     """The independent solves on two worker processes, the chain of warm starts after
     them: the same front and designs as the serial run, and a rerun solves nothing."""
     from hlevo.runs.gradient import run_epsilon
-
     from hlevo.studies.jobs import run_baseline as run_on_cluster
 
     exp = dataclasses.replace(gz, route=short_route())

@@ -316,12 +316,12 @@ def test_evaluate_prints_the_soc_violation_in_percent(capsys):
 
 
 def test_a_bug_prints_its_traceback_and_exits_1(capsys, monkeypatch):
-    from hlevo import cli
+    from hlevo import commands
 
     def broken(*args, **kwargs):
         raise ValueError("an index went wrong")  # a ValueError of hlevo's own, not the user's
 
-    monkeypatch.setattr(cli, "simulate", broken)
+    monkeypatch.setattr(commands, "simulate", broken)  # evaluate's model
     assert main(["evaluate", GZ, "--np", "20", "--accel-g", "0.2,0.05,0.001"]) == 1
     err = capsys.readouterr().err
     assert err.startswith("Traceback (most recent call last):") and "in broken" in err
@@ -330,12 +330,12 @@ def test_a_bug_prints_its_traceback_and_exits_1(capsys, monkeypatch):
 
 
 def test_a_user_error_raised_anywhere_is_one_line_with_exit_code_2(capsys, monkeypatch):
-    from hlevo import UserError, cli
+    from hlevo import UserError, commands
 
     def refuse(*args, **kwargs):
         raise UserError("no such design")
 
-    monkeypatch.setattr(cli, "simulate", refuse)
+    monkeypatch.setattr(commands, "simulate", refuse)
     assert main(["evaluate", GZ, "--np", "20", "--accel-g", "0.2,0.05,0.001"]) == 2
     assert capsys.readouterr().err == "hlevo: error: no such design\n"
 

@@ -7,12 +7,12 @@ import numpy as np
 import pandas as pd
 import pytest
 from conftest import small
-from hlevo.runs.explorer import run_explorer
-from hlevo.runs.gradient import run_baseline
 from test_baseline import with_baseline
 
 from hlevo.cli import main
 from hlevo.review.compare import compare_runs, conclusion, coverage
+from hlevo.runs.explorer import run_explorer
+from hlevo.runs.gradient import run_baseline
 
 
 def test_coverage():

@@ -3,16 +3,16 @@ relies on."""
 
 import numpy as np
 import pytest
-from hlevo.model.spaces import SplineSpace
-from hlevo.runs.explorer import run_explorer
-from hlevo.runs.gradient import run_epsilon
 from test_baseline import with_baseline
 from test_explore import small
 
 import hlevo
 from hlevo.cli import main
+from hlevo.model.spaces import SplineSpace
 from hlevo.references.gradient import EPSILON_W, WeightedSumNLP, epsilon_grid
 from hlevo.review.compare import compare_runs
+from hlevo.runs.explorer import run_explorer
+from hlevo.runs.gradient import run_epsilon
 
 
 @pytest.mark.parametrize("name", ["geneva_zurich", "route_500km", "route_1000km"])

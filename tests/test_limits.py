@@ -6,15 +6,15 @@ import dataclasses
 import numpy as np
 import pytest
 from conftest import short_route
-from hlevo.model.spaces import ArcSpace, constant_per_zone
-from hlevo.runs.explorer import run_explorer
-from hlevo.runs.gradient import run_epsilon
 from naive import simulate_naive
 from test_kernel_vs_naive import assert_equals_naive, random_designs
 
 import hlevo
+from hlevo.model.spaces import ArcSpace, constant_per_zone
 from hlevo.problem.quantities import CONSTRAINTS, constraint_matrix
 from hlevo.references.gradient import BACKOFF, EPSILON_W, WeightedSumNLP
+from hlevo.runs.explorer import run_explorer
+from hlevo.runs.gradient import run_epsilon
 from hlevo.search.explorer import CapsuleProblem
 
 NEW = ("trip_time", "traction_power", "thrust", "voltage")

@@ -5,9 +5,9 @@ import math
 
 import numpy as np
 import pytest
-from hlevo.model.spaces import constant_per_zone
 
 import hlevo
+from hlevo.model.spaces import constant_per_zone
 from hlevo.physics import (
     cell_current_A,
     cell_temperature_C,

@@ -13,10 +13,10 @@ reproduction tables.
 import numpy as np
 import pytest
 from conftest import EXPERIMENTS, constant_profiles
-from hlevo.model.spaces import constant_per_zone
 
 import hlevo
 from hlevo.cli import main
+from hlevo.model.spaces import constant_per_zone
 from hlevo.references.gradient import WeightedSumNLP
 from hlevo.search.dominance import pick_designs, weighted_sum_picks
 

@@ -8,6 +8,9 @@ import numpy as np
 import pandas as pd
 import pytest
 from conftest import small
+
+import hlevo
+from hlevo.cli import main
 from hlevo.runs.explorer import run_explorer
 from hlevo.runs.folder import (
     KINDS,
@@ -17,9 +20,6 @@ from hlevo.runs.folder import (
     WeightedSumRun,
     load_run,
 )
-
-import hlevo
-from hlevo.cli import main
 
 
 def test_a_folder_of_an_unknown_kind_is_refused_naming_run_json(gz, tmp_path):

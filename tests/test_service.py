@@ -8,12 +8,12 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
-from hlevo.model.spaces import constant_per_zone
 from naive import simulate_naive
 from test_kernel_vs_naive import assert_close, random_designs
 from test_physics import straight_route
 
 import hlevo
+from hlevo.model.spaces import constant_per_zone
 from hlevo.problem.config import ConfigError, changed
 from hlevo.problem.quantities import CELL_STATE
 

@@ -14,13 +14,13 @@ import pandas as pd
 import pytest
 import yaml
 from conftest import ROOT
-from hlevo.runs.study import load_study
 
 import hlevo
 from hlevo import ConfigError
 from hlevo.cli import main
 from hlevo.progress import ProgressPrinter
 from hlevo.review.compare import compare_runs
+from hlevo.runs.study import load_study
 from hlevo.studies.jobs import JobProgress
 from hlevo.studies.study import attainment_surfaces, run_study
 from hlevo.studies.sweep import grid, load_sweep, run_sweep

@@ -46,7 +46,7 @@ from ..problem.schema import UserError
 from . import forward as model
 from .forward import Evaluation, blend_shares, current_limited_accel
 
-__all__ = ["ArcSpace", "BlendSpace", "DesignSpace", "SplineSpace", "bspline_basis",
+__all__ = ["SPACES", "ArcSpace", "BlendSpace", "DesignSpace", "SplineSpace", "bspline_basis",
            "constant_per_zone", "design_space", "hat_basis"]
 
 
@@ -343,6 +343,10 @@ def _blend(U, left, right, w, share):
             share[b, j] = min(max(x, 0.0), 1.0)
 
 
+#: The explorer's design spaces by ``search.profile``: the one place a profile family is named.
+SPACES: dict[str, type[DesignSpace]] = {"arcs": ArcSpace, "spline": SplineSpace}
+
+
 def design_space(experiment: Experiment) -> DesignSpace:
-    """The explorer's design space of an experiment (``search.profile``)."""
-    return ArcSpace(experiment) if experiment.search.profile == "arcs" else SplineSpace(experiment)
+    """The explorer's design space of an experiment (``search.profile``, :data:`SPACES`)."""
+    return SPACES[experiment.search.profile](experiment)

@@ -1,0 +1,187 @@
+"""What each command of the command line does and prints (:mod:`hlevo.cli` parses the
+command and calls one of these with its arguments); each returns its exit code, or None
+when done."""
+
+import json
+import math
+import shlex
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+from .api import run as run_explorer
+from .model.forward import simulate
+from .model.spaces import constant_per_zone
+from .problem.quantities import CONSTRAINTS, DISPLAY, format_value
+from .problem.schema import ConfigError, UserError
+from .runs.folder import load_run
+from .runs.store import RUN_FILES, make_folder, write_atomic
+
+NO_FEASIBLE_DESIGN = 3  # the exit code of hlevo run when no evaluated design is feasible
+INTERRUPTED = 130  # Ctrl-C, as a shell says it (128 + SIGINT)
+BROKEN_PIPE = 141  # the output's reader stopped reading, as a shell says it (128 + SIGPIPE)
+RUN_FIGURES = ("pareto", "hypervolume")  # the explorer's; the report draws the others
+
+
+
+
+def wrote(folder: Path, names, figures=()) -> None:
+    """``wrote FOLDER/: ...``: those of the files ``names`` (a run's in the order of
+    :data:`hlevo.store.RUN_FILES`, after any others) and of the PNG ``figures`` that exist."""
+    names = sorted(names, key=lambda n: RUN_FILES.index(n) if n in RUN_FILES else -1)
+    names = [n for n in [*names, *(f"{s}.png" for s in figures)] if (folder / n).exists()]
+    print(f"wrote {folder}/: {', '.join(names)}")
+
+
+def evaluate(args) -> int | None:
+    exp = args.exp
+    sim = simulate(exp, constant_per_zone(exp.route, args.accel_g), args.np, args.ns)
+    m = sim.metrics
+    if args.json:  # what the experiment does not model (NaN) is null
+        print(json.dumps({"metrics": {k: None if isinstance(v, float) and math.isnan(v) else v
+                                      for k, v in m.items()},
+                          "violations": sim.violations}, indent=2))
+        return None
+    zones = ", ".join(f"{z.name} {a:g} g" for z, a in zip(exp.route.propelled_zones, args.accel_g))
+    print(f"{exp.route.name} ({exp.route.length_km:g} km, {exp.route.t_max_label}), "
+          f"Ns x Np = {m['n_series']} x {m['n_parallel']}, {zones}")
+    shown = {k: d for k, d in DISPLAY.items() if not math.isnan(m[k])}
+    width = max(len(d.label) for d in shown.values()) + 2
+    for key, d in shown.items():
+        print(f"  {d.label:<{width}}{format_value(exp, key, m[key]):>12} {d.unit}".rstrip())
+    if unmodelled := [d.label for k, d in DISPLAY.items() if k not in shown]:
+        print("  not modelled by this experiment: " + "; ".join(unmodelled))
+    bad = ", ".join(f"{CONSTRAINTS[k].label} by {CONSTRAINTS[k].format(v)}"
+                    for k, v in sim.violations.items() if v > 0)
+    print("feasible: yes" if m["feasible"] else f"feasible: no ({bad})")
+
+
+def run(args) -> int | None:
+    run = run_explorer(args.exp, args.out, resume=args.resume, force=args.force,
+                       report=not args.no_report, on_progress=args.on_progress)
+    info, f = run.info, run.front
+    if info["status"] != "complete":
+        again = shlex.join(a for a in args.argv if a not in ("--force", "--resume"))
+        print(f"hlevo: interrupted after generation {info['generations_done']}: the front so far "
+              f"is in {run.path}; continue with: hlevo {again} --resume", file=sys.stderr)
+        return INTERRUPTED
+    if len(f):
+        print(f"{len(f)} Pareto-optimal feasible designs: Np {f.n_parallel.min()}.."
+              f"{f.n_parallel.max()} ({f.n_cells.min():,}..{f.n_cells.max():,} cells), "
+              f"||a||_2 {f.accel_norm.min():.2f}..{f.accel_norm.max():.2f} m/s^2, T_avg "
+              f"{f.travel_time_avg_s.max() / 60:.1f}..{f.travel_time_avg_s.min() / 60:.1f} min; "
+              f"{info['n_eval']:,} designs in {info['wall_time_s']:.1f} s")
+    else:
+        print(run.diagnosis.text(), end="")
+    wrote(run.path, [*info["files"], "config.yaml", "run.json"], RUN_FIGURES)
+    if not len(f):
+        print(f"hlevo: no feasible design: see {run.path / 'diagnosis.md'}", file=sys.stderr)
+        return NO_FEASIBLE_DESIGN
+    if not args.no_report:
+        print_picks(run.path / "report.md")
+
+
+def print_picks(report: Path) -> None:
+    for _, row in pd.read_csv(report.parent / "picks.csv").iterrows():
+        print(f"  {row['pick']:<16} Np {row['n_parallel']:>4}  {row['n_cells']:>7,} cells  "
+              f"T_avg {row['travel_time_avg_s'] / 60:5.2f} min  O1 {row['O1_MW_per_min']:.4f}"
+              f"  O2 {row['O2_Wh_per_km_pax_min']:.4f}   ({row['criterion']})")
+    figures = sorted(p.name for p in report.parent.glob("*.png") if p.stem not in RUN_FIGURES)
+    print(f"wrote {report}, summary.md, report.html, picks.csv and the figures "
+          f"{', '.join(figures)}")
+
+
+def report(args) -> int | None:
+    from .review.report import write_report
+    diagnosis = load_run(args.run).diagnosis
+    if diagnosis is not None:  # nothing to report on: say why instead
+        print(diagnosis.text(), end="")
+        return NO_FEASIBLE_DESIGN
+    print_picks(write_report(args.run, args.weights, args.base))
+
+
+def export(args) -> int | None:
+    run = load_run(args.run)
+    try:
+        row = run.row(args.design)
+    except UserError as exc:
+        raise ConfigError(args.run, "--design", str(exc)) from None
+    safe = "".join(c if c.isalnum() or c in "-_" else "_" for c in str(args.design))
+    out = Path(args.out) if args.out else run.path / f"profile_{safe}.csv"
+    if out.is_dir():
+        raise ConfigError(out, "--out", "is a folder; give a file name")
+    m, p = (sim := run.simulate(row)).metrics, sim.profile
+    write_atomic(make_folder(out.parent) / out.name, p.to_csv(index=False))  # round-trip floats
+    print(f"wrote {out}: design {args.design} (front row {row}, Ns x Np = {m['n_series']} x "
+          f"{m['n_parallel']}), {len(p)} rows from rest to {p['position_m'].iloc[-1] / 1000:g} "
+          f"km; columns {', '.join(p.columns)} (SI units)")
+
+
+#: hlevo baseline --method: the options it refuses (and why), its summary line (of run.json),
+#: and what begins and ends each front row's line (of front.csv).
+BASELINE_METHODS = {
+    "weighted-sum": (dict.fromkeys(("--np", "--start-from"), "only for --method epsilon"),
+                     "{n_success}/{n_solves} solves succeeded, {seconds_per_solve:.2f} s per "
+                     "solve, {wall_time_s:.1f} s in all",
+                     "w {w:8.0e}  Np {n_parallel_continuous:8.3f} -> {n_parallel:>4}",
+                     lambda r: "feasible" if r["feasible"] else "INFEASIBLE after rounding"),
+    "epsilon": ({"--profile": "the epsilon-constraint method solves one acceleration per step"},
+                "{n_solves} solves, {seconds_per_solve:.2f} s per solve, {wall_time_s:.1f} s in "
+                "all; best feasible profile per Np:",
+                "Np {n_parallel:>4}", lambda r: f"from {r['start']}"),
+}
+
+
+def baseline(args) -> int | None:
+    from .studies.jobs import run_baseline
+    refuses, summary, pack, end = BASELINE_METHODS[args.method]
+    for option, why in refuses.items():
+        if getattr(args, option.lstrip("-").replace("-", "_")) is not None:
+            raise ConfigError(args.experiment, option, why)
+    run = run_baseline(args.exp, args.out, method=args.method, n_parallel=args.np,
+                       start_from=args.start_from, profile=args.profile, scheduler=args.scheduler,
+                       jobs=args.jobs, on_solve=args.on_solve,
+                       say=None if args.quiet else lambda line: print(line, file=sys.stderr))
+    print(summary.format(**run.info))
+    print(*(f"  {line}\n" for line in run.solve_notes), sep="", end="")
+    for _, r in run.front.iterrows():
+        print(f"  {pack.format(**r)}  ||a||_2 {r['accel_norm']:6.2f} m/s^2  "
+              f"T_avg {r['travel_time_avg_s'] / 60:5.2f} min  {end(r)}")
+    wrote(run.path, [*run.info["files"], "config.yaml", "run.json"], ["pareto"])
+    return 0 if run.info["status"] == "complete" else INTERRUPTED
+
+
+def compare(args) -> int | None:
+    from .review.compare import compare_runs
+    compare_runs(args.runs, args.out)
+    out = Path(args.out)
+    print((out / "compare.md").read_text(encoding="utf-8"), end="")  # table, coverage, conclusion
+    wrote(out, ("compare.csv", "compare.md", "compare.html"), ("compare",))
+
+
+def sweep(args) -> int | None:
+    from .studies.sweep import run_sweep
+    table = run_sweep(args.sweep, args.out, args.jobs, args.on_progress, scheduler=args.scheduler)
+    view = table[[*table.columns[:table.columns.get_loc("run")], "n_cells", "n_parallel"]].copy()
+    view["T_avg_min"] = table["travel_time_avg_s"] / 60
+    print(view.to_markdown(index=False, floatfmt=".4g"))
+
+
+def study(args) -> int | None:
+    from .studies.study import run_study
+    study = run_study(args.exp, args.seeds, args.out, reference=args.reference,
+                      scheduler=args.scheduler, jobs=args.jobs, on_progress=args.on_progress)
+    print((study.path / "study.md").read_text(encoding="utf-8"), end="")
+    wrote(study.path, ["study.md", "study.html", *study.info.get("files", {}), "study.json"],
+           ("attainment",))
+
+
+def reproduce(args) -> int | None:
+    from .studies.reproduce import reproduce
+    table = reproduce(args.exp, args.out, args.figures, docs=args.docs,
+                      say=lambda text: print(text, file=sys.stderr, flush=True),
+                      on_solve=args.on_solve, on_progress=args.on_progress)
+    print(table.to_markdown(index=False))
+
+
