@@ -13,12 +13,11 @@ import numpy as np
 import pandas as pd
 import pytest
 from conftest import small
-from hlevo.model.spaces import BlendSpace, constant_per_zone, design_space
-from hlevo.runs.explorer import run_explorer
 from matplotlib.text import Text
 
 import hlevo
 from hlevo.cli import main
+from hlevo.model.spaces import BlendSpace, constant_per_zone, design_space
 from hlevo.problem import quantities
 from hlevo.problem.config import scaled
 from hlevo.problem.quantities import CONSTRAINTS, LIMITS, Limit, margins
@@ -32,6 +31,7 @@ from hlevo.review.report import (
     review_designs,
     write_report,
 )
+from hlevo.runs.explorer import run_explorer
 from hlevo.search.dominance import pick_designs
 
 
@@ -349,9 +349,8 @@ def test_run_writes_the_report_unless_told_not_to(gz, tmp_path, capsys):
 
 
 def test_the_summary_is_one_page_on_the_o1_design_its_margins_and_the_front(tiny):
-    from hlevo.runs.store import RUN_FILES
-
     from hlevo.review.report import binding_along_front, binding_text
+    from hlevo.runs.store import RUN_FILES
 
     text = (tiny.path / "summary.md").read_text()
     o1 = next(d for d in review_designs(tiny) if any(p.name == "O1" for p in d.picks))

@@ -18,15 +18,16 @@ from matplotlib.colors import BoundaryNorm, Normalize  # noqa: E402
 from matplotlib.text import Text  # noqa: E402
 
 from ..problem.config import Experiment  # noqa: E402
-from ..problem.quantities import DISPLAY, DOMINANCE_TOL, display_value  # noqa: E402
+from ..problem.quantities import DISPLAY, DOMINANCE_TOL, LIMITS, display_value  # noqa: E402
 from ..runs.folder import ExplorerRun, Run, WeightedSumRun  # noqa: E402
 from ..runs.store import write_atomic  # noqa: E402
 from ..search.forks import can_fork, start  # noqa: E402
 
 __all__ = ["Drawing", "attainment_figure", "axis_label", "braking_pack_power", "by_weight_figure",
            "compare_figure", "epsilon_figure", "front_metrics_figure", "hypervolume_figure",
-           "panel_scale", "pareto_figure", "place_labels", "profiles_figure", "run_figures", "save",
-           "summary_figure", "sweep_figure", "t_avg_colours", "weighted_sum_figure", "zoom_km"]
+           "panel_scale", "pareto_figure", "place_labels", "profile_panels", "profiles_figure",
+           "run_figures", "save", "summary_figure", "sweep_figure", "t_avg_colours",
+           "weighted_sum_figure", "zoom_km"]
 
 #: The figures' style, in force while a figure is made; :func:`save` runs outside it, with
 #: matplotlib's defaults: at the figure's dpi, and the SVG's text as paths (the same in
@@ -429,6 +430,13 @@ def _braking_note(experiment: Experiment, ax, simulations) -> None:
                 bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="none", alpha=0.85))
 
 
+def profile_panels(experiment: Experiment) -> list[tuple]:
+    """The :data:`PROFILE_PANELS` the experiment has: the cell temperature where it is
+    modelled."""
+    return [p for p in PROFILE_PANELS
+            if p[0] != "cell_temperature_C" or experiment.thermal is not None]
+
+
 def profiles_figure(experiment: Experiment, simulations: dict, title: str | None = None):
     """Acceleration, speed, traction power, cell current and SoC along the route (paper
     Fig. 5-7), and the cell temperature where the experiment models it, the start at rest
@@ -441,82 +449,106 @@ def profiles_figure(experiment: Experiment, simulations: dict, title: str | None
     :func:`braking_pack_power`), the part of it regenerated, is dash-dotted. With an end-of-life
     cell (``ageing``) its current, SoC and temperature are the thin dashed lines.
     """
-    from ..problem.quantities import LIMITS
-
-    panels = [p for p in PROFILE_PANELS
-              if p[0] != "cell_temperature_C" or experiment.thermal is not None]
+    panels = profile_panels(experiment)
     route = experiment.route
     zoom, length = zoom_km(experiment), route.length_km
-    starts = [0.0] + [z.end_km for z in route.zones[:-1]]
+    spans = ((0.0, zoom), (0.0, length))  # the columns' stretches of the route
     with plt.rc_context(STYLE):
         fig, axes = plt.subplots(len(panels), 2, figsize=(10.0, 2.1 * len(panels)),
                                  sharex="col", sharey="row",
                                  gridspec_kw={"width_ratios": [1, 1.6]})
         for (label, sim), color in zip(simulations.items(), PICK_COLORS):
-            prof = sim.profile  # starts at rest (hlevo.simulate)
-            x = prof["position_m"] / 1000
-            for row, (col, _, scale, _, _) in zip(axes, panels):
-                y = prof[col] * panel_scale(experiment, scale)
-                for ax in row:
-                    ax.plot(x, y, color=color, lw=1.2, label=label,
-                            drawstyle="steps-pre" if col == "accel_m_s2" else "default")
-                    if f"eol_{col}" in prof:  # the end-of-life cell's
-                        ax.plot(x, prof[f"eol_{col}"] * panel_scale(experiment, scale),
-                                color=color, lw=0.8, ls="--")
-                    if col == "traction_power_W":
-                        brake = braking_pack_power(experiment, sim)
-                        ax.plot(brake["position_m"] / 1000, brake["pack_power_W"] * scale,
-                                color=color, **PACK_STYLE)
+            _profile_lines(experiment, axes, panels, label, sim, color)
         for row, (col, name, scale, unit, metric) in zip(axes, panels):
             row[0].set_ylabel(f"{name} [{unit}]")
-            for ax, (x0, x1) in zip(row, ((0.0, zoom), (0.0, length))):
-                if col == "accel_m_s2":
-                    _zone_limits(experiment, ax, x0, x1, scale)
-                for lim in LIMITS:
-                    bound = lim.limit(experiment) if lim.metric == metric else None
-                    if bound is not None:
-                        ax.axhline(bound * panel_scale(experiment, scale), **LIMIT_STYLE)
-                        if ax is row[1]:
-                            ax.annotate(lim.name, (1.0, bound * panel_scale(experiment, scale)),
-                                        xycoords=("axes fraction", "data"), xytext=(3, 0),
-                                        textcoords="offset points", va="center", fontsize=8,
-                                        color=LIMIT_STYLE["color"], annotation_clip=False)
-                if col == "cell_current_A":
-                    ax.axhline(-experiment.cell.i_charge_max_A, **{**LIMIT_STYLE, "ls": ":"})
-                    if ax is row[1]:
-                        ax.annotate("-I_charge", (1.0, -experiment.cell.i_charge_max_A),
-                                    xycoords=("axes fraction", "data"), xytext=(3, -4),
-                                    textcoords="offset points", va="top", fontsize=8,
-                                    color=LIMIT_STYLE["color"], annotation_clip=False)
-                for z in route.zones[:-1]:
-                    ax.axvline(z.end_km, color="0.45", lw=0.8, ls=":")
+            for ax, (x0, x1) in zip(row, spans):
+                _panel_limits(experiment, ax, col, scale, metric, x0, x1, named=ax is row[1])
                 if col == "traction_power_W" and ax is row[1] and simulations:
                     _braking_note(experiment, ax, simulations.values())
-        for ax, (x0, x1) in zip(axes[0], ((0.0, zoom), (0.0, length))):
-            for z, s in zip(route.zones, starts):
-                if s >= x1 or (z.end_km - s) < 0.06 * (x1 - x0):
-                    continue  # outside the panel, or too narrow to name
-                name = f"{z.name} (braking)" if z.braking else z.name
-                ax.annotate(name, ((s + min(z.end_km, x1)) / 2, 1.02),
-                            xycoords=("data", "axes fraction"), ha="center", va="bottom",
-                            fontsize=8, color="0.3")
+        for ax, (x0, x1) in zip(axes[0], spans):
+            _zone_names(experiment, ax, x0, x1)
         axes[0, 0].set_xlim(0, zoom * 1.02)
         axes[0, 1].set_xlim(0, length * 1.01)
         axes[-1, 0].set_xlabel(f"position [km], first {zoom:g} km")
         axes[-1, 1].set_xlabel("position along the route [km]")
-        handles, labels = axes[1, 0].get_legend_handles_labels()
-        if any("eol_soc" in sim.profile for sim in simulations.values()):
-            handles.append(plt.Line2D([], [], color="0.3", lw=0.8, ls="--"))
-            labels.append("end-of-life cell")
-        handles.append(plt.Line2D([], [], color="0.3", **PACK_STYLE))
-        labels.append("braking: pack power n_cells V I (regenerated)")
-        lim_h = [h for h, lab in zip(*axes[0, 0].get_legend_handles_labels()) if lab == "limits"]
-        fig.legend(handles + lim_h[:1], labels + ["limits"][:len(lim_h)], loc="upper center",
-                   ncol=len(handles) + 1, fontsize=8, bbox_to_anchor=(0.5, 1.0))
+        _profiles_legend(fig, axes, simulations)
         fig.suptitle(title or f"{route.name}: profiles of the chosen designs", y=1.035)
         fig.align_ylabels(axes[:, 0])
         fig.tight_layout()
     return fig
+
+
+def _profile_lines(experiment: Experiment, axes, panels, label: str, sim, color) -> None:
+    """One design's profile on every panel (both columns): its new cell solid, its
+    end-of-life cell thin dashed, and on the traction panel its pack's braking power."""
+    prof = sim.profile  # starts at rest (hlevo.simulate)
+    x = prof["position_m"] / 1000
+    for row, (col, _, scale, _, _) in zip(axes, panels):
+        y = prof[col] * panel_scale(experiment, scale)
+        for ax in row:
+            ax.plot(x, y, color=color, lw=1.2, label=label,
+                    drawstyle="steps-pre" if col == "accel_m_s2" else "default")
+            if f"eol_{col}" in prof:  # the end-of-life cell's
+                ax.plot(x, prof[f"eol_{col}"] * panel_scale(experiment, scale),
+                        color=color, lw=0.8, ls="--")
+            if col == "traction_power_W":
+                brake = braking_pack_power(experiment, sim)
+                ax.plot(brake["position_m"] / 1000, brake["pack_power_W"] * scale,
+                        color=color, **PACK_STYLE)
+
+
+def _panel_limits(experiment: Experiment, ax, col: str, scale, metric: str | None,
+                  x0: float, x1: float, named: bool) -> None:
+    """A profile panel's limits (red dashed; the charge current's dotted), the acceleration
+    panel's zone bounds over ``[x0, x1]`` [km], and the zone ends (grey dotted); ``named``:
+    each limit is named at the panel's right edge."""
+    if col == "accel_m_s2":
+        _zone_limits(experiment, ax, x0, x1, scale)
+    for lim in LIMITS:
+        bound = lim.limit(experiment) if lim.metric == metric else None
+        if bound is not None:
+            ax.axhline(bound * panel_scale(experiment, scale), **LIMIT_STYLE)
+            if named:
+                ax.annotate(lim.name, (1.0, bound * panel_scale(experiment, scale)),
+                            xycoords=("axes fraction", "data"), xytext=(3, 0),
+                            textcoords="offset points", va="center", fontsize=8,
+                            color=LIMIT_STYLE["color"], annotation_clip=False)
+    if col == "cell_current_A":
+        ax.axhline(-experiment.cell.i_charge_max_A, **{**LIMIT_STYLE, "ls": ":"})
+        if named:
+            ax.annotate("-I_charge", (1.0, -experiment.cell.i_charge_max_A),
+                        xycoords=("axes fraction", "data"), xytext=(3, -4),
+                        textcoords="offset points", va="top", fontsize=8,
+                        color=LIMIT_STYLE["color"], annotation_clip=False)
+    for z in experiment.route.zones[:-1]:
+        ax.axvline(z.end_km, color="0.45", lw=0.8, ls=":")
+
+
+def _zone_names(experiment: Experiment, ax, x0: float, x1: float) -> None:
+    """Above a top panel showing ``[x0, x1]`` [km]: the name of each zone wide enough."""
+    zones = experiment.route.zones
+    starts = [0.0] + [z.end_km for z in zones[:-1]]
+    for z, s in zip(zones, starts):
+        if s >= x1 or (z.end_km - s) < 0.06 * (x1 - x0):
+            continue  # outside the panel, or too narrow to name
+        name = f"{z.name} (braking)" if z.braking else z.name
+        ax.annotate(name, ((s + min(z.end_km, x1)) / 2, 1.02),
+                    xycoords=("data", "axes fraction"), ha="center", va="bottom",
+                    fontsize=8, color="0.3")
+
+
+def _profiles_legend(fig, axes, simulations: dict) -> None:
+    """The profile figure's one legend, above it: the designs, the end-of-life cell's line
+    (where there is one), the pack's braking power and the limits."""
+    handles, labels = axes[1, 0].get_legend_handles_labels()
+    if any("eol_soc" in sim.profile for sim in simulations.values()):
+        handles.append(plt.Line2D([], [], color="0.3", lw=0.8, ls="--"))
+        labels.append("end-of-life cell")
+    handles.append(plt.Line2D([], [], color="0.3", **PACK_STYLE))
+    labels.append("braking: pack power n_cells V I (regenerated)")
+    lim_h = [h for h, lab in zip(*axes[0, 0].get_legend_handles_labels()) if lab == "limits"]
+    fig.legend(handles + lim_h[:1], labels + ["limits"][:len(lim_h)], loc="upper center",
+               ncol=len(handles) + 1, fontsize=8, bbox_to_anchor=(0.5, 1.0))
 
 
 #: Across-front panels: (metric columns, labels), y label.
@@ -538,8 +570,6 @@ def front_metrics_figure(experiment: Experiment, front: pd.DataFrame, picks: dic
     rather than over w). ``picks`` maps a label to a front row, marked on every panel with
     its own hollow marker (one label per distinct design: see :mod:`hlevo.report`). The
     limits of :data:`hlevo.quantities.LIMITS` on a panel's metrics are red dashed lines."""
-    from ..problem.quantities import LIMITS
-
     x = front["n_cells"]
     with plt.rc_context(STYLE):
         fig, axes = plt.subplots(4, 2, figsize=(9.0, 10.0), sharex=True)
@@ -735,11 +765,9 @@ def _gap_panel(ax, gap: pd.DataFrame, x: str, y: str) -> None:
     """The best surface's lead over the worst [% of the best] on a log scale floored at the
     tolerance below which they are equal (``tolerance_percent``, a dashed line): an ``equal``
     gap is an open marker on that floor, not noise drawn as data."""
-    if "tolerance_percent" not in gap:  # a table from before the tolerance
-        gap = gap.assign(tolerance_percent=np.nan, equal=False)
     floor = gap["tolerance_percent"]
-    shown = np.where(gap["equal"].astype(bool), floor, gap["gap_percent"])
     equal = gap["equal"].astype(bool).to_numpy()
+    shown = np.where(equal, floor, gap["gap_percent"])
     ax.plot(gap[x], shown, "-", color="#d62728", lw=0.8)
     ax.plot(gap[x][~equal], shown[~equal], ".", color="#d62728", ms=3)
     if floor.notna().any():

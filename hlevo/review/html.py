@@ -38,7 +38,7 @@ from ..problem.schema import load_yaml
 from ..runs.folder import Run
 from ..runs.store import write_atomic
 from .designs import Design
-from .figures import PICK_COLORS, PROFILE_PANELS, panel_scale, zoom_km
+from .figures import PICK_COLORS, panel_scale, profile_panels, zoom_km
 
 __all__ = ["DIGITS", "PROFILE_POINTS", "Y_OPTIONS", "compare_page", "energy_breakdown",
            "front_figure", "inputs_table", "page", "profile_data", "profile_rows",
@@ -209,13 +209,6 @@ def profile_rows(experiment: Experiment, profile: pd.DataFrame,
 _AXES = {"x": ("position_m", 1e-3), "t": ("time_s", 1 / 60)}
 
 
-def _panels(experiment: Experiment) -> list[tuple]:
-    """The profile panels the experiment has (:data:`hlevo.plots.PROFILE_PANELS`: the cell
-    temperature where it is modelled)."""
-    return [p for p in PROFILE_PANELS
-            if p[0] != "cell_temperature_C" or experiment.thermal is not None]
-
-
 def profile_data(experiment: Experiment, sim: Simulation) -> dict:
     """A design's profile as a page embeds it: position [km], time [min] and each panel's
     column (and the end-of-life cell's, ``eol_<column>``) in the panel's unit, at the rows
@@ -223,7 +216,7 @@ def profile_data(experiment: Experiment, sim: Simulation) -> dict:
     prof = sim.profile
     rows = profile_rows(experiment, prof)
     out = {k: rounded(prof[col].to_numpy()[rows] * scale) for k, (col, scale) in _AXES.items()}
-    for col, _, scale, _, _ in _panels(experiment):
+    for col, _, scale, _, _ in profile_panels(experiment):
         for name in (col, f"eol_{col}"):
             if name in prof:
                 out[name] = rounded(prof[name].to_numpy()[rows]
@@ -251,7 +244,7 @@ def _profile_layout(experiment: Experiment) -> tuple[dict, list[dict]]:
 
     route = experiment.route
     specs = [(col, name, scale, unit, metric, "x") for col, name, scale, unit, metric
-             in _panels(experiment)]
+             in profile_panels(experiment)]
     speed = next(p for p in specs if p[0] == "speed_m_s")
     specs.append(speed[:5] + ("t",))
     n_rows = math.ceil(len(specs) / 2)

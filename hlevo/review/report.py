@@ -634,11 +634,18 @@ def write_report(path: str | Path, weights=None, base: str | Path | None | bool 
     return out
 
 
-def _report_text(run: Run, designs: list[Design], along: pd.DataFrame,
+def _report_text(run: Run, designs: list[Design], bound: pd.DataFrame,
                  base: Base | None = None, weights=None) -> str:
     """report.md: the run, what it is sized for, the chosen designs, their figures and
-    margins, and what binds along the front (``along``: :func:`binding_along_front`); for a
+    margins, and what binds along the front (``bound``: :func:`binding_along_front`); for a
     what-if, its overrides and the differences from its ``base``."""
+    return (_report_run(run, designs) + _report_designs(run, designs, base, weights)
+            + _report_front(run, designs, bound))
+
+
+def _report_run(run: Run, designs: list[Design]) -> str:
+    """report.md's head: the run (a what-if's overrides), its limits, what it is sized for
+    and its front."""
     exp, info, route = run.experiment, run.info, run.experiment.route
     n_front = len(run.nondominated)
     limits = ", ".join(_limit_label(run, m) for m in designs[0].margins)
@@ -667,7 +674,14 @@ Objectives: {', '.join(info['objectives'])} (a leading '-' is maximised).
 
 One page for a slide: summary.md and summary.png.
 
-## Chosen designs
+"""
+
+
+def _report_designs(run: Run, designs: list[Design], base: Base | None, weights) -> str:
+    """report.md's chosen designs: what chose them, the differences from a what-if's base,
+    their key figures, their margins and what sizes the smallest pack."""
+    exp = run.experiment
+    return f"""## Chosen designs
 
 {_chosen_by(run, designs)}
 
@@ -697,12 +711,18 @@ violated). The binding limit is the one with the smallest margin; limits within
 
 {_sizing(run, designs)}
 
-### What binds along the front
+"""
+
+
+def _report_front(run: Run, designs: list[Design], bound: pd.DataFrame) -> str:
+    """report.md's end: what binds along the front (``bound``: :func:`binding_along_front`),
+    the chosen designs' profiles and the front against pack size."""
+    return f"""### What binds along the front
 
 Every front design, simulated afresh, grouped where the same limits bind (within
 {100 * AT_LIMIT:g} %, or the closest one):
 
-{along.to_markdown(index=False)}
+{bound.to_markdown(index=False)}
 
 Every number above comes from a fresh simulation of the design
 (`hlevo.load_run(...).simulate(row)`); `picks.csv` has them per pick, in SI units.
