@@ -28,7 +28,7 @@ RUN_FIGURES = ("pareto", "hypervolume")  # the explorer's; the report draws the 
 
 def wrote(folder: Path, names, figures=()) -> None:
     """``wrote FOLDER/: ...``: those of the files ``names`` (a run's in the order of
-    :data:`hlevo.store.RUN_FILES`, after any others) and of the PNG ``figures`` that exist."""
+    :data:`hlevo.runs.store.RUN_FILES`, after any others) and of the PNG ``figures`` that exist."""
     names = sorted(names, key=lambda n: RUN_FILES.index(n) if n in RUN_FILES else -1)
     names = [n for n in [*names, *(f"{s}.png" for s in figures)] if (folder / n).exists()]
     print(f"wrote {folder}/: {', '.join(names)}")

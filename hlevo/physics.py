@@ -1,6 +1,6 @@
 """The paper's physics as small functions with units (Tudor & Paolone, section II).
 
-Each function is compiled with Numba so that the forward-model kernel (:mod:`hlevo.kernel`)
+Each function is compiled with Numba so that the forward-model kernel (:mod:`hlevo.model.kernel`)
 inlines the very same code; they are plain callables on scalars from Python too. Numba's
 on-disk cache of the kernel does not notice a change made here: after editing this module,
 delete ``hlevo/__pycache__/*.nbi`` and ``*.nbc`` (a fresh clone has none).

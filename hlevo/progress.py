@@ -10,19 +10,19 @@ __all__ = ["ProgressPrinter", "SolvePrinter"]
 
 
 class ProgressPrinter:
-    """``on_progress`` of :func:`hlevo.run`, :func:`hlevo.study.run_study` and the sweep: one
-    updating line on a terminal; elsewhere a line at each tenth of the generations or runs
-    (reached or passed), at each new failure and at the end, never one state twice. A
-    progress without a count (an edge-stage solve) is a line of its own."""
+    """``on_progress`` of :func:`hlevo.run`, :func:`hlevo.studies.study.run_study` and the
+    sweep: one updating line on a terminal; elsewhere a line at each tenth of the generations
+    or runs (reached or passed), at each new failure and at the end, never one state twice.
+    A progress without a count (an edge-stage solve) is a line of its own."""
 
     def __init__(self):
         self.tty = sys.stderr.isatty()
         self.shown, self.seen = None, (0, 0, False)  # the state last printed, last reported
 
     def __call__(self, progress) -> None:
-        if hasattr(progress, "generations"):  # hlevo.explore.Progress
+        if hasattr(progress, "generations"):  # hlevo.search.explorer.Progress
             done, total, failed = progress.generation, progress.generations, 0
-        elif hasattr(progress, "total"):  # hlevo.jobs.JobProgress
+        elif hasattr(progress, "total"):  # hlevo.studies.jobs.JobProgress
             done, total, failed = progress.done + progress.failed, progress.total, progress.failed
         else:
             print(progress.line(), file=sys.stderr, flush=True)

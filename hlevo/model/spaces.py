@@ -19,11 +19,11 @@ all in [0, 1], then Np::
     x = [M1_arc0_start, M1_arc0_length, M1_arc0_current, ..., Np]
 
 On an arc's steps the acceleration is the largest within the zone's bounds whose cell
-current stays at that share of I_max (:func:`hlevo.model.current_limited_accel`), elsewhere
+current stays at that share of I_max (:func:`hlevo.model.forward.current_limited_accel`), elsewhere
 the zone's lower bound: the bang-bang profiles with current-limited arcs that maximise
 ``||a||_2`` at a given pack.
 
-The edge stage (:mod:`hlevo.edge`) polishes the smallest packs in a third family,
+The edge stage (:mod:`hlevo.search.edge`) polishes the smallest packs in a third family,
 :class:`BlendSpace`: per propelled zone the knots of a piecewise-linear share ``b(t)`` in
 [0, 1], then Np. Each step's acceleration is ``b`` of the way from the zone's lower bound to
 the largest acceleration that I_max (and the ratings and cut-off) allow from the state the
@@ -127,7 +127,7 @@ class _GenesThenNp:
         return np_col.astype(np.int64)
 
     def evaluate(self, X) -> Evaluation:
-        """The designs of the design vectors ``X`` evaluated (:func:`hlevo.model.evaluate`),
+        """The designs of the design vectors ``X`` evaluated (:func:`hlevo.model.forward.evaluate`),
         one kernel call."""
         return model.evaluate(self.experiment, self.accel(X), self.n_parallel(X))
 
@@ -246,7 +246,7 @@ class ArcSpace(_GenesThenNp):
         return current_limited_accel(self.experiment, self.shares(X), self.n_parallel(X))
 
     def evaluate(self, X) -> Evaluation:
-        """Decoded and evaluated in one kernel pass (:func:`hlevo.model.evaluate_arcs`), the
+        """Decoded and evaluated in one kernel pass (:func:`hlevo.model.forward.evaluate_arcs`), the
         shares never written out."""
         return model.evaluate_arcs(self.experiment, self.arc_steps(X), self.n_parallel(X))
 
@@ -304,13 +304,14 @@ class BlendSpace(_KnotsPerZone):
                                      blend=True)
 
     def evaluate(self, X) -> Evaluation:
-        """Decoded and evaluated in one kernel pass (:func:`hlevo.model.evaluate_shares`)."""
+        """Decoded and evaluated in one kernel pass
+        (:func:`hlevo.model.forward.evaluate_shares`)."""
         return model.evaluate_shares(self.experiment, self.shares(X), self.n_parallel(X),
                                      blend=True)
 
     def linearised(self, x, step: float, down=None) -> dict[str, np.ndarray]:
         """The metrics of the design vector ``x`` linearised in its genes
-        (:func:`hlevo.model.blend_linearised`): rows ``g`` and ``genes + g`` moved by
+        (:func:`hlevo.model.forward.blend_linearised`): rows ``g`` and ``genes + g`` moved by
         ``+step`` and ``-step`` along the derivative by gene ``g`` (from below for the
         genes ``down``)."""
         x = np.asarray(x, dtype=float)
@@ -319,7 +320,7 @@ class BlendSpace(_KnotsPerZone):
 
     def genes_of(self, accel_m_s2, n_parallel) -> np.ndarray:
         """Design vectors of this family near given designs (designs, propelled steps) at
-        ``n_parallel``: their shares (:func:`hlevo.model.blend_shares`), least squares on
+        ``n_parallel``: their shares (:func:`hlevo.model.forward.blend_shares`), least squares on
         each zone's knots. Exact where a zone has a knot per step."""
         share = blend_shares(self.experiment, accel_m_s2, n_parallel)
         n = len(share)

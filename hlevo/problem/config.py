@@ -1,8 +1,8 @@
-"""Experiment files: YAML -> frozen, validated dataclasses (built by :mod:`hlevo.schema`).
+"""Experiment files: YAML -> frozen, validated dataclasses (built by :mod:`hlevo.problem.schema`).
 
 Units in YAML keys are the ones a designer reads on a data sheet (km, km/h, min, g, %);
 every dataclass converts them to SI in properties whose names carry the unit. Every
-mistake in a file raises :class:`~hlevo.schema.ConfigError`: one line naming the file,
+mistake in a file raises :class:`~hlevo.problem.schema.ConfigError`: one line naming the file,
 the key and what is allowed.
 """
 

@@ -77,7 +77,7 @@ CELL_STATE = ("peak_cell_current_A", "min_cell_voltage_V", "soc_end_cruise",
 DISPLAY |= {f"eol_{m}": Display(f"{DISPLAY[m].label}, end of life", DISPLAY[m].scale,
                                 DISPLAY[m].unit, DISPLAY[m].fmt) for m in CELL_STATE}
 
-#: Figures of a design that :mod:`hlevo.report` derives from its Simulation, read like
+#: Figures of a design that :mod:`hlevo.review.report` derives from its Simulation, read like
 #: :data:`DISPLAY`'s metrics (``display_of`` looks in both).
 FIGURES: dict[str, Display] = {
     "pack_energy_Wh": Display("pack energy", 1e-3, "kWh", "{:,.0f}"),
@@ -174,9 +174,9 @@ class Objective:
 
 #: Differences smaller than this share of each objective's range (the hypervolume box of
 #: :class:`Objectives`) are equal: for the comparison's "dominated"
-#: (:func:`hlevo.compare.conclusion`: a front that matches another to rounding, or a median
+#: (:func:`hlevo.review.compare.conclusion`: a front that matches another to rounding, or a median
 #: surface that passes through the very designs of its seeds, is not "dominated") and for a
-#: seed study's gaps between its attainment surfaces (:mod:`hlevo.study`).
+#: seed study's gaps between its attainment surfaces (:mod:`hlevo.studies.study`).
 DOMINANCE_TOL = 1e-6
 
 

@@ -23,7 +23,7 @@ Written in the linear forms that keep the problem sparse:
 * the propulsion's ratings, where given: ``m a_j + 1/2 rho S Cd v_j^2 <= F_max`` and
   ``(m a_j + 1/2 rho S Cd v_j^2) v_j <= P_max`` on every propelled step;
 * the cut-off ``V_oc(SoC_{j-1}) - R I_j >= v_cutoff`` on every propelled step, where SoC_min
-  and I_max do not already imply it (:attr:`hlevo.config.Experiment.v_cutoff_implied`);
+  and I_max do not already imply it (:attr:`hlevo.problem.config.Experiment.v_cutoff_implied`);
 * ``||a||_2 = sqrt(z)`` with ``z = sum a_j^2`` an extra variable (no dense Hessian block);
 * with ``thermal``, the cell temperature of every propelled step, stepped like the kernel's:
   ``(T_j - T_{j-1}) m c_p (v_{j-1} + v_j) = 2 dx (R I_j^2 - g_th (T_{j-1} - T_coolant))``
@@ -209,7 +209,7 @@ class WeightedSumNLP:
         ``thermal``) temperature per propelled step, with their bounds, equations and the
         other limits. The new cell's cut-off is a row of :meth:`_limit_rows` (the paper's
         order), the end-of-life cell's is here: both unless SoC_min and I_max imply it for
-        every cell (:attr:`hlevo.config.Experiment.v_cutoff_implied`)."""
+        every cell (:attr:`hlevo.problem.config.Experiment.v_cutoff_implied`)."""
         p, n, dx = self._p, self._n, self.experiment.route.dx_m
         name, r_cell, capacity_As = (("_eol", p.eol_r_cell_ohm, p.eol_capacity_As) if eol
                                      else ("", p.r_cell_ohm, p.capacity_As))

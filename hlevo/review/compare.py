@@ -158,8 +158,8 @@ def compare_runs(paths: list[str | Path], out: str | Path, marks: dict | None = 
     explorer's hypervolume box, reference point at its worst corner), for every indicator.
     Writes ``compare.csv``, ``compare.md`` (the table, the pairwise coverage and the
     :func:`conclusion` in words), ``compare.png/.svg`` and ``compare.html`` (the fronts
-    overlaid in a browser, :func:`hlevo.html.compare_page`) into ``out``; ``marks`` are
-    vertical lines on the figure (see :func:`hlevo.plots.compare_figure`).
+    overlaid in a browser, :func:`hlevo.review.html.compare_page`) into ``out``; ``marks`` are
+    vertical lines on the figure (see :func:`hlevo.review.figures.compare_figure`).
     """
     if len({str(p) for p in paths}) < 2:
         raise UserError(f"compare: {', '.join(map(str, paths))}: give two or more run (or "

@@ -46,7 +46,7 @@ PICK_MARKERS = ("o", "s", "^", "D", "v", "P", "X")
 
 
 def axis_label(key: str) -> str:
-    """'label [unit]' of a metric, from :data:`hlevo.quantities.DISPLAY`."""
+    """'label [unit]' of a metric, from :data:`hlevo.problem.quantities.DISPLAY`."""
     label, unit = DISPLAY[key].label, DISPLAY[key].unit
     label = label.replace("||a||_2", r"$\|a\|_2$")
     return f"{label} [{unit.replace('^2', '²')}]" if unit else label
@@ -79,7 +79,7 @@ class Drawing:
     folder's and a report's figures take most of their time, and each is independent of
     the others and of the block's files.
 
-    Each is drawn in a child process forked at once (:mod:`hlevo.forks`), while this one
+    Each is drawn in a child process forked at once (:mod:`hlevo.search.forks`), while this one
     goes on: the child has this process's data as it was, nothing is pickled, and it only
     draws (what ``make`` reads must be in memory: the kernel's and Arrow's threads are not
     there to run). Ctrl-C is this process's: the children ignore it and end with it. Where
@@ -316,7 +316,7 @@ SUMMARY_WRAP = 64
 def summary_figure(experiment: Experiment, front: pd.DataFrame, picks: dict, title: str,
                    sections: list[tuple[str, list[str]]]):
     """One page for a slide: the front with the ``picks`` (label -> front row) marked on
-    the left, the ``sections`` (heading, lines: :func:`hlevo.report.summary_sections`) as a
+    the left, the ``sections`` (heading, lines: :func:`hlevo.review.report.summary_sections`) as a
     text block on the right, wrapped to :data:`SUMMARY_WRAP` characters; the font shrinks
     until the block fits the page."""
     import textwrap
@@ -364,7 +364,7 @@ def hypervolume_figure(history: pd.DataFrame, title: str = "Convergence"):
 
 
 #: Per-step quantities of the profile figure: column, label, scale, unit, and the metric
-#: of :data:`hlevo.quantities.LIMITS` whose limits are drawn on the panel.
+#: of :data:`hlevo.problem.quantities.LIMITS` whose limits are drawn on the panel.
 PROFILE_PANELS = (
     ("accel_m_s2", "acceleration", "g", "g", None),
     ("speed_m_s", "speed", 3.6, "km/h", "peak_speed_m_s"),
@@ -443,7 +443,7 @@ def profiles_figure(experiment: Experiment, simulations: dict, title: str | None
     included; the left column zooms into the short zones.
 
     ``simulations`` maps a legend label to a :class:`hlevo.Simulation`. Limits of
-    :data:`hlevo.quantities.LIMITS` are red dashed lines, zone ends dotted and named;
+    :data:`hlevo.problem.quantities.LIMITS` are red dashed lines, zone ends dotted and named;
     negative current is regenerative charging in the braking zone. There the traction power
     is the mechanical power the capsule sheds; the pack's electrical power (``n_cells V I``,
     :func:`braking_pack_power`), the part of it regenerated, is dash-dotted. With an end-of-life
@@ -568,8 +568,8 @@ def front_metrics_figure(experiment: Experiment, front: pd.DataFrame, picks: dic
                          title: str | None = None):
     """Key figures of every front design against its pack size (paper Fig. 8-15, over cells
     rather than over w). ``picks`` maps a label to a front row, marked on every panel with
-    its own hollow marker (one label per distinct design: see :mod:`hlevo.report`). The
-    limits of :data:`hlevo.quantities.LIMITS` on a panel's metrics are red dashed lines."""
+    its own hollow marker (one label per distinct design: see :mod:`hlevo.review.report`). The
+    limits of :data:`hlevo.problem.quantities.LIMITS` on a panel's metrics are red dashed lines."""
     x = front["n_cells"]
     with plt.rc_context(STYLE):
         fig, axes = plt.subplots(4, 2, figsize=(9.0, 10.0), sharex=True)
@@ -723,7 +723,8 @@ def attainment_figure(experiment: Experiment, fronts: dict, surfaces: dict,
                       gap: pd.DataFrame | None = None):
     """A seed study: each seed's front (seed -> front table) as dots, the attainment
     surfaces (name -> minimised objectives) as steps; below, from ``gap`` (a table of
-    :mod:`hlevo.study`), the best surface's lead over the worst in % of the second objective."""
+    :mod:`hlevo.studies.study`), the best surface's lead over the worst in % of the second
+    objective."""
     (o1, o2) = experiment.objectives.items[:2]
     x_end = max(float(front[o1.column].max()) for front in fronts.values())
 
@@ -808,7 +809,7 @@ def sweep_figure(experiment: Experiment, table: pd.DataFrame, factors: list[str]
 
 
 #: Panels of the per-weight figure (paper Fig. 8-15): metric, the paper's key in
-#: :data:`hlevo.reproduce.PAPER` and the weights its statement covers (None: all).
+#: :data:`hlevo.studies.reproduce.PAPER` and the weights its statement covers (None: all).
 BY_WEIGHT_PANELS = (
     ("n_cells", "largest_pack", (1e7, 1e8)),
     ("bess_mass_kg", "bess_mass", None),

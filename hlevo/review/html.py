@@ -11,7 +11,7 @@ points, :data:`DIGITS` significant digits) with the limits drawn, its energy bre
 (:func:`energy_breakdown`), the inputs with their sources (:func:`inputs_table`) and the
 report's tables of picks, margins and binding limits.
 
-This module renders what :mod:`hlevo.report` computes (the distinct chosen designs, every
+This module renders what :mod:`hlevo.review.report` computes (the distinct chosen designs, every
 front design's figures and margins, the table of picks), which it is handed: it computes
 no margins of its own.
 """
@@ -192,7 +192,7 @@ def rounded(values, digits: int = DIGITS) -> list:
 def profile_rows(experiment: Experiment, profile: pd.DataFrame,
                  most: int = PROFILE_POINTS) -> np.ndarray:
     """The rows of a profile a page embeds: every k-th step, with half of ``most`` for the
-    short zones before the longest one (:func:`hlevo.plots.zoom_km`, where the acceleration
+    short zones before the longest one (:func:`hlevo.review.figures.zoom_km`, where the acceleration
     changes most) and half for the rest; the first and last rows and each zone's end kept."""
     n = len(profile)
     x = profile["position_m"].to_numpy() / 1000
@@ -225,7 +225,7 @@ def profile_data(experiment: Experiment, sim: Simulation) -> dict:
 
 
 def _limit_lines(experiment: Experiment, metric: str | None, scale) -> list[tuple[str, float]]:
-    """The limits of :data:`hlevo.quantities.LIMITS` on a panel's metric: (name, value in
+    """The limits of :data:`hlevo.problem.quantities.LIMITS` on a panel's metric: (name, value in
     the panel's unit)."""
     out = []
     for lim in LIMITS:
@@ -665,7 +665,7 @@ def front_figure(run: Run, along: list[Design], designs: list[Design]) -> dict:
 
 
 def _picks_html(run: Run, table: pd.DataFrame) -> str:
-    """The report's table of picks (:func:`hlevo.report.pick_table`) with margins, one row
+    """The report's table of picks (:func:`hlevo.review.report.pick_table`) with margins, one row
     per pick; a click on a row shows its design."""
     exp = run.experiment
     metrics = {"n_cells": "cells", **dict(Y_OPTIONS), "energy_Wh_per_pax_km": "energy",
@@ -705,11 +705,11 @@ def _design_data(run: Run, d: Design, labels: dict[int, str]) -> dict:
 def report_page(run: Run, designs: list[Design], along: list[Design], table: pd.DataFrame,
                 bound: pd.DataFrame, base: tuple | None = None) -> str:
     """``report.html`` of a run: ``designs`` the distinct chosen designs
-    (:func:`hlevo.report.review_designs`), ``along`` every front design
-    (:func:`hlevo.report.front_designs`), ``table`` the picks
-    (:func:`hlevo.report.pick_table`), ``bound`` what binds along the front
-    (:func:`hlevo.report.binding_along_front`); ``base`` the differences of a what-if
-    from its base run (:func:`hlevo.report.base_text`: a sentence, header, rows)."""
+    (:func:`hlevo.review.report.review_designs`), ``along`` every front design
+    (:func:`hlevo.review.report.front_designs`), ``table`` the picks
+    (:func:`hlevo.review.report.pick_table`), ``bound`` what binds along the front
+    (:func:`hlevo.review.report.binding_along_front`); ``base`` the differences of a what-if
+    from its base run (:func:`hlevo.review.report.base_text`: a sentence, header, rows)."""
     exp, info, route = run.experiment, run.info, run.experiment.route
     labels = {d.row: d.label for d in designs}
     layout, panels = _profile_layout(exp)
@@ -808,7 +808,7 @@ def compare_page(runs: dict[str, Run], rows: dict[str, pd.DataFrame], experiment
                  table: pd.DataFrame) -> str:
     """``compare.html``: the runs' fronts (``rows``: label -> its non-dominated rows)
     overlaid, one trace per run (a click on its legend entry hides it), hover with the
-    method and Np; and the indicator table of :func:`hlevo.compare.compare_runs`."""
+    method and Np; and the indicator table of :func:`hlevo.review.compare.compare_runs`."""
     import plotly.graph_objects as go
 
     xk, yk = _front_axes(experiment)

@@ -15,7 +15,7 @@ metrics of :func:`hlevo.simulate`, the report derives from each design's simulat
 * ``time_at_i_max_s``: the seconds of the trip in which the cell current is at least
   :data:`AT_I_MAX` of the I_max it is limited to (:func:`seconds_at_i_max`);
 
-and its margin to every limit of :data:`hlevo.quantities.LIMITS`, naming the binding one.
+and its margin to every limit of :data:`hlevo.problem.quantities.LIMITS`, naming the binding one.
 """
 
 from __future__ import annotations
@@ -130,7 +130,7 @@ def binding_along_front(run: Run, designs: list[Design] | None = None) -> pd.Dat
 
 
 def review_designs(run: Run, weights=None) -> list[Design]:
-    """The distinct designs the picks choose (:func:`hlevo.dominance.pick_designs`), each
+    """The distinct designs the picks choose (:func:`hlevo.search.dominance.pick_designs`), each
     from a fresh simulation, in the order of their first pick."""
     picks = pick_designs(run.front, weights)
     groups: dict[int, list[Pick]] = {}
@@ -388,7 +388,7 @@ def load_base(run: Run, base: str | Path | None | bool) -> Base | None:
 
 
 def base_differences(run: Run, base: Run, weights=None) -> pd.DataFrame:
-    """Per pick of ``run`` that ``base`` has too (:func:`hlevo.dominance.pick_designs`), each
+    """Per pick of ``run`` that ``base`` has too (:func:`hlevo.search.dominance.pick_designs`), each
     metric of :data:`BASE_METRICS` in the base, in the run and the difference (run minus
     base), SI units: columns ``pick`` and ``<metric>:base``, ``<metric>:run``,
     ``<metric>:change``."""
@@ -502,7 +502,7 @@ def large_pack_end(run: Run) -> str:
 
 def braking_text(run: Run, designs: list[Design]) -> str:
     """What the traction panel shows while braking, per design: the mechanical power shed
-    and the part the pack takes back (:func:`hlevo.plots.braking_pack_power`)."""
+    and the part the pack takes back (:func:`hlevo.review.figures.braking_pack_power`)."""
     exp = run.experiment
     parts = []
     for d in designs:
@@ -600,7 +600,7 @@ def summary_text(title: str, sections: list[tuple[str, list[str]]]) -> str:
 def write_report(path: str | Path, weights=None, base: str | Path | None | bool = None) -> Path:
     """Write ``report.md``, ``summary.md``, ``picks.csv``, the figures (PNG and SVG: the
     summary's one page as ``summary.png``) and ``report.html``
-    (:func:`hlevo.html.write_report_html`) into the run folder ``path``; an explorer run's
+    (:func:`hlevo.review.html.write_report_html`) into the run folder ``path``; an explorer run's
     ``pareto.png`` is redrawn with the chosen designs marked. ``base``: the run folder a
     what-if is compared with (:func:`load_base`; None: the default one where there is one,
     False: none)."""

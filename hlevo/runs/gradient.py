@@ -215,7 +215,7 @@ def run_epsilon(experiment: Experiment, out=None, *, n_parallel=None, start_from
 def solve_plan(experiment: Experiment, folder: Path, method: str, n_parallel=None,
                start_from=None) -> tuple[str, list[tuple[str, tuple]]]:
     """The solves of a baseline run that depend on no other solve, to run in parallel
-    (:func:`hlevo.jobs.run_baseline`) before the run itself takes them from the store:
+    (:func:`hlevo.studies.jobs.run_baseline`) before the run itself takes them from the store:
     the run's key (JSON) and ``(name, spec)`` per solve. The weighted sum's are all of its
     solves; the epsilon reference's are, at each Np of its grid, the constant starts and
     the start from ``start_from``'s design (its grid's smallest pack is searched first, here,

@@ -55,7 +55,7 @@ def load_study(path: str | Path) -> Study:
 
 
 def median_run(path: str | Path) -> Run:
-    """A study's median attainment surface as a front that :mod:`hlevo.compare` reads like a
+    """A study's median attainment surface as a front that :mod:`hlevo.review.compare` reads like a
     run's (kind ``study``: its objectives and metrics, no designs behind its points)."""
     study = load_study(path)
     rows = study.attainment[study.attainment["surface"] == "median"].reset_index(drop=True)

@@ -8,7 +8,7 @@ code path for a laptop and a cluster.
 What it promises:
 
 - a finished task is never recomputed: a folder that already holds the finished run of the
-  same inputs and code (:func:`hlevo.store.reuse`) is not sent at all, and a worker checks
+  same inputs and code (:func:`hlevo.runs.store.reuse`) is not sent at all, and a worker checks
   again before it starts;
 - a finished task is never lost: each one is a complete run folder, written to a temporary
   name and renamed file by file, so stopping the client or losing a worker costs only the
@@ -19,7 +19,7 @@ What it promises:
   (``search.checkpoint_every`` generations), which gives the same front as a run that was
   never interrupted; a checkpoint of another run (the sweep, the study or hlevo's model
   changed since it was written) is neither resumed nor deleted: its task fails, saying so
-  (:func:`hlevo.explore.explorer_run`);
+  (:func:`hlevo.runs.explorer.explorer_run`);
 - a task that fails (an exception) is reported with its name and reason once all the others
   are done; rerunning the command recomputes only the failed ones.
 
@@ -97,7 +97,7 @@ class TasksFailed(ValueError):
 
 def run_point(experiment: Experiment, folder: str) -> str:
     """Reuse, resume or compute one explorer run into ``folder``, by the rule of
-    :func:`hlevo.explore.explorer_run`: what a worker executes. Returns ``"reused"``,
+    :func:`hlevo.runs.explorer.explorer_run`: what a worker executes. Returns ``"reused"``,
     ``"resumed"`` or ``"computed"``."""
     from ..review.figures import Drawing, run_figures  # matplotlib loads with the figures
 
@@ -217,9 +217,9 @@ def run_baseline(experiment: Experiment, out=None, *, method: str = "weighted-su
                  n_parallel=None, start_from=None, profile: str | None = None,
                  scheduler: str | None = None, jobs: int | None = None, on_solve=None,
                  say: Callable[[str], None] | None = None):
-    """A gradient-method run (:func:`hlevo.baseline.run_baseline`, or ``method="epsilon"``
-    :func:`hlevo.baseline.run_epsilon`) with its solves that depend on no other
-    (:func:`hlevo.baseline.solve_plan`) run first on Dask workers, each stored as it ends:
+    """A gradient-method run (:func:`hlevo.runs.gradient.run_baseline`, or ``method="epsilon"``
+    :func:`hlevo.runs.gradient.run_epsilon`) with its solves that depend on no other
+    (:func:`hlevo.runs.gradient.solve_plan`) run first on Dask workers, each stored as it ends:
     on the cluster at ``scheduler``, or a local one of ``jobs`` workers (default one per
     core). The run then takes them from its store and solves only the chained ones (the
     epsilon reference's warm starts from the Np below), so its front is the serial run's.

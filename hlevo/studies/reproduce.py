@@ -7,7 +7,7 @@ paper III-F). It then tabulates the paper's reported numbers beside
 
 * **weighted sum**: hlevo's rerun of the paper's method, one design per weight ``w``;
 * **NSGA-II, same w**: per ``w``, the front design that minimises the same weighted sum
-  ``Ns Np - w ||a||_2`` (:func:`hlevo.dominance.weighted_sum_picks`), so that every per-``w``
+  ``Ns Np - w ||a||_2`` (:func:`hlevo.search.dominance.weighted_sum_picks`), so that every per-``w``
   statement of the paper has an explorer counterpart;
 * **NSGA-II front**: the whole front; where the paper speaks of its dominant ``w = 100``
   design, the front's O1 design (its minimiser of O1, and of O2 for the O2 row).
@@ -189,7 +189,7 @@ def _span(values) -> tuple[float, float] | None:
 
 def _spans(exp: Experiment, d: pd.DataFrame) -> dict:
     """Ranges over a set of designs ``d`` (SI metrics), in the designer units of
-    :data:`hlevo.quantities.DISPLAY`, which the rows' units are."""
+    :data:`hlevo.problem.quantities.DISPLAY`, which the rows' units are."""
     return {row: _span(display_value(exp, key, d[key])) for row, key in (
         ("peak_speed", "peak_speed_m_s"), ("t_avg", "travel_time_avg_s"),
         ("peak_power", "peak_traction_power_W"), ("bess_mass", "bess_mass_kg"),
@@ -255,7 +255,7 @@ def _at_w100(designs: pd.DataFrame) -> pd.DataFrame:
 
 
 def _picks(front: pd.DataFrame) -> dict:
-    """Front row of each pick of :func:`hlevo.dominance.pick_designs`, by name."""
+    """Front row of each pick of :func:`hlevo.search.dominance.pick_designs`, by name."""
     return {p.name: p.row for p in pick_designs(front)}
 
 

@@ -1,7 +1,7 @@
 """Seed studies: one explorer run per seed, and what the seeds agree on.
 
 An evolutionary front is a random variable; ``hlevo study EXPERIMENT --seeds 1-8`` runs the
-explorer once per seed (:mod:`hlevo.jobs`: locally or on a Dask cluster) into
+explorer once per seed (:mod:`hlevo.studies.jobs`: locally or on a Dask cluster) into
 ``seed_01/``, ``seed_02/`` ... of the study folder and summarises them:
 
 - the **empirical attainment surfaces** of the fronts (moocore's ``eaf``): *best*, the
@@ -9,11 +9,11 @@ explorer once per seed (:mod:`hlevo.jobs`: locally or on a Dask cluster) into
   what every seed attains; and the Vorob'ev expectation (``vorob_t``), the attainment
   surface whose hypervolume equals the seeds' mean; in ``attainment.csv`` and a figure;
 - where the surfaces differ along the first objective (``attainment_gap.csv``), a gap
-  within :data:`hlevo.quantities.DOMINANCE_TOL` of the second objective's range being
+  within :data:`hlevo.problem.quantities.DOMINANCE_TOL` of the second objective's range being
   "equal" (numerical noise, not a difference);
 - each seed's hypervolume, and its O1, O2 and knee picks (``seeds.csv``, ``picks.csv``);
 - ``study.md``: the tables above with their spread; ``study.html``: the surfaces and each
-  seed's front in a browser (:func:`hlevo.html.study_page`); ``study.json``: what was run.
+  seed's front in a browser (:func:`hlevo.review.html.study_page`); ``study.json``: what was run.
 
 A study folder is read back with :func:`hlevo.runs.study.load_study`; ``hlevo compare``
 takes one in place of a run and compares its median attainment surface
@@ -48,7 +48,7 @@ from .jobs import JobProgress, Task, run_tasks
 __all__ = ["STUDY_PICKS", "attainment_surfaces", "gap_tolerance", "run_study", "small_end_table",
            "study_folder", "summarise"]
 
-#: The picks a study follows across seeds (names of :func:`hlevo.dominance.pick_designs`).
+#: The picks a study follows across seeds (names of :func:`hlevo.search.dominance.pick_designs`).
 STUDY_PICKS = ("O1", "O2", "knee")
 #: The metrics of each pick that ``picks.csv`` keeps.
 PICK_METRICS = ("n_parallel", "n_cells", "accel_norm", "O1_MW_per_min", "O2_Wh_per_km_pax_min",
@@ -73,7 +73,7 @@ def run_study(experiment: Experiment, seeds: Sequence[int], out: str | Path | No
     """One explorer run per seed (finished ones are kept), then the study's summary.
 
     ``scheduler``: a Dask scheduler address; without it a local cluster of ``jobs`` worker
-    processes (:func:`hlevo.jobs.run_tasks`). ``reference``: a run folder (the
+    processes (:func:`hlevo.studies.jobs.run_tasks`). ``reference``: a run folder (the
     epsilon-constraint reference, say) that the seeds' small-pack end is held against in
     ``study.md``. Returns the study folder read back.
     """

@@ -1,7 +1,7 @@
 """Parameter sweeps: one explorer run per grid point, and the chosen design across the grid.
 
 A sweep file names a base experiment, factors that scale groups of its numbers, the pick to
-follow (a design of :func:`hlevo.dominance.pick_designs`) and optional search settings::
+follow (a design of :func:`hlevo.search.dominance.pick_designs`) and optional search settings::
 
     name: sensitivity
     base: geneva_zurich.yaml
@@ -22,7 +22,7 @@ value in the summary is the file's name without ``.yaml``).
 
 Each grid point is a complete run folder (``point_000`` ...), so an interrupted sweep loses
 only the points in progress and a rerun skips the finished ones. Points run on a Dask
-cluster, or on a local one of one worker process per core (:mod:`hlevo.jobs`).
+cluster, or on a local one of one worker process per core (:mod:`hlevo.studies.jobs`).
 """
 
 from __future__ import annotations
@@ -128,7 +128,7 @@ def grid(sweep: Sweep, base: Experiment, path: str | Path = ".") -> list[tuple[d
     """Every grid point: its factor values (scale factors, or file names) and the experiment.
 
     ``path``: the sweep file, against which the factors' problem files are found. Every
-    point is validated (:func:`hlevo.config.changed`): a factor value that takes a number
+    point is validated (:func:`hlevo.problem.config.changed`): a factor value that takes a number
     out of its range is a ConfigError naming the factor."""
     base = changed(base, _search_changes(sweep), str(path))
     points = []
@@ -161,7 +161,7 @@ def run_sweep(path: str | Path, out: str | Path | None = None, jobs: int | None 
     """Run every grid point (finished ones are kept), then tabulate the chosen design.
 
     ``scheduler``: a Dask scheduler address; without it a local cluster of ``jobs`` worker
-    processes (:func:`hlevo.jobs.run_tasks`, which gives ``on_progress`` its progress)."""
+    processes (:func:`hlevo.studies.jobs.run_tasks`, which gives ``on_progress`` its progress)."""
     sweep, base = load_sweep(path)
     with folder_lock(Path(out) if out else Path(sweep.output.format(name=sweep.name))) as folder:
         return _run_points(sweep, base, path, folder, jobs, on_progress, scheduler)
