@@ -9,13 +9,13 @@ import numpy as np
 import pandas as pd
 import pytest
 from conftest import EXPERIMENTS
-from hlevo.model.forward import single_threaded
-from hlevo.model.spaces import BlendSpace
-from hlevo.runs.folder import ExplorerRun
 from test_explore import small
 
 import hlevo
+from hlevo.model.forward import single_threaded
+from hlevo.model.spaces import BlendSpace
 from hlevo.runs import explorer as explorer_runs
+from hlevo.runs.folder import ExplorerRun
 from hlevo.search import explorer as explore
 from hlevo.search.edge import Evaluations, ahead, polish, search_edge
 

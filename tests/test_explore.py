@@ -8,13 +8,13 @@ import numpy as np
 import pandas as pd
 import pytest
 from conftest import constant_profiles, small
-from hlevo.runs.folder import load_run
 
 import hlevo
 from hlevo.cli import main
 from hlevo.problem.quantities import constraint_matrix
-from hlevo.runs import store
 from hlevo.runs import explorer as explorer_runs
+from hlevo.runs import store
+from hlevo.runs.folder import load_run
 from hlevo.search import explorer as explore
 from hlevo.search.dominance import front_indices
 
@@ -71,7 +71,7 @@ def test_interrupted_run_resumes_to_the_uninterrupted_front(gz, tmp_path):
     stopped = explorer_runs.run_explorer(exp, tmp_path / "run", on_progress=ctrl_c_at_generation_5)
     assert stopped.info["status"] == "interrupted"
     assert stopped.info["generations_done"] == 5
-    assert (tmp_path / "run" / "checkpoint.pkl").exists()
+    assert (tmp_path / "run" / "checkpoint.json").exists()
     assert len(stopped.front) > 0  # the front so far is written
     with pytest.raises(hlevo.ConfigError, match="interrupted run"):
         explorer_runs.run_explorer(exp, tmp_path / "run")  # would overwrite it
@@ -79,7 +79,7 @@ def test_interrupted_run_resumes_to_the_uninterrupted_front(gz, tmp_path):
         explorer_runs.run_explorer(small(gz, generations=11), tmp_path / "run", resume=True)
     resumed = explorer_runs.run_explorer(exp, tmp_path / "run", resume=True)
     assert resumed.info["status"] == "complete"
-    assert not (tmp_path / "run" / "checkpoint.pkl").exists()
+    assert not (tmp_path / "run" / "checkpoint.json").exists()
     pd.testing.assert_frame_equal(resumed.front, reference)
     assert resumed.info["n_eval"] == load_run(tmp_path / "ref").info["n_eval"]
     with pytest.raises(hlevo.ConfigError, match="complete: nothing to resume"):
@@ -102,8 +102,11 @@ def test_ctrl_c_while_the_run_folder_is_written_waits_for_it(gz, tmp_path, monke
         explorer_runs.run_explorer(exp, tmp_path / "run")
     done = load_run(tmp_path / "run")
     assert done.info["status"] == "complete"
-    assert not (tmp_path / "run" / "checkpoint.pkl").exists()
+    assert not (tmp_path / "run" / "checkpoint.json").exists()
     pd.testing.assert_frame_equal(done.front, reference.front)
+    from hlevo.review.report import write_report  # what the message says to do
+
+    write_report(tmp_path / "run")  # draws the run's own figure too, which hlevo run did not
     assert (tmp_path / "run" / "hypervolume.png").stat().st_size > 0
 
 
@@ -214,21 +217,21 @@ def test_explorer_run_never_resumes_or_deletes_another_runs_checkpoint(gz, tmp_p
                   small(gz, generations=6, seed=4, checkpoint_every=2),  # another seed
                   dataclasses.replace(exp, pack=dataclasses.replace(exp.pack,
                                                                     n_parallel_max=60))):
-        with pytest.raises(hlevo.ConfigError, match="checkpoint.pkl of an interrupted run that "
+        with pytest.raises(hlevo.ConfigError, match="checkpoint.json of an interrupted run that "
                            "is not this one .*: it is neither resumed nor deleted"):
             explorer_runs.explorer_run(other, folder, say=said.append)
     assert said == [] and {p.name: p.read_bytes() for p in folder.iterdir()} == files
     damaged = tmp_path / "damaged"
     damaged.mkdir()
-    (damaged / "checkpoint.pkl").write_bytes(b"\x80\x05 truncated")
+    (damaged / "checkpoint.json").write_bytes(b'{"format": "hlevo check')
     with pytest.raises(hlevo.ConfigError, match="neither resumed nor deleted"):
         explorer_runs.explorer_run(exp, damaged)
-    assert (damaged / "checkpoint.pkl").read_bytes() == b"\x80\x05 truncated"
+    assert (damaged / "checkpoint.json").read_bytes() == b'{"format": "hlevo check'
 
     resumed, outcome = explorer_runs.explorer_run(exp, folder, say=said.append)
     assert outcome == "resumed" and resumed.info["status"] == "complete"
     assert said == [f"continuing the interrupted run in {folder}"]
-    assert not (folder / "checkpoint.pkl").exists()
+    assert not (folder / "checkpoint.json").exists()
     reference = explorer_runs.run_explorer(exp, tmp_path / "ref").front
     pd.testing.assert_frame_equal(resumed.front, reference, check_exact=True)
     stamp = (folder / "run.json").stat().st_mtime_ns
@@ -239,7 +242,7 @@ def test_explorer_run_never_resumes_or_deletes_another_runs_checkpoint(gz, tmp_p
     # hlevo run's flags decide over what the folder holds: --force replaces the damaged file
     replaced, outcome = explorer_runs.explorer_run(small(gz, generations=2), damaged, force=True)
     assert outcome == "computed" and replaced.info["status"] == "complete"
-    assert not (damaged / "checkpoint.pkl").exists()
+    assert not (damaged / "checkpoint.json").exists()
 
 
 def test_force_replaces_an_interrupted_run(gz, tmp_path, capsys):
@@ -257,19 +260,21 @@ def test_force_replaces_an_interrupted_run(gz, tmp_path, capsys):
         explorer_runs.run_explorer(exp, tmp_path / "run")
     with pytest.raises(hlevo.ConfigError, match="give one of them"):
         explorer_runs.run_explorer(exp, tmp_path / "run", resume=True, force=True)
-    replaced = explorer_runs.run_explorer(small(gz, generations=5, seed=4), tmp_path / "run", force=True)
+    replaced = explorer_runs.run_explorer(small(gz, generations=5, seed=4), tmp_path / "run",
+                                          force=True)
     assert replaced.info["status"] == "complete" and replaced.info["seed"] == 4
-    assert not (tmp_path / "run" / "checkpoint.pkl").exists()
+    assert not (tmp_path / "run" / "checkpoint.json").exists()
     assert (tmp_path / "run" / "notes.txt").read_text() == "mine"  # only a run's files go
     (tmp_path / "run" / "report.md").write_text("the report of the run before")
-    explorer_runs.run_explorer(small(gz, generations=2), tmp_path / "run")  # a finished run: replaced
+    # a finished run: replaced
+    explorer_runs.run_explorer(small(gz, generations=2), tmp_path / "run")
     assert (not (tmp_path / "run" / "report.md").exists()
             and (tmp_path / "run" / "notes.txt").exists())
     (tmp_path / "other").mkdir()
     (tmp_path / "other" / "thesis.tex").write_text("not a run")
     assert main(["run", str(gz.source), "--out", str(tmp_path / "other"), "--force",
                  "--quiet"]) == 2
-    assert "is not a run folder (no run.json or checkpoint.pkl): not clearing it" in (
+    assert "is not a run folder (no run.json or checkpoint.json): not clearing it" in (
         capsys.readouterr().err)
 
 

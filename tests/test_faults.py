@@ -16,13 +16,13 @@ import pandas as pd
 import pytest
 import yaml
 from conftest import ROOT, small
-from hlevo.runs.explorer import explorer_run
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import hlevo
 from hlevo.cli import main
 from hlevo.runs import store
+from hlevo.runs.explorer import explorer_run
 
 GZ = ROOT / "experiments" / "geneva_zurich.yaml"
 
@@ -47,7 +47,7 @@ def test_sigkill_at_random_moments_resumes_to_the_same_front(gz, tmp_path):
     wall = time.perf_counter() - t0
     want = pd.read_csv(reference.path / "front.csv")
     # the child imports hlevo only (not the tests' pytest and hypothesis): a quick start
-    script = ("import sys, hlevo; from hlevo.config import changed; "
+    script = ("import sys, hlevo; from hlevo.problem.config import changed; "
               "from hlevo.runs.explorer import explorer_run; "
               f"exp = changed(hlevo.load_experiment(sys.argv[1]), {QUICK!r}); hlevo.evaluate("
               "exp, [exp.route.accel_bounds_m_s2()[0]], [20]); print('ready', flush=True); "

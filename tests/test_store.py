@@ -5,12 +5,13 @@ import json
 import shutil
 
 import pytest
-from hlevo.runs.explorer import run_explorer
 from test_explore import small
 
 import hlevo
 from hlevo.cli import main
 from hlevo.runs import store
+from hlevo.runs.explorer import run_explorer
+from hlevo.search.explorer import State
 
 
 @pytest.fixture(scope="module")
@@ -59,19 +60,22 @@ def test_a_front_without_checksums_is_still_checked_for_completeness(folder):
         hlevo.load_run(folder)
 
 
-def test_a_folder_from_before_a_metric_existed_gets_it_simulated(folder):
+def test_a_folder_from_before_a_metric_existed_is_refused(folder):
     """front.csv written before ``peak_thrust_N`` and ``min_cell_voltage_V`` were metrics
-    (its checksum matching): they come back from a fresh simulation of each design."""
-    import pandas as pd
-
+    (its checksum matching): a one-line error naming the file and the first missing
+    column, which says to rerun it."""
     whole = hlevo.load_run(folder).front
-    old = ("peak_thrust_N", "min_cell_voltage_V")
-    whole.drop(columns=list(old)).to_csv(folder / "front.csv", index=False)
+    whole.drop(columns=["peak_thrust_N", "min_cell_voltage_V"]).to_csv(folder / "front.csv",
+                                                                       index=False)
     info = json.loads((folder / "run.json").read_text())
     info["files"]["front.csv"] = store.sha256_of(folder / "front.csv")
     (folder / "run.json").write_text(json.dumps(info))
-    again = hlevo.load_run(folder).front
-    pd.testing.assert_frame_equal(again[list(old)], whole[list(old)], rtol=1e-12)
+    first = next(m for m in hlevo.model.forward.METRICS
+                 if m in ("peak_thrust_N", "min_cell_voltage_V"))
+    with pytest.raises(hlevo.ConfigError, match=f"front.csv: {first}: no such column: the "
+                       "folder was written by an older hlevo") as error:
+        hlevo.load_run(folder)
+    assert "\n" not in str(error.value) and "rerun it" in str(error.value)
 
 
 @pytest.mark.parametrize("damage, expected", [
@@ -90,8 +94,8 @@ def test_damaged_evaluations_and_checkpoint_are_named(folder, gz):
     with pytest.raises(hlevo.ConfigError, match="evaluations.parquet: differs"):
         _ = run.evaluations
     (folder / store.CHECKPOINT).write_bytes(b"\x80\x05 truncated")
-    with pytest.raises(hlevo.ConfigError, match="checkpoint.pkl: cannot be read"):
-        store.load_checkpoint(folder, small(gz))
+    with pytest.raises(hlevo.ConfigError, match="checkpoint.json: cannot be read"):
+        store.load_checkpoint(folder, small(gz), State.from_data)
 
 
 def test_reuse_is_keyed_per_stage_and_ignores_the_output_folder(finished, gz):

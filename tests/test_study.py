@@ -20,6 +20,7 @@ from hlevo import ConfigError
 from hlevo.cli import main
 from hlevo.progress import ProgressPrinter
 from hlevo.review.compare import compare_runs
+from hlevo.runs.store import CHECKPOINT
 from hlevo.runs.study import load_study
 from hlevo.studies.jobs import JobProgress
 from hlevo.studies.study import attainment_surfaces, run_study
@@ -160,7 +161,7 @@ def test_a_worker_killed_mid_point_loses_no_point(tmp_path, cluster):
         with Client(cluster.scheduler_address) as client:
             deadline = time.monotonic() + 120
             while not killed and time.monotonic() < deadline:
-                started = any((out / f"point_{i:03d}" / "checkpoint.pkl").exists()
+                started = any((out / f"point_{i:03d}" / CHECKPOINT).exists()
                               for i in range(3))
                 busy = [w for w, keys in client.processing().items() if keys]
                 if started and busy:
@@ -182,7 +183,7 @@ def test_a_worker_killed_mid_point_loses_no_point(tmp_path, cluster):
     assert {p: (out / p / "run.json").stat().st_mtime_ns for p in table.run} == stamps
     assert seen[-1].reused == 3 and seen[-1].done == 3
     for name in table.run:  # no checkpoint left behind
-        assert not (out / name / "checkpoint.pkl").exists()
+        assert not (out / name / CHECKPOINT).exists()
 
 
 @pytest.mark.parametrize("factors,key,expected", [

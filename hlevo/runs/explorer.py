@@ -67,8 +67,11 @@ def run_explorer(experiment: Experiment, out: str | Path | None = None, *, resum
     ``out`` continues from its checkpoint; with ``force`` the run in ``out`` (interrupted or
     not) is replaced: its files are removed first (:func:`hlevo.runs.store.clear_run_folder`), as
     those of a finished run are without it. Without either, a folder holding an interrupted
-    run is an error. Returns the run folder read back; when no design is
-    feasible its ``diagnosis`` says why (also in ``diagnosis.md`` and run.json).
+    run is an error, and so is, without ``force``, one holding ``checkpoint.pkl``, the
+    checkpoint of an older hlevo: a pickle, never opened
+    (:func:`hlevo.runs.store.refuse_pickled_checkpoint`). Returns the run folder read back;
+    when no design is feasible its ``diagnosis`` says why (also in ``diagnosis.md`` and
+    run.json).
     This is ``hlevo run``; :func:`explorer_run` also reuses a finished run or resumes without
     being told to.
     """
@@ -77,8 +80,10 @@ def run_explorer(experiment: Experiment, out: str | Path | None = None, *, resum
         raise ConfigError(folder, "--force", "replaces the run, --resume continues it: "
                           "give one of them")
     with store.folder_lock(folder):  # one writer per folder
+        if not force:  # an older hlevo's pickle: never read, only --force removes it
+            store.refuse_pickled_checkpoint(folder)
         if resume:
-            state = store.load_checkpoint(folder, experiment)
+            state = store.load_checkpoint(folder, experiment, State.from_data)
             return _search(experiment, folder, state, on_progress)
         if store.reuse(folder, experiment, "explorer")[0]:  # finished: a checkpoint is left over
             store.remove_checkpoint(folder)
@@ -138,6 +143,8 @@ def explorer_run(experiment: Experiment, folder: str | Path | None = None, *,
       folder and what to do. Such a checkpoint is never resumed and never deleted: it is the
       unfinished work of a run that is not this one, which only its own experiment can
       continue (``hlevo run --resume``) and only an explicit ``--force`` replaces;
+    - ``checkpoint.pkl``, the checkpoint of an older hlevo (a pickle): never opened, never
+      deleted, a :class:`ConfigError` (:func:`hlevo.runs.store.refuse_pickled_checkpoint`);
     - otherwise computed, replacing the files of a finished run of other inputs there.
 
     The flags of ``hlevo run`` decide instead (:func:`run_explorer`): ``resume=True``
@@ -153,6 +160,7 @@ def explorer_run(experiment: Experiment, folder: str | Path | None = None, *,
                            on_progress=on_progress)
         return run, "resumed" if resume else "computed"
     say = say or (lambda line: None)
+    store.refuse_pickled_checkpoint(folder)  # never read, never deleted but by --force
     done, why = store.reuse(folder, experiment, "explorer")
     if done:
         say(why)
@@ -163,13 +171,13 @@ def explorer_run(experiment: Experiment, folder: str | Path | None = None, *,
         say(why)
         return run_explorer(experiment, folder, on_progress=on_progress), "computed"
     try:
-        state = store.load_checkpoint(folder, experiment)
+        state = store.load_checkpoint(folder, experiment, State.from_data)
     except ConfigError as exc:
         raise ConfigError(folder, "", f"holds the {store.CHECKPOINT} of an interrupted run "
                           "that is not this one (other inputs or another hlevo model, or a "
                           "damaged file): it is neither resumed nor deleted; continue it with "
                           f"the experiment it started with (hlevo run EXPERIMENT --out {folder} "
                           "--resume), replace it (--force instead of --resume), or remove "
-                          "the file") from exc
+                          "its files (checkpoint.*)") from exc
     say(f"continuing the interrupted run in {folder}")
     return _search(experiment, folder, state, on_progress), "resumed"

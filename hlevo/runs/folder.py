@@ -12,7 +12,7 @@ constraints its designs violate, by how much at the least-violating one, what to
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass
 from functools import cached_property
 from pathlib import Path
 from typing import ClassVar
@@ -442,12 +442,9 @@ def load_run(path: str | Path) -> Run:
                      required=required + cls.required_columns(experiment),
                      whole=("n_series", "n_parallel"))
     cls.check_front(front, path / "front.csv", experiment)
-    run = cls(path, front, info, experiment)
     missing = [m for m in METRICS if m not in front]
-    if missing and len(front):  # a folder from before these metrics: simulate them
-        accel = np.array([run.accel(i) for i in range(len(front))])
-        fresh = evaluate(experiment, accel, front["n_parallel"].to_numpy(),
-                         front["n_series"].to_numpy()).frame()
-        run = replace(run, front=pd.concat([run.front, fresh[missing].set_index(run.front.index)],
-                                           axis=1))
-    return run
+    if missing and len(front):  # (a front of no design has no metric columns)
+        raise ConfigError(path / "front.csv", missing[0], "no such column: the folder was "
+                          "written by an older hlevo, whose fronts lack this version's "
+                          "metrics; rerun it")
+    return cls(path, front, info, experiment)

@@ -8,8 +8,10 @@ A run folder holds::
     solves.csv           the baseline's every NLP solve; accelerations.npy its designs
     config.yaml          the resolved experiment (problem files inlined)
     run.json             kind, status, the stage's reuse key, versions, wall time, ...
-    checkpoint.pkl       while a run is unfinished: the state to --resume from, and its
-    checkpoint.*.npz     evaluations, a file per checkpoint (those since the one before)
+    checkpoint.json      while a run is unfinished: the state to --resume from, as data (JSON
+    checkpoint.*.npz     and arrays, no pickle): its values, and the files of its arrays: its
+                         evaluations, a file per checkpoint (those since the one before), and
+                         the population's (checkpoint.state.*.npz)
     diagnosis.md         the explorer's, when no design is feasible: what fails, what to relax
     report.md, picks.csv the design-review report and its picks (hlevo report)
     summary.md           the report's one page (summary.png: the same for a slide)
@@ -28,15 +30,12 @@ baseline, and a changed model reruns both.
 from __future__ import annotations
 
 import ast
-import copy
 import hashlib
 import importlib.util
 import io
 import json
 import os
-import pickle
 import platform
-import signal
 import time
 from contextlib import contextmanager
 from functools import cache
@@ -52,17 +51,22 @@ try:
 except ImportError:  # pragma: no cover - Windows: folders are not locked
     fcntl = None
 
-from ..problem.config import Experiment, as_data
 from ..model.spaces import ArcSpace, BlendSpace, SplineSpace
+from ..problem.config import Experiment, as_data
 from ..problem.schema import ConfigError
 
-__all__ = ["CHECKPOINT", "LOCK", "RUN_FILES", "STAGE_INPUTS", "STAGE_KINDS",            "check_file", "clear_run_folder", "code_version", "folder_lock", "make_folder",
-           "read_csv", "read_json", "read_npy", "read_parquet", "remove_checkpoint",
-           "resolved_config", "reuse",
-           "sha256_of", "stage_key", "stage_modules", "write_atomic",
-           "write_config", "write_frame_csv", "write_frame_parquet", "write_run_info"]
+__all__ = ["CHECKPOINT", "LOCK", "PICKLED_CHECKPOINT", "RUN_FILES", "STAGE_INPUTS",
+           "STAGE_KINDS", "check_file", "clear_run_folder", "code_version", "folder_lock",
+           "make_folder", "read_csv", "read_json", "read_npy", "read_parquet",
+           "refuse_pickled_checkpoint", "remove_checkpoint", "resolved_config", "reuse",
+           "sha256_of", "stage_key", "stage_modules", "write_atomic", "write_config",
+           "write_frame_csv", "write_frame_parquet", "write_run_info"]
 
-CHECKPOINT = "checkpoint.pkl"
+#: The checkpoint of an interrupted run: JSON, naming its arrays (:func:`save_checkpoint`).
+CHECKPOINT = "checkpoint.json"
+#: The checkpoint of an hlevo before checkpoints were data: a pickle, never opened here
+#: (:func:`refuse_pickled_checkpoint`).
+PICKLED_CHECKPOINT = "checkpoint.pkl"
 
 #: The experiment's sections that decide each stage's results (``a.b``: key b of a): the
 #: problem, with service sizing (cell temperature, end of life, margins), then its own.
@@ -135,8 +139,8 @@ def make_folder(folder: Path, option: str = "--out") -> Path:
 
 #: What a run writes into its folder (figures aside): :func:`clear_run_folder` removes these.
 RUN_FILES = ("front.csv", "evaluations.parquet", "solves.csv", "accelerations.npy", "config.yaml",
-             "run.json", CHECKPOINT, "diagnosis.md", "report.md", "summary.md", "report.html",
-             "picks.csv")
+             "run.json", CHECKPOINT, PICKLED_CHECKPOINT, "diagnosis.md", "report.md",
+             "summary.md", "report.html", "picks.csv")
 
 
 #: The lock file of a folder being written (:func:`folder_lock`).
@@ -196,11 +200,12 @@ def folder_lock(folder: Path):
 
 def clear_run_folder(folder: Path, option: str = "--force") -> None:
     """Remove the files a run wrote into ``folder`` (:data:`RUN_FILES`, figures, exports):
-    only in a folder that holds a run (``run.json`` or a checkpoint); other files stay."""
+    only in a folder that holds a run (``run.json`` or a checkpoint, an older hlevo's
+    pickle included, which is removed unread); other files stay."""
     folder = Path(folder)
     if not folder.is_dir():
         return
-    if not ((folder / "run.json").exists() or (folder / CHECKPOINT).exists()):
+    if not any((folder / name).exists() for name in ("run.json", CHECKPOINT, PICKLED_CHECKPOINT)):
         if any(p.name != LOCK for p in folder.iterdir()):
             raise ConfigError(folder, option, "is not a run folder (no run.json or "
                               f"{CHECKPOINT}): not clearing it; choose another folder")
@@ -397,36 +402,56 @@ def reuse(folder: Path, experiment: Experiment, stage: str, extra: dict | None =
 # ----------------------------------------------------------------------------- checkpoints
 
 
-#: The search state's per-generation lists of evaluations, written apart from the pickle.
+#: The search state's per-evaluation lists (its archive), written a part at a time.
 ARCHIVE = ("generations", "X", "F", "G")
+#: What :data:`CHECKPOINT` says it is: a checkpoint of another layout is not read.
+CHECKPOINT_FORMAT = "hlevo checkpoint 1"
+
+
+def _npz(arrays: dict) -> bytes:
+    buf = io.BytesIO()
+    np.savez(buf, **arrays)
+    return buf.getvalue()
 
 
 def save_checkpoint(folder: Path, state) -> None:
-    """The search state to resume from, at a cost that does not grow with the run: the
-    evaluations since the last checkpoint (``state``'s :data:`ARCHIVE` lists) to a file of
-    their own, ``checkpoint.<first>.npz``, then the state without its evaluations, naming
-    those files, pickled to ``checkpoint.pkl``. Each file is written atomically and the
-    pickle last: a kill at any moment leaves the previous checkpoint whole."""
+    """The search state to resume from, as data (no pickle), at a cost that does not grow
+    with the run:
+
+    1. the evaluations since the last checkpoint (``state``'s :data:`ARCHIVE` lists) to a
+       file of their own, ``checkpoint.<first row>.npz`` (a name that no file of the
+       checkpoint before has);
+    2. the rest of the state's arrays (``state.to_data()``: the population, the edge
+       stage's designs) to ``checkpoint.state.<SHA-256>.npz``;
+    3. :data:`CHECKPOINT`, JSON: the state's values (the random generator's state, the
+       generations done, history, ...) and the name and SHA-256 of each of those files.
+
+    Each file is written atomically and the JSON last, then the files it no longer names
+    are removed: a kill at any moment leaves the previous checkpoint whole."""
     folder = Path(folder)
-    parts = list(state.stored)  # (file, list entries of the archive it holds)
-    done = sum(n for _, n in parts)
+    parts = list(state.stored)  # (file, list entries of the archive it holds, SHA-256)
+    done = sum(n for _, n, _ in parts)
     if len(state.X) > done:
-        name = f"checkpoint.{done:06d}.npz"
-        buf = io.BytesIO()
-        np.savez(buf, **{k: np.concatenate(getattr(state, k)[done:]) for k in ARCHIVE})
-        write_atomic(folder / name, buf.getvalue())
-        parts.append((name, len(state.X) - done))
-    light = copy.copy(state)
-    light.stored = parts
-    for k in ARCHIVE:
-        setattr(light, k, [])
-    write_atomic(folder / CHECKPOINT, pickle.dumps(light, protocol=pickle.HIGHEST_PROTOCOL))
+        name = f"checkpoint.{sum(len(x) for x in state.X[:done]):09d}.npz"
+        data = _npz({k: np.concatenate(getattr(state, k)[done:]) for k in ARCHIVE})
+        write_atomic(folder / name, data)
+        parts.append((name, len(state.X) - done, hashlib.sha256(data).hexdigest()))
+    values, arrays = state.to_data()
+    data = _npz(arrays)
+    digest = hashlib.sha256(data).hexdigest()
+    name = f"checkpoint.state.{digest[:16]}.npz"
+    write_atomic(folder / name, data)
+    write_atomic(folder / CHECKPOINT, json.dumps(
+        {"format": CHECKPOINT_FORMAT, "state": values,
+         "arrays": {"file": name, "sha256": digest},
+         "archive": [{"file": file, "sha256": sha} for file, _, sha in parts]}) + "\n")
     state.stored = parts
-    _remove_archive(folder, keep={name for name, _ in parts})
+    _remove_archive(folder, keep={name} | {file for file, _, _ in parts})
 
 
 def remove_checkpoint(folder: Path) -> None:
-    """Remove a checkpoint: its pickle first, then its files of evaluations."""
+    """Remove a checkpoint: its JSON first, then its arrays. (Never the pickle of an older
+    hlevo: :func:`refuse_pickled_checkpoint`.)"""
     (Path(folder) / CHECKPOINT).unlink(missing_ok=True)
     _remove_archive(Path(folder))
 
@@ -437,37 +462,84 @@ def _remove_archive(folder: Path, keep=frozenset()) -> None:
             path.unlink(missing_ok=True)
 
 
-def load_checkpoint(folder: Path, experiment: Experiment):
-    """The state of an interrupted run in ``folder``, checked against ``experiment``, its
-    evaluations read back from the files the pickle names.
+def refuse_pickled_checkpoint(folder: Path) -> None:
+    """A one-line :class:`ConfigError` when ``folder`` holds :data:`PICKLED_CHECKPOINT`,
+    the checkpoint of an hlevo from before checkpoints were data: a pickle runs whatever
+    code it holds when it is read, so it is never opened (nor removed but by ``--force``,
+    which replaces the run)."""
+    path = Path(folder) / PICKLED_CHECKPOINT
+    if path.exists() or path.is_symlink():
+        raise ConfigError(path, "", "the checkpoint of an older hlevo version, a pickle, which "
+                          "this version does not read (it could run any code): remove it, or "
+                          "replace the run with --force")
 
-    A checkpoint is a pickle: loading it runs code, so only resume your own runs."""
-    path = Path(folder) / CHECKPOINT
-    if not path.exists():
-        done = (Path(folder) / "run.json").exists()
-        raise ConfigError(path.parent, "--resume", "the run there is complete: nothing to resume"
-                          if done else "no interrupted run to resume (no checkpoint.pkl)")
+
+def _checkpoint_arrays(folder: Path, entry) -> dict[str, np.ndarray]:
+    """The arrays of a file the checkpoint names (``{"file", "sha256"}``): a file of the
+    folder of that very content, read without pickles."""
+    name = entry["file"] if isinstance(entry, dict) else None
+    if not (isinstance(name, str) and name.startswith("checkpoint.") and name.endswith(".npz")
+            and Path(name).name == name):
+        raise ConfigError(folder / CHECKPOINT, "", f"names {name!r}, not a file of the "
+                          "checkpoint: the checkpoint is damaged or was edited; start a new run")
+    path = folder / name
     try:
-        with open(path, "rb") as fh:
-            state = pickle.load(fh)
-        key, stored = state.key, list(state.stored)
-    except Exception as exc:  # any damage: truncated, another version's classes, ...
+        raw = path.read_bytes()
+        if hashlib.sha256(raw).hexdigest() != entry.get("sha256"):
+            raise ValueError("not the file the checkpoint wrote")
+        with np.load(io.BytesIO(raw), allow_pickle=False) as data:
+            return {k: data[k] for k in data.files}
+    except Exception as exc:
+        raise ConfigError(path, "", f"cannot be read ({exc.__class__.__name__}): the "
+                          "checkpoint's arrays are damaged or missing; start a new run") from None
+
+
+def load_checkpoint(folder: Path, experiment: Experiment, restore):
+    """The state of an interrupted run in ``folder``, checked against ``experiment``:
+    ``restore(experiment, values, arrays)`` (:meth:`hlevo.search.explorer.State.from_data`)
+    of the values and arrays :func:`save_checkpoint` wrote, the archive's parts appended.
+
+    Only JSON and arrays are read (``allow_pickle=False``): nothing in the folder runs. A
+    :data:`PICKLED_CHECKPOINT` there is never opened: a :class:`ConfigError`
+    (:func:`refuse_pickled_checkpoint`)."""
+    folder = Path(folder)
+    refuse_pickled_checkpoint(folder)
+    path = folder / CHECKPOINT
+    if not path.exists():
+        done = (folder / "run.json").exists()
+        raise ConfigError(folder, "--resume", "the run there is complete: nothing to resume"
+                          if done else f"no interrupted run to resume (no {CHECKPOINT})")
+    try:
+        checkpoint = json.loads(path.read_text(encoding="utf-8"))
+        if checkpoint["format"] != CHECKPOINT_FORMAT:
+            raise ValueError(f"format {checkpoint['format']!r}")
+        values, archive = checkpoint["state"], list(checkpoint["archive"])
+        key = values["key"]
+    except Exception as exc:  # any damage: truncated, edited, another layout, ...
         raise ConfigError(path, "", f"cannot be read ({exc.__class__.__name__}): the checkpoint "
                           "is damaged or from another hlevo version; start a new run") from None
     if key != stage_key(experiment, "explorer"):
         raise ConfigError(experiment.source, "--resume", f"the experiment or hlevo's model "
                           f"differs from the one the run in {folder} started with; resume it "
                           "unchanged, or start a new run without --resume")
-    for name, _ in stored:
-        try:
-            with np.load(Path(folder) / name, allow_pickle=False) as data:
-                for k in ARCHIVE:
-                    getattr(state, k).append(data[k])
-        except Exception as exc:
-            raise ConfigError(Path(folder) / name, "", f"cannot be read ({exc.__class__.__name__}"
-                              "): the checkpoint's evaluations are damaged or missing; start "
-                              "a new run") from None
-    state.stored = [(name, 1) for name, _ in stored]
+    arrays = _checkpoint_arrays(folder, checkpoint["arrays"])
+    try:
+        state = restore(experiment, values, arrays)
+    except Exception as exc:  # (KeyError, TypeError, ValueError: values that do not fit)
+        raise ConfigError(path, "", f"cannot be read ({exc.__class__.__name__}: {exc}): the "
+                          "checkpoint is damaged or from another hlevo version; start a new "
+                          "run") from None
+    stored = []
+    for entry in archive:
+        data = _checkpoint_arrays(folder, entry)
+        if (set(data) != set(ARCHIVE) or data["generations"].ndim != 1
+                or any(len(data[k]) != len(data["generations"]) for k in ARCHIVE)):
+            raise ConfigError(folder / entry["file"], "", "holds other arrays than a "
+                              "checkpoint's evaluations: it is damaged; start a new run")
+        for k in ARCHIVE:
+            getattr(state, k).append(data[k])
+        stored.append((entry["file"], 1, entry["sha256"]))
+    state.stored = stored
     return state
 
 

@@ -153,7 +153,9 @@ def make_algorithm(experiment: Experiment) -> ArrayNSGA2:
 
 @dataclass
 class State:
-    """Everything a run needs to go on where it stopped: pickled as the checkpoint."""
+    """Everything a run needs to go on where it stopped: the checkpoint
+    (:func:`hlevo.runs.store.save_checkpoint`) holds it as data, arrays and JSON
+    (:meth:`to_data`, :meth:`from_data`), never a pickle."""
 
     algorithm: ArrayNSGA2
     key: dict  # the explorer's reuse key (hlevo.store.stage_key) when the run started
@@ -165,7 +167,47 @@ class State:
     elapsed_s: float = 0.0
     edge: list[dict] | None = None  # per edge solve (hlevo.edge); None: not run yet
     edge_evaluations: Evaluations | None = None  # its designs (BlendSpace), F and G; None: none
-    stored: list[tuple[str, int]] = field(default_factory=list)  # hlevo.store.save_checkpoint
+    # the archive's files written so far (hlevo.runs.store.save_checkpoint): each one's name,
+    # how many entries of the lists above it holds, and its SHA-256
+    stored: list[tuple[str, int, str]] = field(default_factory=list)
+
+    def to_data(self) -> tuple[dict, dict[str, np.ndarray]]:
+        """The state but its archive (the per-evaluation lists ``generations``, ``X``, ``F``,
+        ``G``, which a checkpoint writes a part at a time) and ``stored``, as data: JSON-able
+        values (the algorithm's, the key, history, wall time, edge solves) and arrays (the
+        population's, ``algorithm_*``; the edge stage's designs, ``edge_*``)."""
+        values, arrays = self.algorithm.to_data()
+        data = {"algorithm": values, "key": self.key, "history": self.history,
+                "elapsed_s": float(self.elapsed_s), "edge": self.edge}
+        arrays = {f"algorithm_{k}": v for k, v in arrays.items()}
+        if self.edge_evaluations is not None:
+            arrays |= {f"edge_{k}": getattr(self.edge_evaluations, k) for k in ("X", "F", "G")}
+        return data, arrays
+
+    @classmethod
+    def from_data(cls, experiment: Experiment, data: dict, arrays) -> State:
+        """The state of :meth:`to_data` (its archive empty): the algorithm made for
+        ``experiment`` (:func:`make_algorithm`), then set to the saved one's state. Data
+        that does not fit is a :class:`ValueError` (or ``KeyError``, ``TypeError``)."""
+        algorithm = make_algorithm(experiment).restore(
+            data["algorithm"], {k: arrays[f"algorithm_{k}"] for k in ("X", "F", "G", "crowding")})
+        edge, history = data["edge"], data["history"]
+        if not (isinstance(history, list) and all(isinstance(h, dict) for h in history)):
+            raise TypeError("history is not a list of mappings")
+        if edge is not None and not (isinstance(edge, list)
+                                     and all(isinstance(e, dict) for e in edge)):
+            raise TypeError("edge is not a list of mappings")
+        evaluations = None
+        if "edge_X" in arrays:
+            evaluations = Evaluations(*(np.asarray(arrays[f"edge_{k}"]) for k in ("X", "F", "G")))
+            problem = algorithm.problem
+            n = len(evaluations.X)
+            for a, width in zip((evaluations.X, evaluations.F, evaluations.G),
+                                (problem.edge_space.n_var, problem.n_obj, problem.n_ieq_constr)):
+                if a.dtype != np.float64 or a.shape != (n, width):
+                    raise ValueError(f"the edge stage's arrays are {a.dtype} {a.shape}")
+        return cls(algorithm, dict(data["key"]), history=history,
+                   elapsed_s=float(data["elapsed_s"]), edge=edge, edge_evaluations=evaluations)
 
     @property
     def n_eval(self) -> int:

@@ -19,7 +19,9 @@ is the same algorithm, step for step, on NumPy arrays, with pymoo's own array-le
 
 Everything random comes from one :class:`numpy.random.Generator` seeded by the run's seed,
 drawn in pymoo's order: a run gives pymoo NSGA2's populations bit for bit
-(``tests/test_nsga.py``), and a pickled :class:`ArrayNSGA2` goes on where it stopped.
+(``tests/test_nsga.py``), and one rebuilt from its state as data (:meth:`ArrayNSGA2.to_data`:
+the population's arrays, the generator's state and the generations done; no pickle) goes on
+where it stopped, bit for bit.
 """
 
 from __future__ import annotations
@@ -75,6 +77,34 @@ class ArrayNSGA2:
 
     def has_next(self) -> bool:
         return self.n_iter < self.n_gen
+
+    def to_data(self) -> tuple[dict, dict[str, np.ndarray]]:
+        """What this run's next steps depend on, as data: JSON-able values (the generations
+        done, the random generator's state: a dict of ints) and the population's arrays
+        (X, F, G and its crowding distances). The rest (the problem, the operators, which
+        hold no state and no generator of their own) is made from the experiment again;
+        :meth:`restore` goes on from it."""
+        return ({"n_iter": int(self.n_iter), "random_state": self.random_state.bit_generator.state},
+                {"X": self.X, "F": self.F, "G": self.G, "crowding": self.crowding})
+
+    def restore(self, values: dict, arrays) -> ArrayNSGA2:
+        """``self`` (made for the same problem and settings) set to the state of
+        :meth:`to_data`; a state that does not fit them is a :class:`ValueError`."""
+        n_iter = values["n_iter"]
+        if not isinstance(n_iter, int) or isinstance(n_iter, bool) or not 0 <= n_iter <= self.n_gen:
+            raise ValueError(f"n_iter {n_iter!r} is not a generation of 0..{self.n_gen}")
+        X, F, G, crowding = (np.asarray(arrays[k]) for k in ("X", "F", "G", "crowding"))
+        n = len(X)
+        shapes = {"X": (n, self.problem.n_var), "F": (n, self.problem.n_obj),
+                  "G": (n, self.problem.n_ieq_constr), "crowding": (n,)}
+        for name, a in zip(shapes, (X, F, G, crowding)):
+            if a.dtype != np.float64 or a.shape != shapes[name] or n > self.pop_size:
+                raise ValueError(f"{name} is {a.dtype} {a.shape}, not float64 {shapes[name]}")
+        generator = np.random.default_rng()
+        generator.bit_generator.state = values["random_state"]  # (checked by NumPy)
+        self.n_iter, self.random_state = n_iter, generator
+        self.X, self.F, self.G, self.crowding = X, F, G, crowding
+        return self
 
     def ask(self) -> np.ndarray:
         """The next generation's designs: sampled first, then the offspring of the
