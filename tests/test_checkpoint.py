@@ -126,7 +126,11 @@ def test_a_pickled_checkpoint_is_never_opened(experiment, tmp_path, monkeypatch,
     pickle.loads(pickle.dumps(Payload(tmp_path / "probe")))  # the payload is real
     assert (tmp_path / "probe").exists()
     (folder / store.PICKLED_CHECKPOINT).write_bytes(crafted)
-    files = {p.name: p.read_bytes() for p in folder.iterdir() if p.is_file()}
+    def data(folder):  # the folder's files but the lock, which names who last held it
+        return {p.name: p.read_bytes() for p in folder.iterdir()
+                if p.is_file() and p.name != store.LOCK}
+
+    files = data(folder)
     calls = []
 
     def never(name):
@@ -164,7 +168,7 @@ def test_a_pickled_checkpoint_is_never_opened(experiment, tmp_path, monkeypatch,
                 attempt()
             assert "\n" not in str(info.value)
     assert calls == [] and not made.exists()
-    assert {p.name: p.read_bytes() for p in folder.iterdir() if p.is_file()} == files
+    assert data(folder) == files
     if with_checkpoint:  # the pickle removed by hand: the run goes on from its checkpoint
         (folder / store.PICKLED_CHECKPOINT).unlink()
         run, outcome = explorer_run(experiment, folder)
