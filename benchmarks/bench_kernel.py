@@ -15,11 +15,11 @@ from pathlib import Path
 
 import numba
 import numpy as np
-from hlevo.model.forward import kernel_params
-from hlevo.model.spaces import ArcSpace
 
 import hlevo
 from hlevo.model import kernel
+from hlevo.model.forward import kernel_params
+from hlevo.model.spaces import ArcSpace
 
 sys.path.insert(0, str(Path(__file__).parent))
 from numpy_model import simulate_population  # noqa: E402
@@ -51,13 +51,14 @@ def main():
     args = parser.parse_args()
     exp = hlevo.load_experiment(ROOT / "experiments" / "geneva_zurich.yaml")
     params = kernel_params(exp)
-    lo, hi = exp.route.accel_bounds_m_s2()
+    bounds = kernel.Bounds(*exp.route.accel_bounds_m_s2(), 0.0)
     rng = np.random.default_rng(0)
 
     def run_kernel(accel, n_cells, mass):
         raw = np.empty((len(accel), 1, len(kernel.RAW)))
         viol = np.empty((len(accel), 1, len(kernel.VIOLATIONS)))
-        kernel.batch(accel, n_cells, mass, *params, raw, viol, accel, lo, hi, kernel.ACCEL, 0.0)
+        kernel.batch(params, kernel.Designs(accel, n_cells, mass, accel), bounds, kernel.ACCEL,
+                     raw, viol)
         # the NumPy model has no cell temperature (unmodelled here: NaN)
         return raw[:, 0, :-1], viol[:, 0, :-1]
 

@@ -33,9 +33,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-from hlevo.model.forward import kernel_params
-from hlevo.model.spaces import SplineSpace
-from hlevo.runs.explorer import run_explorer
 from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.core.problem import Problem
 from pymoo.operators.crossover.sbx import SBX
@@ -45,7 +42,10 @@ from pymoo.optimize import minimize
 import hlevo
 from hlevo.model import forward as model
 from hlevo.model import kernel
+from hlevo.model.forward import kernel_params
+from hlevo.model.spaces import SplineSpace
 from hlevo.problem.quantities import constraint_matrix
+from hlevo.runs.explorer import run_explorer
 from hlevo.search import edge
 from hlevo.search import explorer as explore
 from hlevo.search.dominance import front_indices

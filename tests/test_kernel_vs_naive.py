@@ -6,13 +6,13 @@ import dataclasses
 
 import numpy as np
 import pytest
-from hlevo.model.forward import NEVER_ARRIVES_S, current_limited_accel
-from hlevo.model.spaces import ArcSpace, constant_per_zone
 from naive import simulate_naive
 
 import hlevo
 from hlevo.model import forward as model
 from hlevo.model import kernel
+from hlevo.model.forward import NEVER_ARRIVES_S, current_limited_accel
+from hlevo.model.spaces import ArcSpace, constant_per_zone
 from hlevo.problem.config import changed
 
 RTOL = 1e-9

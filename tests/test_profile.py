@@ -8,6 +8,9 @@ import dataclasses
 import numpy as np
 import pytest
 from conftest import ROOT, short_route
+
+import hlevo
+from hlevo.model import forward as model
 from hlevo.model.forward import current_limited_accel
 from hlevo.model.spaces import (
     ArcSpace,
@@ -18,9 +21,6 @@ from hlevo.model.spaces import (
     design_space,
     hat_basis,
 )
-
-import hlevo
-from hlevo.model import forward as model
 
 
 @pytest.mark.parametrize("n_knots", [1, 2, 3, 4, 7])

@@ -4,13 +4,13 @@ import dataclasses
 
 import numpy as np
 import pytest
-from hlevo.model.forward import NEVER_ARRIVES_S, kernel_params
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from test_physics import straight_route
 
 import hlevo
 from hlevo.model import kernel
+from hlevo.model.forward import NEVER_ARRIVES_S, kernel_params
 from hlevo.problem.config import changed
 from hlevo.problem.quantities import CELL_STATE
 
@@ -34,8 +34,9 @@ def test_kernel_is_finite_under_extreme_inputs(gz, accel, n_cells, mass, r_cell,
     raw = np.empty((1, 2, len(kernel.RAW)))
     viol = np.empty((1, 2, len(kernel.VIOLATIONS)))
     design = np.array([accel])
-    kernel.batch(design, np.array([n_cells]), np.array([mass]), *params, raw, viol, design,
-                 np.zeros(len(accel)), np.zeros(len(accel)), kernel.ACCEL, 0.0)
+    kernel.batch(params, kernel.Designs(design, np.array([n_cells]), np.array([mass]), design),
+                 kernel.Bounds(np.zeros(len(accel)), np.zeros(len(accel)), 0.0), kernel.ACCEL,
+                 raw, viol)
     assert np.all(np.isfinite(raw)) and np.all(np.isfinite(viol))
     assert np.all(viol >= 0)
     if raw[0, 0, kernel.RAW.index("arrived")] == 0:  # a capsule that stops misses T_max

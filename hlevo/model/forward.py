@@ -6,6 +6,10 @@
 
 A design is one acceleration per propelled step [m/s^2] and the pack size (Np, and
 optionally Ns; by default Ns comes from the pack voltage target).
+
+The kernel's inputs are its records (:mod:`hlevo.model.kernel`), built here: the
+experiment's :class:`~hlevo.model.kernel.Params` once per experiment (:func:`kernel_params`),
+the designs, the steps' bounds and the arrays to fill at each call.
 """
 
 from __future__ import annotations
@@ -258,7 +262,7 @@ def evaluate_arcs(experiment: Experiment, arcs, n_parallel, n_series=None) -> Ev
     arcs : (designs, 3 x arcs): per arc its first propelled step and the step after its last
         (whole numbers from 0 to the route's propelled steps; none where the second is not
         above the first), then its share of I_max in [0, 1]. Where arcs overlap, the larger
-        share; off every arc, 0 (:meth:`hlevo.profile.ArcSpace.arc_steps`).
+        share; off every arc, 0 (:meth:`hlevo.model.spaces.ArcSpace.arc_steps`).
     n_parallel, n_series : pack size of each design (as for :func:`evaluate`).
     """
     arcs = np.ascontiguousarray(np.atleast_2d(np.asarray(arcs, dtype=float)))
@@ -286,14 +290,19 @@ def _decode(experiment, share, n_parallel, n_series, blend, keep) -> tuple[np.nd
 
 
 def _batch(experiment, accel, n_series, n_parallel, n_cells, mass, share, mode) -> Evaluation:
-    """:func:`hlevo.kernel.batch` of validated inputs, decoding ``share`` by ``mode``."""
+    """:func:`hlevo.model.kernel.batch` of validated inputs, decoding ``share`` by ``mode``."""
     params = kernel_params(experiment)
     raw = np.empty((len(n_cells), params.n_scenarios, len(kernel.RAW)))
     viol = np.empty((len(n_cells), params.n_scenarios, len(kernel.VIOLATIONS)))
-    lo, hi = experiment.route.accel_bounds_m_s2()
-    v_cut = _decode_v_cutoff(experiment, params)
-    kernel.batch(accel, n_cells, mass, *params, raw, viol, share, lo, hi, mode, v_cut)
+    kernel.batch(params, kernel.Designs(accel, n_cells, mass, share),
+                 _bounds(experiment, _decode_v_cutoff(experiment, params)), mode, raw, viol)
     return _finish(experiment, raw, viol, n_series, n_parallel)
+
+
+def _bounds(experiment: Experiment, v_cutoff_V: float) -> kernel.Bounds:
+    """The kernel's :class:`hlevo.model.kernel.Bounds`: the route's propelled steps' bounds on
+    the acceleration [m/s^2], and the cut-off voltage [V] that decoding keeps."""
+    return kernel.Bounds(*experiment.route.accel_bounds_m_s2(), v_cutoff_V)
 
 
 def kernel_threads() -> int:
@@ -310,14 +319,15 @@ def single_threaded() -> None:
 def blend_linearised(experiment: Experiment, genes, knots, n_parallel, step: float,
                      down=None, n_series=None) -> dict[str, np.ndarray]:
     """One design of BLEND shares (:func:`evaluate_shares`), its metrics linearised in its
-    genes by forward mode (:func:`hlevo.kernel.blend_tangents`): one kernel pass, not one a gene.
+    genes by forward mode (:func:`hlevo.model.kernel.blend_tangents`): one kernel pass, not
+    one a gene.
 
     Parameters
     ----------
     genes : (genes,) the design's genes, clipped to [0, 1].
     knots : ``(left, right, weight)``, one entry per propelled step: step j's share is
         ``genes[left[j]] (1 - weight[j]) + genes[right[j]] weight[j]``, clipped to [0, 1]
-        (:class:`hlevo.profile.BlendSpace`).
+        (:class:`hlevo.model.spaces.BlendSpace`).
     n_parallel, n_series : the pack size.
     step : the genes' step of the difference below.
     down : (genes,) booleans, the genes differentiated from below (default: those at 1):
@@ -360,21 +370,22 @@ def _blend_tangents(experiment, u, down, knots, n_cells, mass
     """The raw results (scenarios, RAW) of one design of BLEND shares of validated genes
     ``u`` and ``knots`` (contiguous, of the kernel's types), and their derivatives (genes,
     scenarios, RAW): the genes in a chunk a thread, each chunk one simulation
-    (:func:`hlevo.kernel.blend_tangents`)."""
+    (:func:`hlevo.model.kernel.blend_tangents`)."""
     params = kernel_params(experiment)
     n_scen, n_raw = params.n_scenarios, len(kernel.RAW)
     raw = np.zeros((n_scen, n_raw))
     draw = np.empty((len(u), n_scen, n_raw))
-    bounds = experiment.route.accel_bounds_m_s2()
-    v_cut = _decode_v_cutoff(experiment, params)
+    blend = kernel.Blend(u, down, *knots, n_cells, mass)
+    bounds = _bounds(experiment, _decode_v_cutoff(experiment, params))
 
     def chunk(genes: range):
         n = len(genes)
         out = raw if genes.start == 0 else np.zeros_like(raw)
-        scratch = (np.zeros((n_scen, n_raw, n)), np.zeros((n_scen, n_raw, n)), np.zeros((10, n)),
-                   np.zeros((2, n_scen, n)), np.zeros((11, n_scen)), np.zeros(n_scen, np.int64))
-        kernel.blend_tangents(u, down, *knots, genes.start, n_cells, mass, *params, *bounds,
-                              v_cut, out, draw[genes.start:genes.stop], *scratch)
+        scratch = kernel.Tangents(
+            np.zeros((n_scen, n_raw, n)), np.zeros((n_scen, n_raw, n)), np.zeros((10, n)),
+            np.zeros((2, n_scen, n)), np.zeros((11, n_scen)), np.zeros(n_scen, np.int64))
+        kernel.blend_tangents(params, blend, bounds, genes.start, out,
+                              draw[genes.start:genes.stop], scratch)
 
     kernel.side_by_side(chunk, len(u))
     return raw, draw
@@ -400,7 +411,7 @@ def simulate(experiment: Experiment, accel_m_s2, n_parallel: int, n_series: int 
     Returns
     -------
     Simulation with ``metrics`` (see :data:`METRICS`), ``violations`` (see
-    :data:`hlevo.kernel.VIOLATIONS`; all zero when feasible) and ``profile``: a first row
+    :data:`hlevo.model.kernel.VIOLATIONS`; all zero when feasible) and ``profile``: a first row
     at rest (position 0, time 0, speed 0, SoC_max), then one row per step (end-of-step
     values; truncated where a capsule stops).
     """
@@ -418,8 +429,9 @@ def simulate(experiment: Experiment, accel_m_s2, n_parallel: int, n_series: int 
     raw = np.empty((1, params.n_scenarios, len(kernel.RAW)))
     viol = np.empty((1, params.n_scenarios, len(kernel.VIOLATIONS)))
     trace = np.zeros((1, params.n_scenarios, len(kernel.TRACE), params.n_steps))
-    kernel.simulate_block(accel, n_cells, mass, *params, raw, viol, trace, accel,
-                          *experiment.route.accel_bounds_m_s2(), kernel.ACCEL, 0.0)
+    kernel.simulate_block(params, kernel.Designs(accel, n_cells, mass, accel),
+                          _bounds(experiment, 0.0), kernel.ACCEL,
+                          kernel.Results(raw, viol, trace))
     steps = int(raw[0, 0, kernel.RAW.index("steps_done")])
     rest = _at_rest(experiment)
     profile = pd.DataFrame(np.vstack([rest, trace[0, 0, :, :steps].T]),
@@ -459,13 +471,13 @@ def current_limited_accel(experiment: Experiment, share, n_parallel, n_series=No
       starts in, is at most ``share * I_max`` (a current-limited arc) and that meets the
       propulsion's ratings (``max_traction_power_MW``, ``max_thrust_kN``) and the cell's
       cut-off voltage (where that is not implied by SoC_min and I_max,
-      :attr:`hlevo.config.Experiment.v_cutoff_implied`); where 0, the zone's lower bound.
+      :attr:`hlevo.problem.config.Experiment.v_cutoff_implied`); where 0, the zone's lower bound.
       The state is the worst cell's (the end-of-life one, when there is one): its current
       is the larger at every step, so the arcs hold their share of I_max for both cells.
     n_parallel, n_series : pack size of each design (as for :func:`evaluate`).
     blend : instead, each step's acceleration is ``share`` of the way from the zone's lower
       bound to the largest the same limits allow at I_max (the edge stage's profiles,
-      :class:`hlevo.profile.BlendSpace`): continuous in the shares, 0 the lower bound.
+      :class:`hlevo.model.spaces.BlendSpace`): continuous in the shares, 0 the lower bound.
 
     The result is an ordinary design: :func:`evaluate` and :func:`simulate` take it as is.
     Decoding is a pass of the simulation itself (:func:`evaluate_shares`).

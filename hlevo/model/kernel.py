@@ -15,6 +15,10 @@ derivatives:
 * tangent mode, :func:`blend_tangents`: one design of BLEND shares, its raw results and
   their derivatives by its genes, by forward mode (the edge stage's gradients).
 
+Their inputs come as a few typed records (NamedTuples, which Numba takes as arguments): the
+experiment's :class:`Params`, the designs (:class:`Designs`, or one :class:`Blend`), the
+steps' :class:`Bounds`, and the arrays to fill (:class:`Results`, :class:`Tangents`).
+
 Nothing here returns NaN or inf: a capsule that stops, or a power demand beyond what the
 cell can deliver, gives finite values and a positive violation amount.
 """
@@ -93,6 +97,58 @@ class Params(NamedTuple):
     n_scenarios: int             # 1: the new cell; 2: and the end-of-life cell
     eol_r_cell_ohm: float        # the end-of-life cell's resistance and capacity
     eol_capacity_As: float
+
+
+class Designs(NamedTuple):
+    """The designs of :func:`batch` and :func:`simulate_block`, one row each."""
+
+    accel: np.ndarray    # (designs, propelled steps) [m/s^2]: given (ACCEL, FRACTIONS), or
+    #                      receives the decoded ones; (designs, 0) where they are not wanted
+    n_cells: np.ndarray  # (designs,) cells of the pack, Ns Np, as floats
+    mass_kg: np.ndarray  # (designs,) capsule mass [kg]
+    share: np.ndarray    # by mode: (designs, propelled steps) current shares [-] (SHARE,
+    #                      BLEND; FRACTIONS receives them), (designs, 3 x arcs) arcs (ARCS)
+
+
+class Bounds(NamedTuple):
+    """The propelled steps' bounds on the acceleration, and what decoding keeps."""
+
+    a_lo: np.ndarray     # (propelled steps,) each step's zone's lowest acceleration [m/s^2]
+    a_hi: np.ndarray     # (propelled steps,) and its highest [m/s^2]
+    v_cutoff_V: float    # cell terminal voltage a decoded step keeps above [V]; -inf: none
+
+
+class Results(NamedTuple):
+    """What :func:`simulate_block` fills, (designs, scenarios, columns) each."""
+
+    raw: np.ndarray      # RAW
+    viol: np.ndarray     # VIOLATIONS
+    trace: np.ndarray    # (designs, scenarios, TRACE, n_steps); last axis 0: no trace
+
+
+class Blend(NamedTuple):
+    """One design of BLEND shares (:func:`blend_tangents`)."""
+
+    u: np.ndarray        # (genes,) the genes, in [0, 1]
+    down: np.ndarray     # (genes,) booleans: the genes differentiated from below at a tie
+    left: np.ndarray     # (propelled steps,) int64: the gene on each step's left
+    right: np.ndarray    # (propelled steps,) int64: and on its right
+    weight: np.ndarray   # (propelled steps,) the right gene's weight [-]
+    n_cells: float       # cells of the pack, Ns Np
+    mass_kg: float       # capsule mass [kg]
+
+
+class Tangents(NamedTuple):
+    """:func:`blend_tangents`'s scratch arrays for ``genes`` genes, zeroed by the caller."""
+
+    dres: np.ndarray     # (scenarios, RAW, genes) the results' derivatives (peaks: largest)
+    dlow: np.ndarray     # (scenarios, RAW, genes) the peaks' smallest at a tie
+    tan: np.ndarray      # (10, genes) of speed, acceleration, braking acceleration, end
+    #                      speed, duration, cell power, thrust, traction power, current,
+    #                      terminal voltage
+    cell_tan: np.ndarray  # (2, scenarios, genes) of each cell's SoC and temperature
+    cells: np.ndarray    # (11, scenarios) each cell's state and step quantities, peak flags
+    seg: np.ndarray      # (scenarios,) int64: each cell's OCV table segment
 
 
 # Column indices, fixed at compile time.
@@ -289,135 +345,200 @@ def _heat(kin, cel, n, r, g_th, t_coolant, heat_capacity):
 
 
 @njit(cache=True, error_model="numpy")
-def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half_rho_s_cd, eta,
-                   r_cell, i_max, i_charge_max, capacity_As, soc_start, soc_min, ocv_soc, ocv_v,
-                   ocv_slope, time_limit, p_tr_max, f_max, v_cutoff, v_charge_max, heat_capacity,
-                   g_th, t_coolant, t_start, t_max, n_scen, eol_r_cell, eol_capacity_As, raw,
-                   viol, trace, share, a_lo, a_hi, mode, decode_v_cutoff):
-    """Simulate the designs ``accel[b]`` (at most BLOCK rows) side by side, step by step,
-    for each scenario ``s`` of the cell (0: new; 1: end of life, when ``n_scen`` is 2): the
-    motion is the same in both, the cells' current, SoC and temperature are each scenario's.
+def simulate_block(p, d, bounds, mode, out):
+    """Simulate the designs ``d`` (:class:`Designs`, at most BLOCK rows) side by side, step
+    by step, for each scenario ``s`` of the cell (0: new; 1: end of life, when
+    ``p.n_scenarios`` is 2; ``p`` the :class:`Params`): the motion is the same in both, the
+    cells' current, SoC and temperature are each scenario's.
 
-    Fills ``raw[b, s]`` (see RAW), ``viol[b, s]`` (see VIOLATIONS) and, if its last axis is
-    not empty, ``trace[b, s]`` (TRACE x n_steps, end-of-step values).
+    Fills ``out`` (:class:`Results`): ``raw[b, s]`` (see RAW), ``viol[b, s]`` (see
+    VIOLATIONS) and, if its last axis is not empty, ``trace[b, s]`` (TRACE x n_steps,
+    end-of-step values).
 
-    With ``mode`` ACCEL the accelerations are given. Otherwise each propelled step's is
-    decoded first, from the state the step starts in (the worst cell's, the last scenario:
-    its current is the larger), and written to ``accel[b, j]`` (``a_lo`` from where a
-    capsule stops) unless ``accel`` has no columns, so that one pass decodes and simulates.
-    With ``top`` the largest acceleration in ``[a_lo[j], a_hi[j]]`` whose cell current is
-    within a share of I_max and the current that keeps the terminal voltage at
-    ``decode_v_cutoff``, and whose traction power and thrust are within ``p_tr_max`` and
-    ``f_max`` (:func:`_largest_accel`), by ``mode``:
+    With ``mode`` ACCEL the accelerations ``d.accel`` are given. Otherwise each propelled
+    step's is decoded first, from the state the step starts in (the worst cell's, the last
+    scenario: its current is the larger), and written to ``d.accel[b, j]`` (``a_lo`` from
+    where a capsule stops) unless ``d.accel`` has no columns, so that one pass decodes and
+    simulates. With ``top`` the largest acceleration in ``[a_lo[j], a_hi[j]]`` (``bounds``,
+    :class:`Bounds`) whose cell current is within a share of I_max and the current that
+    keeps the terminal voltage at ``bounds.v_cutoff_V``, and whose traction power and thrust
+    are within the propulsion's ratings (:func:`_largest_accel`), by ``mode``:
 
-    * SHARE: ``top`` at ``share[b, j] * I_max`` where the share is positive, elsewhere
+    * SHARE: ``top`` at ``d.share[b, j] * I_max`` where the share is positive, elsewhere
       ``a_lo[j]`` (current-limited arcs);
     * BLEND: ``a_lo + share (top - a_lo)``, ``top`` at I_max: the share of the way from
       the lower bound to the largest acceleration the limits allow;
-    * FRACTIONS: ``accel`` holds a design on entry; it is clipped to ``[a_lo, top]`` and
-      ``share`` receives its BLEND shares, so that BLEND gives it back;
-    * ARCS: SHARE of the shares that ``share[b]`` holds as arcs, three numbers each: the
+    * FRACTIONS: ``d.accel`` holds a design on entry; it is clipped to ``[a_lo, top]`` and
+      ``d.share`` receives its BLEND shares, so that BLEND gives it back;
+    * ARCS: SHARE of the shares that ``d.share[b]`` holds as arcs, three numbers each: the
       first propelled step, the step after the last (whole numbers) and the share; where
       arcs overlap, the larger share (the shares are never written out: a population's
       would be a large array written and read every generation).
 
-    Each step runs as SIMD loops over the block's designs (:func:`_decode_lanes`,
-    :func:`_propel` or :func:`_brake`, :func:`_discharge` or :func:`_charge` with the next
-    step's OCV, :func:`_heat`); a few designs' table lookups (:func:`_look_up`) and the
-    trace go design by design.
+    The propelled steps (:func:`_propelled_steps`), then the braking zone's
+    (:func:`_braking_steps`), each step as SIMD loops over the block's designs
+    (:func:`_decode_lanes`, :func:`_propel` or :func:`_brake`, :func:`_discharge` or
+    :func:`_charge` with the next step's OCV, :func:`_heat`); a few designs' table lookups
+    (:func:`_look_up`) and the trace (:func:`_record`) go design by design.
     """
-    n, n_prop = raw.shape[0], a_lo.shape[0]
-    record = trace.shape[3] > 0
+    n, n_scen = out.raw.shape[0], p.n_scenarios
+    kin, cells, dec = np.zeros(_N_K), np.zeros((n_scen, _N_C)), np.zeros(_N_D)
+    _start(p, d, kin, cells, n)
+    _propelled_steps(p, d, bounds, mode, out, kin, cells, dec, n)
+    _braking_steps(p, bounds, out, kin, cells, n)
+    _results(p, kin, cells, out.raw, out.viol, n, bounds.a_lo.shape[0])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _start(p, d, kin, cells, n):
+    """The state ``kin`` and ``cells`` (:func:`simulate_block`) of the ``n`` designs ``d`` at
+    rest at the station: moving, the SoC at ``p.soc_start`` and its OCV, the cell
+    temperature at ``p.t_start_C`` (its peak NaN where it is not modelled)."""
+    thermal = p.heat_capacity_J_K > 0.0
+    for b in range(n):
+        kin[_K_MASS + b], kin[_K_CELLS + b] = d.mass_kg[b], d.n_cells[b]
+        kin[_K_IEC + b] = 1.0 / (p.efficiency * d.n_cells[b])  # pack traction -> cell power
+        kin[_K_GO + b], kin[_K_STEPS + b], kin[_K_W + b] = 1.0, p.n_steps, -1.0
+        for s in range(p.n_scenarios):
+            cel = cells[s]
+            cel[_C_SOC + b], cel[_C_LOW + b], cel[_C_TEMP + b] = p.soc_start, p.soc_start, \
+                p.t_start_C
+            cel[_C_PEAK_T + b] = p.t_start_C if thermal else np.nan
+            _segment(cel, b, p.ocv_soc, p.ocv_V, p.ocv_slope)
+            cel[_C_MIN_V + b] = cel[_C_VOC + b]  # at rest
+
+
+# _propelled_steps and _braking_steps take the records once a block, and their steps call
+# helpers of a few arrays: each array an inlined helper takes costs its reference count's
+# increment and decrement, atomic, at every call (tens of ns a step, 3x the time of a
+# design of one block).
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _propelled_steps(p, d, bounds, mode, out, kin, cells, dec, n):
+    """The propelled steps of :func:`simulate_block` (its arguments, and its state ``kin``,
+    ``cells`` and the decoding's ``dec`` of the ``n`` designs): each step's accelerations,
+    given or decoded by ``mode`` (written to ``d.accel`` unless it has no columns, and in
+    FRACTIONS the shares to ``d.share``), the motion and each scenario's cells."""
+    accel, share, a_lo, a_hi, trace = d.accel, d.share, bounds.a_lo, bounds.a_hi, out.trace
+    ocv_soc, ocv_v, ocv_slope = p.ocv_soc, p.ocv_V, p.ocv_slope
+    n_prop, n_scen, dx, c = a_lo.shape[0], p.n_scenarios, p.dx_m, p.half_rho_s_cd_kg_m
+    record, thermal, inv_eta = trace.shape[3] > 0, p.heat_capacity_J_K > 0.0, 1.0 / p.efficiency
+    r_worst = p.eol_r_cell_ohm if n_scen > 1 else p.r_cell_ohm
     decode = mode != ACCEL
     keep = accel.shape[1] > 0  # the decoded accelerations are wanted
     arcs = mode == ARCS
     mode = SHARE if arcs else mode
-    r_worst = eol_r_cell if n_scen > 1 else r_cell
-    thermal = heat_capacity > 0.0
-    inv_eta = 1.0 / eta
     given = accel if mode == ACCEL or mode == FRACTIONS else share  # read a tile at a time
     tile = np.zeros((_TILE, BLOCK))
-    kin, cells, dec = np.zeros(_N_K), np.zeros((n_scen, _N_C)), np.zeros(_N_D)
+    worst = cells[n_scen - 1]
+    resistance = np.array((p.r_cell_ohm, p.eol_r_cell_ohm))  # each scenario's cell
+    inv_capacity = 1.0 / np.array((p.capacity_As, p.eol_capacity_As))
+    for j in range(min(n_prop, p.n_steps)):
+        t = j % _TILE
+        if t == 0:  # the next tile of the designs' accelerations or shares
+            _load_tile(tile, given, n, j, n_prop, arcs)
+        lo, hi = a_lo[j], a_hi[j]
+        if decode:
+            wanted = 0  # designs with a positive share (the rest: lo)
+            for b in range(n):
+                kin[_K_ACC + b] = lo
+                wanted += tile[t, b] > 0.0
+            if hi > lo and (wanted or mode == FRACTIONS):
+                _decode_lanes(kin, worst, dec, tile, t, n, lo, hi, mode, r_worst, dx, c,
+                              p.i_max_A, p.p_traction_max_W, p.thrust_max_N, bounds.v_cutoff_V)
+            if keep or mode == FRACTIONS:  # design by design: accel[b], share[b]
+                for b in range(n):
+                    if keep:
+                        accel[b, j] = kin[_K_ACC + b]
+                    if mode == FRACTIONS:
+                        share[b, j] = dec[_D_SHARE + b] if hi > lo and \
+                            dec[_D_CASE + b] != 0.0 else 0.0
+        else:
+            for b in range(n):
+                kin[_K_ACC + b] = tile[t, b]
+        if j == 0:
+            for b in range(n):
+                kin[_K_PEAK_A + b] = kin[_K_ACC + b]
+        _propel(kin, n, j, dx, c, inv_eta)
+        for s in range(n_scen):  # the cells, scenario by scenario
+            cel, r = cells[s], resistance[s]
+            if _discharge(kin, cel, n, r, inv_capacity[s]):
+                _look_up(cel, n, ocv_soc, ocv_v, ocv_slope)
+            if thermal:
+                _heat(kin, cel, n, r, p.g_th_W_K, p.t_coolant_C, p.heat_capacity_J_K)
+        if record:
+            _record(trace, kin, cells, n, j, dx, thermal)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _braking_steps(p, bounds, out, kin, cells, n):
+    """The braking zone's steps of :func:`simulate_block` (:func:`_propelled_steps`): the
+    SoC at its start, uniform deceleration from v_q to rest, regenerative charging."""
+    ocv_soc, ocv_v, ocv_slope, trace = p.ocv_soc, p.ocv_V, p.ocv_slope, out.trace
+    n_prop, n_steps, n_scen, dx = bounds.a_lo.shape[0], p.n_steps, p.n_scenarios, p.dx_m
+    record, thermal = trace.shape[3] > 0, p.heat_capacity_J_K > 0.0
     new, worst = cells[0], cells[n_scen - 1]
-    resistance = np.array((r_cell, eol_r_cell))  # each scenario's cell
-    inv_capacity = 1.0 / np.array((capacity_As, eol_capacity_As))
-    for b in range(n):
-        kin[_K_MASS + b], kin[_K_CELLS + b] = mass_kg[b], n_cells[b]
-        kin[_K_IEC + b] = 1.0 / (eta * n_cells[b])  # pack traction power -> cell power
-        kin[_K_GO + b], kin[_K_STEPS + b], kin[_K_W + b] = 1.0, n_steps, -1.0
-        for s in range(n_scen):
-            cel = cells[s]
-            cel[_C_SOC + b], cel[_C_LOW + b], cel[_C_TEMP + b] = soc_start, soc_start, t_start
-            cel[_C_PEAK_T + b] = t_start if thermal else np.nan
-            _segment(cel, b, ocv_soc, ocv_v, ocv_slope)
-            cel[_C_MIN_V + b] = cel[_C_VOC + b]  # at rest
-    for j in range(n_steps):
-        braking = j >= n_prop
+    resistance = np.array((p.r_cell_ohm, p.eol_r_cell_ohm))  # each scenario's cell
+    inv_capacity = 1.0 / np.array((p.capacity_As, p.eol_capacity_As))
+    for j in range(n_prop, n_steps):
         if j == n_prop:  # braking zone: uniform deceleration from v_q to rest
             for b in range(n):
                 new[_C_CRUISE + b], worst[_C_CRUISE + b] = new[_C_SOC + b], worst[_C_SOC + b]
                 kin[_K_ACC + b] = -kin[_K_V + b] * kin[_K_V + b] / (2.0 * (n_steps - n_prop) * dx)
-        if not braking:
-            t = j % _TILE
-            if t == 0:  # the next tile of the designs' accelerations or shares
-                for b in range(n):
-                    if arcs:
-                        _arcs_tile(tile, b, given[b], j)
-                    else:
-                        for k in range(min(_TILE, n_prop - j)):
-                            tile[k, b] = given[b, j + k]
-            lo, hi = a_lo[j], a_hi[j]
-            if decode:
-                wanted = 0  # designs with a positive share (the rest: lo)
-                for b in range(n):
-                    kin[_K_ACC + b] = lo
-                    wanted += tile[t, b] > 0.0
-                if hi > lo and (wanted or mode == FRACTIONS):
-                    _decode_lanes(kin, worst, dec, tile, t, n, lo, hi, mode, r_worst, dx,
-                                  half_rho_s_cd, i_max, p_tr_max, f_max, decode_v_cutoff)
-                if keep or mode == FRACTIONS:  # design by design: accel[b], share[b]
-                    for b in range(n):
-                        if keep:
-                            accel[b, j] = kin[_K_ACC + b]
-                        if mode == FRACTIONS:
-                            share[b, j] = dec[_D_SHARE + b] if hi > lo and \
-                                dec[_D_CASE + b] != 0.0 else 0.0
-            else:
-                for b in range(n):
-                    kin[_K_ACC + b] = tile[t, b]
-            if j == 0:
-                for b in range(n):
-                    kin[_K_PEAK_A + b] = kin[_K_ACC + b]
-            _propel(kin, n, j, dx, half_rho_s_cd, inv_eta)
-        else:
-            _brake(kin, n, j, j == n_steps - 1, dx, half_rho_s_cd, eta)
+        _brake(kin, n, j, j == n_steps - 1, dx, p.half_rho_s_cd_kg_m, p.efficiency)
         for s in range(n_scen):  # the cells, scenario by scenario
             cel, r = cells[s], resistance[s]
-            if braking:
-                left = _charge(kin, cel, n, r, inv_capacity[s], i_charge_max, v_charge_max)
-            else:
-                left = _discharge(kin, cel, n, r, inv_capacity[s])
-            if left:
+            if _charge(kin, cel, n, r, inv_capacity[s], p.i_charge_max_A, p.v_charge_max_V):
                 _look_up(cel, n, ocv_soc, ocv_v, ocv_slope)
             if thermal:
-                _heat(kin, cel, n, r, g_th, t_coolant, heat_capacity)
+                _heat(kin, cel, n, r, p.g_th_W_K, p.t_coolant_C, p.heat_capacity_J_K)
         if record:
-            for b in range(n):
-                if kin[_K_GO + b] != 0.0:
-                    for s in range(n_scen):
-                        cel = cells[s]
-                        trace[b, s, 0, j] = (j + 1) * dx
-                        trace[b, s, 1, j] = kin[_K_TIME + b]
-                        trace[b, s, 2, j] = kin[_K_V + b]
-                        trace[b, s, 3, j] = kin[_K_ACC + b]
-                        trace[b, s, 4, j] = kin[_K_PTR + b]
-                        trace[b, s, 5, j] = cel[_C_CUR + b]
-                        trace[b, s, 6, j] = cel[_C_VT + b]
-                        trace[b, s, 7, j] = cel[_C_SOC + b]
-                        trace[b, s, 8, j] = cel[_C_TEMP + b] if thermal else np.nan
+            _record(trace, kin, cells, n, j, dx, thermal)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _load_tile(tile, given, n, j, n_prop, arcs):
+    """The ``n`` designs' values ``given`` (accelerations or shares, or with ``arcs`` their
+    arcs: :func:`_arcs_tile`) of the propelled steps from ``j`` on into ``tile``, step by
+    design."""
+    for b in range(n):
+        if arcs:
+            _arcs_tile(tile, b, given[b], j)
+        else:
+            for k in range(min(_TILE, n_prop - j)):
+                tile[k, b] = given[b, j + k]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _record(trace, kin, cells, n, j, dx, thermal):
+    """Step ``j``'s end-of-step values (TRACE) of the designs still moving into ``trace``
+    (designs, scenarios, TRACE, steps), design by design; the temperature NaN unless
+    ``thermal``."""
+    for b in range(n):
+        if kin[_K_GO + b] != 0.0:
+            for s in range(cells.shape[0]):
+                cel = cells[s]
+                trace[b, s, 0, j] = (j + 1) * dx
+                trace[b, s, 1, j] = kin[_K_TIME + b]
+                trace[b, s, 2, j] = kin[_K_V + b]
+                trace[b, s, 3, j] = kin[_K_ACC + b]
+                trace[b, s, 4, j] = kin[_K_PTR + b]
+                trace[b, s, 5, j] = cel[_C_CUR + b]
+                trace[b, s, 6, j] = cel[_C_VT + b]
+                trace[b, s, 7, j] = cel[_C_SOC + b]
+                trace[b, s, 8, j] = cel[_C_TEMP + b] if thermal else np.nan
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _results(p, kin, cells, raw, viol, n, n_prop):
+    """The ``n`` designs' raw results ``raw`` (designs, scenarios, RAW) and violations
+    ``viol`` (designs, scenarios, VIOLATIONS) from the state at the trip's end (``kin``,
+    ``cells``; ``n_prop`` propelled steps)."""
+    thermal = p.heat_capacity_J_K > 0.0
     for b in range(n):  # (loops: a slice assignment compiles its error messages, seconds)
         arrived = kin[_K_GO + b] != 0.0
-        for s in range(n_scen):
+        for s in range(p.n_scenarios):
             cel, out = cells[s], raw[b, s]
             out[_A2], out[_PEAK_V], out[_PEAK_A] = \
                 np.sqrt(kin[_K_A2 + b]), kin[_K_PEAK_V + b], kin[_K_PEAK_A + b]
@@ -433,20 +554,20 @@ def simulate_block(accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half
             for k in range(viol.shape[2]):
                 viol[b, s, k] = 0.0
             viol[b, s, _POWER] = cel[_C_POWER + b]
-            viol[b, s, _SPEED] = max(0.0, out[_PEAK_V] - v_max)
-            viol[b, s, _CURRENT] = max(0.0, out[_PEAK_I] - i_max)
-            viol[b, s, _SOC] = max(0.0, soc_min - cel[_C_LOW + b])
-            if time_limit == TRIP:
-                viol[b, s, _T_TRIP] = (max(0.0, v_mean_min - n_steps * dx / out[_TIME])
-                                       if arrived else v_mean_min)
+            viol[b, s, _SPEED] = max(0.0, out[_PEAK_V] - p.v_max_m_s)
+            viol[b, s, _CURRENT] = max(0.0, out[_PEAK_I] - p.i_max_A)
+            viol[b, s, _SOC] = max(0.0, p.soc_min - cel[_C_LOW + b])
+            if p.time_limit == TRIP:
+                viol[b, s, _T_TRIP] = (max(0.0, p.v_mean_min_m_s - p.n_steps * p.dx_m
+                                           / out[_TIME]) if arrived else p.v_mean_min_m_s)
             else:
-                viol[b, s, _T_AVG] = (max(0.0, v_mean_min - out[_SUM_V] / n_steps)
-                                      if arrived else v_mean_min)
-            viol[b, s, _P_RATED] = max(0.0, out[_PEAK_P] - p_tr_max)
-            viol[b, s, _F_RATED] = max(0.0, out[_PEAK_F] - f_max)
-            viol[b, s, _V_CUT] = max(0.0, v_cutoff - out[_MIN_V])
+                viol[b, s, _T_AVG] = (max(0.0, p.v_mean_min_m_s - out[_SUM_V] / p.n_steps)
+                                      if arrived else p.v_mean_min_m_s)
+            viol[b, s, _P_RATED] = max(0.0, out[_PEAK_P] - p.p_traction_max_W)
+            viol[b, s, _F_RATED] = max(0.0, out[_PEAK_F] - p.thrust_max_N)
+            viol[b, s, _V_CUT] = max(0.0, p.v_cutoff_V - out[_MIN_V])
             if thermal:
-                viol[b, s, _TEMP] = max(0.0, out[_PEAK_T] - t_max)
+                viol[b, s, _TEMP] = max(0.0, out[_PEAK_T] - p.t_max_C)
 
 
 @njit(cache=True, error_model="numpy")
@@ -533,36 +654,27 @@ def _decoded(mode, given, lo, top):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _blocks(first, last, accel, n_cells, mass_kg, n_steps, dx, v_max, v_mean_min, half_rho_s_cd,
-            eta, r_cell, i_max, i_charge_max, capacity_As, soc_start, soc_min, ocv_soc, ocv_v,
-            ocv_slope, time_limit, p_tr_max, f_max, v_cutoff, v_charge_max, heat_capacity, g_th,
-            t_coolant, t_start, t_max, n_scen, eol_r_cell, eol_capacity_As, raw, viol, share,
-            a_lo, a_hi, mode, decode_v_cutoff):
+def _blocks(first, last, p, d, bounds, mode, raw, viol):
     """:func:`batch`'s blocks ``first`` to ``last`` (excluded), one after the other on the
     calling thread, which releases the GIL."""
-    no_trace = np.empty((BLOCK, n_scen, _N_TRACE, 0))
+    no_trace = np.empty((BLOCK, p.n_scenarios, _N_TRACE, 0))
     n = raw.shape[0]
     for blk in range(first, last):
         lo, hi = blk * BLOCK, min(n, (blk + 1) * BLOCK)
-        simulate_block(accel[lo:hi], n_cells[lo:hi], mass_kg[lo:hi], n_steps, dx, v_max,
-                       v_mean_min, half_rho_s_cd, eta, r_cell, i_max, i_charge_max, capacity_As,
-                       soc_start, soc_min, ocv_soc, ocv_v, ocv_slope, time_limit, p_tr_max,
-                       f_max, v_cutoff, v_charge_max, heat_capacity, g_th, t_coolant, t_start,
-                       t_max, n_scen, eol_r_cell, eol_capacity_As, raw[lo:hi], viol[lo:hi],
-                       no_trace, share[lo:hi], a_lo, a_hi, mode, decode_v_cutoff)
+        simulate_block(p, Designs(d.accel[lo:hi], d.n_cells[lo:hi], d.mass_kg[lo:hi],
+                                  d.share[lo:hi]),
+                       bounds, mode, Results(raw[lo:hi], viol[lo:hi], no_trace))
 
 
-def batch(accel, n_cells, mass_kg, *args) -> None:
-    """Simulate every design (row of ``raw`` and ``viol``: designs, scenarios, columns),
-    BLOCK designs a block, the blocks in :func:`threads` contiguous ranges side by side;
-    ``accel`` is (designs, propelled steps). The other arguments are :func:`simulate_block`'s
-    from ``n_steps`` on, without ``trace``: :class:`Params`, ``raw``, ``viol``, ``share``,
-    ``a_lo``, ``a_hi``, ``mode``, ``decode_v_cutoff``. With ``mode`` SHARE, BLEND or ARCS
-    they are decoded from ``share`` on the way, into ``accel`` unless it has no columns;
-    with FRACTIONS ``accel`` is clipped and ``share`` receives its shares."""
-    side_by_side(lambda blocks: _blocks(blocks.start, blocks.stop, accel, n_cells, mass_kg,
-                                        *args), -(-len(n_cells) // BLOCK))
-
+def batch(p: Params, d: Designs, bounds: Bounds, mode: int, raw, viol) -> None:
+    """Simulate every design ``d`` (row of ``raw`` and ``viol``: designs, scenarios,
+    columns), BLOCK designs a block, the blocks in :func:`threads` contiguous ranges side by
+    side; ``d.accel`` is (designs, propelled steps). ``p``, ``bounds`` and ``mode`` are
+    :func:`simulate_block`'s, without a trace: with ``mode`` SHARE, BLEND or ARCS the
+    accelerations are decoded from ``d.share`` on the way, into ``d.accel`` unless it has no
+    columns; with FRACTIONS ``d.accel`` is clipped and ``d.share`` receives its shares."""
+    side_by_side(lambda blocks: _blocks(blocks.start, blocks.stop, p, d, bounds, mode, raw,
+                                        viol), -(-len(d.n_cells) // BLOCK))
 
 _threads = config.NUMBA_NUM_THREADS  # this process's kernel threads (set_threads)
 
@@ -721,7 +833,7 @@ def _largest_accel(lo, hi, share, v, voc, mass, dx, half_rho_s_cd, inv_eta_cells
 # Forward-mode derivatives of the BLEND pass: the edge stage's gradients.
 #
 # The edge stage's gradient method needs every result of a design of the edge family
-# (hlevo.profile.BlendSpace) differentiated by each of its genes. Forward differences
+# (hlevo.model.spaces.BlendSpace) differentiated by each of its genes. Forward differences
 # simulate the design once per gene; blend_tangents simulates it once and carries, next to
 # each state of the step loop (speed, each cell's SoC and temperature), its derivative by
 # every gene: a vector over the genes, updated by the chain rule of the step's equations
@@ -805,23 +917,32 @@ def _copy(src, dst):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def blend_tangents(u, down, left, right, wts, g0, n_cells, mass, n_steps, dx, v_max, v_mean_min,
-                   half_rho_s_cd, eta, r_cell, i_max, i_charge_max, capacity_As, soc_start,
-                   soc_min, ocv_soc, ocv_v, ocv_slope, time_limit, p_tr_max, f_max, v_cutoff,
-                   v_charge_max, heat_capacity, g_th, t_coolant, t_start, t_max, n_scen,
-                   eol_r_cell, eol_capacity_As, a_lo, a_hi, decode_v_cutoff, raw, draw, dres,
-                   dlow, tan, cell_tan, cells, seg):
-    """One design of BLEND shares of the genes ``u`` (step j's share
-    ``u[left[j]] (1 - wts[j]) + u[right[j]] wts[j]``, clipped to [0, 1]; ``down``: the
-    genes differentiated from below, at a tie for a peak): fills ``raw``
-    (scenarios, RAW) with its raw results, as :func:`simulate_block` computes them, and
-    ``draw`` (genes, scenarios, RAW) with their derivatives by the genes ``g0, g0 + 1,
-    ...``, one row each (the kernel's parameters as :func:`batch` takes them; the limits
-    are not checked here). ``raw`` and the scratch arrays come in zeroed, from the caller
+def blend_tangents(p, blend, bounds, g0, raw, draw, scratch):
+    """One design of BLEND shares ``blend`` (:class:`Blend`: step j's share
+    ``u[left[j]] (1 - weight[j]) + u[right[j]] weight[j]`` of its genes ``u``, clipped to
+    [0, 1]; ``down``: the genes differentiated from below, at a tie for a peak): fills
+    ``raw`` (scenarios, RAW) with its raw results, as :func:`simulate_block` computes them,
+    and ``draw`` (genes, scenarios, RAW) with their derivatives by the genes ``g0, g0 + 1,
+    ...``, one row each (``p`` and ``bounds`` as :func:`batch` takes them; the limits are
+    not checked here). ``raw`` and the scratch arrays come in zeroed, from the caller
     (allocating or filling an array here compiles its error messages: seconds of
-    compilation): ``dres`` and ``dlow`` (scenarios, RAW, genes), ``tan`` (10, genes),
-    ``cell_tan`` (2, scenarios, genes), ``cells`` (11, scenarios), ``seg`` (scenarios,)
-    integers."""
+    compilation): ``scratch`` (:class:`Tangents`).
+
+    One function, over 80 lines: split into helpers that each step calls, it took 5 times
+    as long (each array an inlined helper takes costs two atomic reference counts a call;
+    :func:`_propelled_steps`)."""
+    # the records' fields once, as locals: the step loop's names
+    u, down, left, right, wts, n_cells, mass = blend
+    a_lo, a_hi, decode_v_cutoff = bounds
+    dres, dlow, tan, cell_tan, cells, seg = scratch
+    n_steps, dx, half_rho_s_cd, eta = p.n_steps, p.dx_m, p.half_rho_s_cd_kg_m, p.efficiency
+    r_cell, i_max, i_charge_max, capacity_As = p.r_cell_ohm, p.i_max_A, p.i_charge_max_A, \
+        p.capacity_As
+    soc_start, ocv_soc, ocv_v, ocv_slope = p.soc_start, p.ocv_soc, p.ocv_V, p.ocv_slope
+    p_tr_max, f_max, v_charge_max = p.p_traction_max_W, p.thrust_max_N, p.v_charge_max_V
+    heat_capacity, g_th, t_coolant, t_start = p.heat_capacity_J_K, p.g_th_W_K, p.t_coolant_C, \
+        p.t_start_C
+    n_scen, eol_r_cell, eol_capacity_As = p.n_scenarios, p.eol_r_cell_ohm, p.eol_capacity_As
     n_g, n_prop = draw.shape[0], a_lo.shape[0]
     worst = n_scen - 1
     thermal = heat_capacity > 0.0
