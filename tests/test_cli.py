@@ -395,3 +395,10 @@ def test_the_solve_lines_say_the_time_to_go_where_the_count_is_known(capsys):
     first, second = capsys.readouterr().err.splitlines()
     assert first.startswith("solve    1/4  w    1e+02") and " ETA 0:00:0" in first
     assert second.startswith("solve    2  ") and " elapsed 0:00:0" in second
+
+
+def test_the_command_line_offers_every_gradient_method_and_only_those():
+    from hlevo.commands import BASELINE_METHODS
+    from hlevo.runs.gradient import METHODS
+
+    assert list(BASELINE_METHODS) == list(METHODS)

@@ -25,7 +25,7 @@ from ..model.spaces import BlendSpace, DesignSpace, design_space
 from ..problem.config import Experiment, load_experiment
 from ..problem.quantities import CONSTRAINTS, DISPLAY, Objective, format_value
 from ..problem.schema import ConfigError, UserError
-from .store import STAGE_KINDS, check_file, read_csv, read_json, read_npy, read_parquet
+from .store import STAGES, check_file, read_csv, read_json, read_npy, read_parquet
 
 __all__ = ["KINDS", "RELAX", "Diagnosis", "EpsilonRun", "ExplorerRun", "Failure", "MedianSurface",
            "Run", "Style", "WeightedSumRun", "diagnose", "load_run"]
@@ -303,7 +303,7 @@ class ExplorerRun(Run):
     """``hlevo run``: NSGA-II and the edge stage; designs are decision vectors of the
     experiment's design space, every evaluation is kept."""
 
-    kind, method, style = STAGE_KINDS["explorer"], "NSGA-II", Style("o-", 3)
+    kind, method, style = STAGES["explorer"].kind, "NSGA-II", Style("o-", 3)
     has_archive = True
 
     @property
@@ -392,7 +392,7 @@ class _GradientRun(Run):
 class WeightedSumRun(_GradientRun):
     """The paper's weighted sum: one row per weight w, dominated or not (``nondominated``)."""
 
-    kind, method = STAGE_KINDS["baseline"], "weighted sum, labelled by w"
+    kind, method = STAGES["baseline"].kind, "weighted sum, labelled by w"
     style = Style("s", 6, zorder=3)
     point_label = "w"
 
@@ -400,7 +400,7 @@ class WeightedSumRun(_GradientRun):
 class EpsilonRun(_GradientRun):
     """The epsilon-constraint reference: the best ``||a||_2`` found at each whole Np."""
 
-    kind, method, style = STAGE_KINDS["epsilon"], "epsilon-constraint", Style("D--", 4, zorder=3)
+    kind, method, style = STAGES["epsilon"].kind, "epsilon-constraint", Style("D--", 4, zorder=3)
 
 
 class MedianSurface(Run):

@@ -13,6 +13,8 @@ import io
 import json
 import math
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -40,8 +42,8 @@ from ..search.forks import StopRequest, stop_on_sigint
 from . import store
 from .folder import Run, load_run
 
-__all__ = ["Solves", "run_baseline", "run_epsilon", "solve_plan", "solve_spec", "store_solve",
-           "stored_solves"]
+__all__ = ["METHODS", "Method", "Solves", "run_baseline", "run_epsilon", "solve_plan",
+           "solve_spec", "store_solve", "stored_solves"]
 
 
 class Solves:
@@ -212,19 +214,20 @@ def run_epsilon(experiment: Experiment, out=None, *, n_parallel=None, start_from
         return run
 
 
-def solve_plan(experiment: Experiment, folder: Path, method: str, n_parallel=None,
-               start_from=None) -> tuple[str, list[tuple[str, tuple]]]:
-    """The solves of a baseline run that depend on no other solve, to run in parallel
-    (:func:`hlevo.studies.jobs.run_baseline`) before the run itself takes them from the store:
-    the run's key (JSON) and ``(name, spec)`` per solve. The weighted sum's are all of its
-    solves; the epsilon reference's are, at each Np of its grid, the constant starts and
-    the start from ``start_from``'s design (its grid's smallest pack is searched first, here,
-    serially, and stored too); only its warm starts from the Np below wait for the chain."""
-    if method != "epsilon":
-        cfg = experiment.baseline
-        key = json.dumps(store.stage_key(experiment, "baseline"), sort_keys=True)
-        return key, [(ws_name(w, a, c), ("ws", w, a, c)) for w in cfg.weights
-                     for a in cfg.a_init_m_s2 for c in cfg.nsnp_init]
+def _weighted_sum_plan(experiment: Experiment, folder: Path, n_parallel=None,
+                      start_from=None) -> tuple[str, list[tuple[str, tuple]]]:
+    """The weighted sum's independent solves (:func:`solve_plan`): all of them."""
+    cfg = experiment.baseline
+    key = json.dumps(store.stage_key(experiment, "baseline"), sort_keys=True)
+    return key, [(ws_name(w, a, c), ("ws", w, a, c)) for w in cfg.weights
+                 for a in cfg.a_init_m_s2 for c in cfg.nsnp_init]
+
+
+def _epsilon_plan(experiment: Experiment, folder: Path, n_parallel=None,
+                  start_from=None) -> tuple[str, list[tuple[str, tuple]]]:
+    """The epsilon reference's independent solves (:func:`solve_plan`): at each Np of its
+    grid, the constant starts and the start from ``start_from``'s design (its grid's
+    smallest pack is searched first, here, serially, and stored too)."""
     reference = load_run(start_from) if start_from is not None else None
     inputs = {"n_parallel": None if n_parallel is None else sorted(set(map(int, n_parallel))),
               "start_from": None if reference is None else reference.info["key"]}
@@ -241,6 +244,40 @@ def solve_plan(experiment: Experiment, folder: Path, method: str, n_parallel=Non
     specs += [(warm_name(n, label), ("warm", n, label, accel)) for n in grid
               for label, accel in run_starts(reference, n)]
     return json.dumps(stage_key, sort_keys=True), specs
+
+
+@dataclass(frozen=True)
+class Method:
+    """A gradient reference as ``hlevo baseline --method`` names it: the stage of its run
+    folder (:data:`hlevo.runs.store.STAGES`), its default folder, the run and its
+    independent solves (:func:`solve_plan`)."""
+
+    stage: str
+    folder: Callable[[Experiment], Path]
+    run: Callable[..., Run]  # (experiment, folder, n_parallel, start_from, on_solve)
+    plan: Callable[..., tuple[str, list[tuple[str, tuple]]]]
+
+
+#: The gradient references by name: every command dispatches through this table.
+METHODS = {
+    "weighted-sum": Method("baseline", lambda e: e.baseline_dir,
+                           lambda e, folder, n_parallel, start_from, on_solve:
+                           run_baseline(e, folder, on_solve=on_solve), _weighted_sum_plan),
+    "epsilon": Method("epsilon", lambda e: e.epsilon_dir,
+                      lambda e, folder, n_parallel, start_from, on_solve:
+                      run_epsilon(e, folder, n_parallel=n_parallel, start_from=start_from,
+                                  on_solve=on_solve), _epsilon_plan),
+}
+
+
+def solve_plan(experiment: Experiment, folder: Path, method: str, n_parallel=None,
+               start_from=None) -> tuple[str, list[tuple[str, tuple]]]:
+    """The solves of a gradient-method run (``method``, a key of :data:`METHODS`) that
+    depend on no other solve, to run in parallel (:func:`hlevo.studies.jobs.run_baseline`)
+    before the run itself takes them from the store: the run's key (JSON) and ``(name,
+    spec)`` per solve. The weighted sum's are all of its solves; the epsilon reference's
+    wait only for its warm starts from the Np below, which follow the chain."""
+    return METHODS[method].plan(experiment, folder, n_parallel, start_from)
 
 
 def stored_solves(folder: Path, key: str) -> set[str]:

@@ -21,7 +21,7 @@ Every file is written to a temporary name and renamed, so a file is whole or abs
 file is checked when read, and a damaged one is a :class:`ConfigError` naming it.
 
 **Reuse.** A finished run is reused (by ``hlevo reproduce`` and ``hlevo sweep``) only when
-its key matches: the experiment sections its stage reads (:data:`STAGE_INPUTS`; never
+its key matches: the experiment sections its stage reads (:data:`STAGES`; never
 ``output``) and the code version of the modules that compute its results
 (:func:`code_version`), so that a changed budget of the explorer does not rerun the
 baseline, and a changed model reruns both.
@@ -38,6 +38,7 @@ import os
 import platform
 import time
 from contextlib import contextmanager
+from dataclasses import dataclass
 from functools import cache
 from importlib import metadata
 from pathlib import Path
@@ -55,8 +56,8 @@ from ..model.spaces import ArcSpace, BlendSpace, SplineSpace
 from ..problem.config import Experiment, as_data
 from ..problem.schema import ConfigError
 
-__all__ = ["CHECKPOINT", "LOCK", "PICKLED_CHECKPOINT", "RUN_FILES", "STAGE_INPUTS",
-           "STAGE_KINDS", "check_file", "clear_run_folder", "code_version", "folder_lock",
+__all__ = ["CHECKPOINT", "LOCK", "PICKLED_CHECKPOINT", "RUN_FILES", "STAGES",
+           "Stage", "check_file", "clear_run_folder", "code_version", "folder_lock",
            "make_folder", "read_csv", "read_json", "read_npy", "read_parquet",
            "refuse_pickled_checkpoint", "remove_checkpoint", "resolved_config", "reuse",
            "sha256_of", "stage_key", "stage_modules", "write_atomic", "write_config",
@@ -68,26 +69,38 @@ CHECKPOINT = "checkpoint.json"
 #: (:func:`refuse_pickled_checkpoint`).
 PICKLED_CHECKPOINT = "checkpoint.pkl"
 
-#: The experiment's sections that decide each stage's results (``a.b``: key b of a): the
-#: problem, with service sizing (cell temperature, end of life, margins), then its own.
-_SERVICE = ("thermal", "ageing", "margins")
-_PROBLEM = ("route", "capsule", "cell", "propulsion", "pack", *_SERVICE)
-STAGE_INPUTS = {
-    "explorer": (*_PROBLEM, "search.population_size", "search.generations", "search.seed",
-                 "search.profile", "search.knots", "search.arcs", "search.objectives",
-                 "search.edge_packs", "search.edge_knots", "search.edge_iterations",
-                 "search.edge_samples", "search.edge_starts"),
-    "baseline": (*_PROBLEM, "baseline.weights", "baseline.a_init_m_s2", "baseline.nsnp_init",
-                 "baseline.profile", "baseline.max_iter", "search.objectives", "search.knots"),
-    "epsilon": (*_PROBLEM, "baseline.a_init_m_s2", "baseline.max_iter", "search.objectives"),
+
+@dataclass(frozen=True)
+class Stage:
+    """A method whose results a run folder holds: run.json's ``kind`` of its folder
+    (:data:`hlevo.runs.folder.KINDS` reads it back), the experiment's sections that decide
+    its results (``a.b``: key b of a), and the module that computes them, with every hlevo
+    module that module imports (:func:`stage_modules`), and the packages it relies on."""
+
+    kind: str
+    inputs: tuple[str, ...]
+    module: str
+    packages: tuple[str, ...]
+
+
+#: The problem's sections, service sizing (cell temperature, end of life, margins) included:
+#: every stage's results depend on them.
+_PROBLEM = ("route", "capsule", "cell", "propulsion", "pack", "thermal", "ageing", "margins")
+#: Every stage by its name in a reuse key: the one place each is described.
+STAGES = {
+    "explorer": Stage("nsga2", (
+        *_PROBLEM, "search.population_size", "search.generations", "search.seed",
+        "search.profile", "search.knots", "search.arcs", "search.objectives", "search.edge_packs",
+        "search.edge_knots", "search.edge_iterations", "search.edge_samples",
+        "search.edge_starts"), "runs.explorer", ("pymoo",)),
+    "baseline": Stage("baseline", (
+        *_PROBLEM, "baseline.weights", "baseline.a_init_m_s2", "baseline.nsnp_init",
+        "baseline.profile", "baseline.max_iter", "search.objectives", "search.knots"),
+        "runs.gradient", ("casadi",)),
+    "epsilon": Stage("epsilon", (
+        *_PROBLEM, "baseline.a_init_m_s2", "baseline.max_iter", "search.objectives"),
+        "runs.gradient", ("casadi",)),
 }
-#: Each stage's module and the packages it relies on. Its results are computed by that
-#: module and every hlevo module it imports, directly or not (:func:`stage_modules`).
-_STAGE_CODE = {"explorer": ("runs.explorer", ("pymoo",)),
-               "baseline": ("runs.gradient", ("casadi",)),
-               "epsilon": ("runs.gradient", ("casadi",))}
-#: run.json's ``kind`` of each stage's folder (:data:`hlevo.runs.KINDS` reads them back).
-STAGE_KINDS = {"explorer": "nsga2", "baseline": "baseline", "epsilon": "epsilon"}
 
 
 # ----------------------------------------------------------------------------- writing
@@ -258,7 +271,7 @@ def write_run_info(folder: Path, experiment: Experiment, stage: str, status: str
     experiment), package versions, the SHA-256 of each of the result ``files`` already
     written (checked on read), then ``fields``."""
     folder = Path(folder)
-    info = {"kind": STAGE_KINDS[stage], "status": status, "experiment": str(experiment.source),
+    info = {"kind": STAGES[stage].kind, "status": status, "experiment": str(experiment.source),
             "overrides": {k: v for k, v in experiment.overrides},
             "objectives": list(experiment.search.objectives),
             "key": stage_key(experiment, stage, key_extra), "versions": versions(),
@@ -338,7 +351,7 @@ def _source(module: str) -> str:
 def stage_modules(stage: str) -> tuple[str, ...]:
     """The hlevo modules whose code computes ``stage``'s results: its module and every one
     it imports, directly or not, read from the sources (so none can be left out)."""
-    todo, seen = [_STAGE_CODE[stage][0]], set()
+    todo, seen = [STAGES[stage].module], set()
     while todo:
         module = todo.pop()
         if module not in seen:
@@ -352,7 +365,7 @@ def code_version(stage: str) -> str:
     """A short hash of the code that computes ``stage``'s results (:func:`stage_modules`
     and the version of the package it relies on): it changes whenever those results could."""
     parts = [_parsed(m)[1] for m in stage_modules(stage)]
-    for name in _STAGE_CODE[stage][1]:
+    for name in STAGES[stage].packages:
         try:
             parts.append(f"{name} {metadata.version(name)}")
         except metadata.PackageNotFoundError:  # pragma: no cover
@@ -371,7 +384,7 @@ def stage_key(experiment: Experiment, stage: str, extra: dict | None = None) -> 
     """``{"stage", "inputs", "code"}``: the SHA-256 of the experiment's sections that
     ``stage`` reads (and of ``extra`` inputs) and the code version that computes it."""
     config = resolved_config(experiment)
-    inputs = {k: _section(config, k) for k in STAGE_INPUTS[stage]} | (extra or {})
+    inputs = {k: _section(config, k) for k in STAGES[stage].inputs} | (extra or {})
     digest = hashlib.sha256(json.dumps(inputs, sort_keys=True).encode()).hexdigest()
     return {"stage": stage, "inputs": digest, "code": code_version(stage)}
 

@@ -230,11 +230,10 @@ def run_baseline(experiment: Experiment, out=None, *, method: str = "weighted-su
     from ..review.figures import Drawing, run_figures
     from ..runs import gradient as baseline
 
-    eps = method == "epsilon"
+    how = baseline.METHODS[method]
     check_grid(experiment, n_parallel)
     experiment = with_profile(experiment, profile)
-    folder = Path(out) if out is not None else (experiment.epsilon_dir if eps
-                                                else experiment.baseline_dir)
+    folder = Path(out) if out is not None else how.folder(experiment)
     say = say or (lambda line: None)
     with store.folder_lock(folder):
         key, specs = baseline.solve_plan(experiment, folder, method, n_parallel, start_from)
@@ -257,11 +256,7 @@ def run_baseline(experiment: Experiment, out=None, *, method: str = "weighted-su
             say(f"serially: {len(todo)} independent solve{'s' * (len(todo) > 1)} to go, fewer "
                 f"than {SERIAL_BELOW}"
                 if todo else "serially: every independent solve is stored")
-    if eps:
-        run = baseline.run_epsilon(experiment, folder, n_parallel=n_parallel,
-                                   start_from=start_from, on_solve=on_solve)
-    else:
-        run = baseline.run_baseline(experiment, folder, on_solve=on_solve)
+    run = how.run(experiment, folder, n_parallel, start_from, on_solve)
     with Drawing() as figures:
         run_figures(run, figures)
     return run
