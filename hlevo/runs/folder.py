@@ -2,7 +2,7 @@
 
 ``hlevo.load_run(path)`` reads what ``hlevo run`` (the explorer: :class:`ExplorerRun`) or
 ``hlevo baseline`` (the weighted sum, :class:`WeightedSumRun`, or the epsilon-constraint
-reference, :class:`EpsilonRun`) wrote, checking every file it reads (:mod:`hlevo.store`).
+reference, :class:`EpsilonRun`) wrote, checking every file it reads (:mod:`hlevo.runs.store`).
 Each kind of folder is a subclass of :class:`Run` (:data:`KINDS`) that owns what differs:
 where its designs and evaluations are, its label and plot style; a seed study's median
 surface (:class:`MedianSurface`) is read like a front with no designs behind it.
@@ -30,7 +30,7 @@ from .store import STAGES, check_file, read_csv, read_json, read_npy, read_parqu
 __all__ = ["KINDS", "RELAX", "Diagnosis", "EpsilonRun", "ExplorerRun", "Failure", "MedianSurface",
            "Run", "Style", "WeightedSumRun", "diagnose", "load_run"]
 
-#: What relaxes each constraint (keys of :data:`hlevo.quantities.CONSTRAINTS`), for the
+#: What relaxes each constraint (keys of :data:`hlevo.problem.quantities.CONSTRAINTS`), for the
 #: diagnosis of a run without a feasible design: the experiment keys to change.
 RELAX = {
     "speed": "a higher route v_max_km_h, or a longer route t_max_min (the time limit asks for "
@@ -61,7 +61,7 @@ RELAX = {
 class Failure:
     """One constraint of a run without a feasible design: ``n_designs`` of the evaluated
     designs violate it; at the least-violating design by ``amount`` [``unit``], which is
-    ``relative`` times the constraint's scale (:data:`hlevo.quantities.CONSTRAINTS`)."""
+    ``relative`` times the constraint's scale (:data:`hlevo.problem.quantities.CONSTRAINTS`)."""
 
     constraint: str
     label: str
@@ -239,7 +239,7 @@ class Run:
 
     @cached_property
     def picks(self) -> pd.DataFrame:
-        """The designs a review looks at (:func:`hlevo.dominance.pick_designs`, equal
+        """The designs a review looks at (:func:`hlevo.search.dominance.pick_designs`, equal
         pseudo-weights), indexed by pick name: ``criterion``, ``front_row`` and the
         front's columns of that row. A design chosen by several criteria has several rows."""
         from ..search.dominance import pick_designs
@@ -404,7 +404,7 @@ class EpsilonRun(_GradientRun):
 
 
 class MedianSurface(Run):
-    """A seed study's median attainment surface (:func:`hlevo.study.median_run`), read like
+    """A seed study's median attainment surface (:func:`hlevo.runs.study.median_run`), read like
     a front: its objectives and metrics, no designs behind its points."""
 
     kind, method, style = "study", "median of seeds", Style("-", 0, lw=1.5, drawstyle="steps-post")

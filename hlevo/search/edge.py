@@ -6,7 +6,7 @@ well it flies it, is a draw. That end is where the paper's dominance metrics O1 
 choose, and where the optima leave the arcs' shapes: their current tapers within a zone
 (docs/results.md). After the generations the explorer therefore solves it with `Np` fixed,
 by a gradient method over a profile family that holds those shapes,
-:class:`hlevo.profile.BlendSpace`:
+:class:`hlevo.model.spaces.BlendSpace`:
 
 1. **front**: the ``search.edge_packs`` smallest `Np` NSGA-II reached, from the largest of
    them down to its smallest;
@@ -18,11 +18,11 @@ NSGA-II's best designs at `Np` and `Np + 1`, and the ``search.edge_starts`` best
 ``search.edge_samples`` designs of NSGA-II's family drawn at `Np` (NSGA-II's designs near
 the front's end share one basin of the problem, whose local optimum at the smallest packs
 may not be the best), all taken into the family at `Np`
-(:meth:`~hlevo.profile.BlendSpace.genes_of`). Each solve is SciPy's SLSQP: maximise the
+(:meth:`~hlevo.model.spaces.BlendSpace.genes_of`). Each solve is SciPy's SLSQP: maximise the
 performance objective (the second; the first is the pack size) subject to every margin of
-:func:`hlevo.quantities.margin_matrix` being at least :data:`MARGIN_TOL`, in at most
+:func:`hlevo.problem.quantities.margin_matrix` being at least :data:`MARGIN_TOL`, in at most
 ``search.edge_iterations`` iterations, with gradients by forward mode: one pass of the
-tangent kernel an iteration (:meth:`hlevo.explore.CapsuleProblem.edge_gradient`). From
+tangent kernel an iteration (:meth:`hlevo.search.explorer.CapsuleProblem.edge_gradient`). From
 an infeasible start it first seeks a feasible design alone. The pack size's design is the
 best feasible one that any of its solves evaluated; a pack whose solves find none ends the
 stage. This is a local method: that no solve found a design at a pack is not a proof that
@@ -75,7 +75,7 @@ RESTORE = 30
 @dataclass(frozen=True)
 class Evaluations:
     """Designs (genes, Np last) and what they give: pymoo's F and G, and the relative
-    margins M (:func:`hlevo.quantities.margin_matrix`; empty where not computed)."""
+    margins M (:func:`hlevo.problem.quantities.margin_matrix`; empty where not computed)."""
 
     X: np.ndarray
     F: np.ndarray

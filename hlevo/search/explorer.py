@@ -4,8 +4,8 @@ The pymoo problem evaluates a whole population with one batch-kernel call; const
 pymoo inequality constraints (``G <= 0``), so NSGA-II's feasibility-first rule applies.
 Np is a whole number throughout: sampled, crossed and mutated as a real gene, then rounded
 by :class:`WholeNp` before any evaluation. After the generations, the edge stage
-(:mod:`hlevo.edge`) polishes the smallest packs one `Np` at a time, in its own profile
-family (:class:`hlevo.profile.BlendSpace`); the front is the non-dominated set of every
+(:mod:`hlevo.search.edge`) polishes the smallest packs one `Np` at a time, in its own profile
+family (:class:`hlevo.model.spaces.BlendSpace`); the front is the non-dominated set of every
 evaluation of both.
 """
 
@@ -44,7 +44,7 @@ STEP = 1e-6
 
 
 class CapsuleProblem(Problem):
-    """pymoo problem over an experiment's design space (:func:`hlevo.profile.design_space`),
+    """pymoo problem over an experiment's design space (:func:`hlevo.model.spaces.design_space`),
     one kernel call per population."""
 
     def __init__(self, experiment: Experiment):
@@ -145,7 +145,7 @@ class WholeNp(Repair):
 
 def make_algorithm(experiment: Experiment) -> ArrayNSGA2:
     """NSGA-II (SBX, polynomial mutation; pymoo's defaults), whole-number Np, no duplicates,
-    on arrays (:class:`hlevo.nsga.ArrayNSGA2`)."""
+    on arrays (:class:`hlevo.search.nsga.ArrayNSGA2`)."""
     s = experiment.search
     return ArrayNSGA2(CapsuleProblem(experiment), s.population_size, s.generations, s.seed,
                       ProfileSampling(), WholeNp())
@@ -158,14 +158,14 @@ class State:
     (:meth:`to_data`, :meth:`from_data`), never a pickle."""
 
     algorithm: ArrayNSGA2
-    key: dict  # the explorer's reuse key (hlevo.store.stage_key) when the run started
+    key: dict  # the explorer's reuse key (hlevo.runs.store.stage_key) when the run started
     generations: list[np.ndarray] = field(default_factory=list)  # per evaluation
     X: list[np.ndarray] = field(default_factory=list)
     F: list[np.ndarray] = field(default_factory=list)
     G: list[np.ndarray] = field(default_factory=list)
     history: list[dict] = field(default_factory=list)  # per generation
     elapsed_s: float = 0.0
-    edge: list[dict] | None = None  # per edge solve (hlevo.edge); None: not run yet
+    edge: list[dict] | None = None  # per edge solve (hlevo.search.edge); None: not run yet
     edge_evaluations: Evaluations | None = None  # its designs (BlendSpace), F and G; None: none
     # the archive's files written so far (hlevo.runs.store.save_checkpoint): each one's name,
     # how many entries of the lists above it holds, and its SHA-256
@@ -304,7 +304,7 @@ def explore(state: State, on_generation: Callable[[State, Progress], None] | Non
 
 def _gradient_ahead(state: State) -> Callable[[Callable[[], bool]], None]:
     """One edge-stage gradient computed in a process of its own while NSGA-II runs
-    (:func:`hlevo.edge.ahead`): in a first run Numba compiles the tangent kernel there, on
+    (:func:`hlevo.search.edge.ahead`): in a first run Numba compiles the tangent kernel there, on
     the core that this process's compilation of the batch kernel leaves free, and the
     stage's processes load it from the cache. Returns the function that waits for it;
     nothing runs where the stage will not, or where the kernels have one thread (a worker
@@ -320,7 +320,7 @@ def _gradient_ahead(state: State) -> Callable[[Callable[[], bool]], None]:
 
 def run_edge(state: State, stop: Callable[[], bool] = lambda: False,
              on_edge: Callable[[EdgeProgress], None] | None = None) -> None:
-    """The edge stage on ``state``'s evaluations (:func:`hlevo.edge.search_edge`): its
+    """The edge stage on ``state``'s evaluations (:func:`hlevo.search.edge.search_edge`): its
     designs go to ``state.edge_evaluations`` and ``state.edge`` records each solve, all at
     once when the stage ends; a ``stop()`` between two solves leaves ``state`` as it was."""
     problem = state.algorithm.problem
