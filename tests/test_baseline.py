@@ -1,4 +1,4 @@
-"""The paper's weighted-sum method on hlevo's model (hlevo.baseline)."""
+"""The paper's weighted-sum method on hlevo's model (hlevo.references.gradient)."""
 
 import dataclasses
 

@@ -1,4 +1,4 @@
-"""The comparison of runs (hlevo.compare): coverage, the table and the overlay of fronts, the
+"""The comparison of runs (hlevo.review.compare): coverage, the table and the overlay of fronts, the
 conclusion that names who dominates whom."""
 
 import re

@@ -1,4 +1,4 @@
-"""Choosing designs (hlevo.dominance): the feasible non-dominated distinct front, O1/O2
+"""Choosing designs (hlevo.search.dominance): the feasible non-dominated distinct front, O1/O2
 minimisers, pymoo's knee and pseudo-weights."""
 
 import numpy as np

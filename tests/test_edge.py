@@ -1,4 +1,4 @@
-"""The edge stage: the smallest packs solved at fixed Np after NSGA-II (hlevo.edge)."""
+"""The edge stage: the smallest packs solved at fixed Np after NSGA-II (hlevo.search.edge)."""
 
 import multiprocessing
 import os

@@ -1,4 +1,4 @@
-"""The NSGA-II explorer (hlevo.explore): pymoo problem, determinism, resume, run folders."""
+"""The NSGA-II explorer (hlevo.search.explorer): pymoo problem, determinism, resume, run folders."""
 
 import dataclasses
 import json
@@ -24,7 +24,7 @@ def test_population_is_evaluated_in_one_kernel_call(gz, monkeypatch):
     problem = explore.CapsuleProblem
     original, gradient = problem.evaluate_designs, problem.edge_gradient
 
-    def counted(self, X, space=None):  # each a kernel call (hlevo.profile's evaluate)
+    def counted(self, X, space=None):  # each a kernel call (the design space's evaluate)
         calls.append(len(X))
         return original(self, X, space)
 

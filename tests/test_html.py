@@ -1,4 +1,4 @@
-"""The HTML pages (hlevo.html): report.html of a run folder, self-contained, with the data of
+"""The HTML pages (hlevo.review.html): report.html of a run folder, self-contained, with the data of
 every front design, and what a person sees of it in a real headless Chromium."""
 
 import dataclasses

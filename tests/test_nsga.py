@@ -1,4 +1,4 @@
-"""hlevo.nsga: NSGA-II on arrays is pymoo's NSGA2: the same populations bit for bit on
+"""hlevo.search.nsga: NSGA-II on arrays is pymoo's NSGA2: the same populations bit for bit on
 pymoo's test problems, and its steps keep NSGA-II's rules."""
 
 import pickle

@@ -1,4 +1,4 @@
-"""The explorer's design spaces (hlevo.profile), both families: B-splines per zone (a
+"""The explorer's design spaces (hlevo.model.spaces), both families: B-splines per zone (a
 partition of unity, mapped inside the zone bounds) and current-limited arcs (on an arc the
 cells deliver the requested share of I_max, or the zone's a_max; off it the capsule is at
 a_min); and the edge stage's family of shares of the way to the largest acceleration."""

@@ -1,4 +1,4 @@
-"""The design-review report (hlevo.report): distinct designs, margins and the binding limit,
+"""The design-review report (hlevo.review.report): distinct designs, margins and the binding limit,
 the pack-bound warning, the figures, the table of picks and the report that a run writes."""
 
 import dataclasses
