@@ -147,7 +147,8 @@ class Tangents(NamedTuple):
     #                      speed, duration, cell power, thrust, traction power, current,
     #                      terminal voltage
     cell_tan: np.ndarray  # (2, scenarios, genes) of each cell's SoC and temperature
-    cells: np.ndarray    # (11, scenarios) each cell's state and step quantities, peak flags
+    cells: np.ndarray    # (11, scenarios) each cell's SoC, temperature, and OCV [V] and its
+    #                      slope [V] at the step's start (rows 0-3; the rest unused)
     seg: np.ndarray      # (scenarios,) int64: each cell's OCV table segment
 
 
@@ -928,198 +929,194 @@ def blend_tangents(p, blend, bounds, g0, raw, draw, scratch):
     (allocating or filling an array here compiles its error messages: seconds of
     compilation): ``scratch`` (:class:`Tangents`).
 
-    One function, over 80 lines: split into helpers that each step calls, it took 5 times
-    as long (each array an inlined helper takes costs two atomic reference counts a call;
-    :func:`_propelled_steps`)."""
-    # the records' fields once, as locals: the step loop's names
-    u, down, left, right, wts, n_cells, mass = blend
-    a_lo, a_hi, decode_v_cutoff = bounds
-    dres, dlow, tan, cell_tan, cells, seg = scratch
-    n_steps, dx, half_rho_s_cd, eta = p.n_steps, p.dx_m, p.half_rho_s_cd_kg_m, p.efficiency
-    r_cell, i_max, i_charge_max, capacity_As = p.r_cell_ohm, p.i_max_A, p.i_charge_max_A, \
-        p.capacity_As
-    soc_start, ocv_soc, ocv_v, ocv_slope = p.soc_start, p.ocv_soc, p.ocv_V, p.ocv_slope
-    p_tr_max, f_max, v_charge_max = p.p_traction_max_W, p.thrust_max_N, p.v_charge_max_V
-    heat_capacity, g_th, t_coolant, t_start = p.heat_capacity_J_K, p.g_th_W_K, p.t_coolant_C, \
-        p.t_start_C
-    n_scen, eol_r_cell, eol_capacity_As = p.n_scenarios, p.eol_r_cell_ohm, p.eol_capacity_As
-    n_g, n_prop = draw.shape[0], a_lo.shape[0]
-    worst = n_scen - 1
-    thermal = heat_capacity > 0.0
-    c = half_rho_s_cd
-    inv_eta = 1.0 / eta
-    inv_eta_cells = 1.0 / (eta * n_cells)
-    r_worst = eol_r_cell if worst else r_cell
-    rs, inv_caps = (r_cell, eol_r_cell), (1.0 / capacity_As, 1.0 / eol_capacity_As)
-    last = ocv_soc.shape[0] - 1
-    # each cell's state and its step's quantities, and flags (:func:`_versus`)
-    soc, temp, vocs, slopes, cur, heat = cells[0], cells[1], cells[2], cells[3], cells[4], cells[5]
-    ci_voc, ci_p, new_i, new_vmin, new_t = cells[6], cells[7], cells[8], cells[9], cells[10]
-    # the derivatives by the chunk's genes: states, the step's quantities, results
-    dv, da, dab, dvn, ddt, dpc = tan[0], tan[1], tan[2], tan[3], tan[4], tan[5]
-    df, dp, di, dvt = tan[6], tan[7], tan[8], tan[9]  # thrust, power, current, voltage
-    dsoc, dtemp = cell_tan[0], cell_tan[1]
-    v_rest = ocv_V(soc_start, ocv_soc, ocv_v, ocv_slope, last - 1)[0]
-    for s in range(n_scen):
-        soc[s], temp[s], seg[s] = soc_start, t_start, last - 1
+    By concern, each helper called once, the steps' loops within: the state at the station
+    (:func:`_tangent_start`), the propelled steps (:func:`_propelled_tangents`), the braking
+    zone's (:func:`_braking_tangents`), the results (:func:`_tangent_results`). Helpers of
+    arrays that each step called took 5 times as long (each array an inlined helper takes
+    costs two atomic reference counts a call; :func:`_propelled_steps`): within the steps
+    only helpers of scalars (:func:`_blend_accel`, :func:`_step_slopes`, :func:`_peak`,
+    :func:`_discharge_slopes`, :func:`_charge_slopes`, :func:`_heating`), loops over the
+    genes free of reference counts (:func:`_motion_tangent`, :func:`_cell_tangent`) and the
+    peaks' :func:`_merge`, as before the split."""
+    _tangent_start(p, raw, scratch)
+    vp, moving = _propelled_tangents(p, blend, bounds, g0, raw, scratch)
+    n_prop = bounds.a_lo.shape[0]
+    if moving and n_prop < p.n_steps:
+        moving = _braking_tangents(p, blend.n_cells, blend.mass_kg, n_prop, raw, scratch, vp)
+    _tangent_results(p.n_scenarios, blend.down, g0, n_prop, moving, raw, draw, scratch)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _tangent_start(p, raw, scratch):
+    """:func:`blend_tangents`'s design at rest at the station: each cell's SoC at
+    ``p.soc_start`` (``scratch.cells[0]``), in the OCV table's last segment, its temperature
+    at ``p.t_start_C`` [degC] (``cells[1]``); in ``raw`` the OCV at rest [V] as the lowest
+    terminal voltage so far, the start temperature as the peak (NaN where it is not
+    modelled), and all ``p.n_steps`` steps done (until the capsule stops)."""
+    soc, temp, seg, last = scratch.cells[0], scratch.cells[1], scratch.seg, p.ocv_soc.shape[0] - 1
+    v_rest = ocv_V(p.soc_start, p.ocv_soc, p.ocv_V, p.ocv_slope, last - 1)[0]
+    for s in range(p.n_scenarios):
+        soc[s], temp[s], seg[s] = p.soc_start, p.t_start_C, last - 1
         raw[s, _MIN_V] = v_rest
-        raw[s, _PEAK_T] = t_start if thermal else np.nan
-    raw[0, _STEPS] = n_steps
-    vp, w_top, a_brake, moving = 0.0, -1.0, 0.0, True
-    for j in range(n_steps):
-        braking = j >= n_prop
-        if j == n_prop:  # braking zone: uniform deceleration from v_q to rest
-            for s in range(n_scen):
-                raw[s, _SOC_CRUISE] = soc[s]
-                _copy(dsoc[s], dres[s, _SOC_CRUISE])
-            a_brake = -vp * vp / (2.0 * (n_steps - n_prop) * dx)
-            for g in range(n_g):
-                dab[g] = (-vp / ((n_steps - n_prop) * dx)) * dv[g]
+        raw[s, _PEAK_T] = p.t_start_C if p.heat_capacity_J_K > 0.0 else np.nan
+    raw[0, _STEPS] = p.n_steps
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _propelled_tangents(p, blend, bounds, g0, raw, scratch):
+    """:func:`blend_tangents`'s propelled steps from rest: each step's BLEND acceleration
+    (:func:`_blend_accel`), the motion and each cell's current, SoC and temperature, their
+    derivatives by the genes carried alongside (``scratch``, :class:`Tangents`), into ``raw``
+    and ``scratch.dres`` the sums and peaks so far (``dlow``: the smallest of a tie). Returns
+    the end speed [m/s] and whether the capsule still moves (else ``raw[0, _STEPS]``)."""
+    u, _, left, right, wts, n_cells, mass = blend
+    dres, dlow, tan, cell_tan, cells, seg = scratch
+    dx, c, n_scen, ocv_soc, ocv_slope = p.dx_m, p.half_rho_s_cd_kg_m, p.n_scenarios, \
+        p.ocv_soc, p.ocv_slope
+    n_g, worst, last, thermal = dres.shape[2], n_scen - 1, ocv_soc.shape[0] - 1, \
+        p.heat_capacity_J_K > 0.0
+    inv_eta, inv_eta_cells = 1.0 / p.efficiency, 1.0 / (p.efficiency * n_cells)
+    rs, inv_caps = (p.r_cell_ohm, p.eol_r_cell_ohm), (1.0 / p.capacity_As, 1.0 / p.eol_capacity_As)
+    heat_p = (p.g_th_W_K, p.t_coolant_C, p.heat_capacity_J_K)
+    soc, temp, vocs, slopes, dsoc, dtemp = cells[0], cells[1], cells[2], cells[3], \
+        cell_tan[0], cell_tan[1]
+    dv, da, dvn, df, dp, di, dvt = tan[0], tan[1], tan[3], tan[6], tan[7], tan[8], tan[9]
+    vp, w_top = 0.0, -1.0
+    for j in range(min(bounds.a_lo.shape[0], p.n_steps)):
         for s in range(n_scen):  # each cell's OCV at the step's start, and its slope
-            vocs[s], seg[s] = ocv_V(soc[s], ocv_soc, ocv_v, ocv_slope, seg[s])
+            vocs[s], seg[s] = ocv_V(soc[s], ocv_soc, p.ocv_V, ocv_slope, seg[s])
             slopes[s] = ocv_slope[seg[s]] if ocv_soc[0] < soc[s] < ocv_soc[last] else 0.0
-        if braking:
-            a = a_brake
-            v = max(step_speed_m_s(vp, a, dx), 0.0) if j < n_steps - 1 else 0.0
-            _copy(dab, da)
-        else:
-            lo, hi = a_lo[j], a_hi[j]
-            share = min(max(u[left[j]] * (1.0 - wts[j]) + u[right[j]] * wts[j], 0.0), 1.0)
-            a, t_v, t_voc, span = lo, 0.0, 0.0, 0.0
-            if hi > lo:
-                # the largest acceleration, also where the share is 0 (its derivative by
-                # the share is top - lo), without moving the kernel's guess there
-                top, w = _largest_accel(lo, hi, 1.0, vp, vocs[worst], mass, dx, c,
-                                        inv_eta_cells, r_worst, i_max, p_tr_max, f_max,
-                                        decode_v_cutoff, w_top)
-                if share > 0.0:
-                    w_top = w
-                    a = lo + min(share, 1.0) * (top - lo)
-                t_v, t_voc = _top_slopes(lo, hi, top, w, vp, vocs[worst], mass, dx, c,
-                                         inv_eta_cells, r_worst, i_max, p_tr_max, f_max,
-                                         decode_v_cutoff)
-                span = top - lo
-            # a = lo + share (top - lo): top moves with the speed and the worst cell's OCV
-            cv, cs = share * t_v, share * t_voc * slopes[worst]
-            for g in range(n_g):
-                da[g] = cv * dv[g] + cs * dsoc[worst, g]
-            if 0 <= left[j] - g0 < n_g:
-                da[left[j] - g0] += (1.0 - wts[j]) * span
-            if 0 <= right[j] - g0 < n_g:
-                da[right[j] - g0] += wts[j] * span
-            if j == 0:
-                raw[0, _PEAK_A] = a
-                _copy(da, dres[0, _PEAK_A])
-                _copy(da, dlow[0, _PEAK_A])
-            v = step_speed_m_s(vp, a, dx)
+        share = min(max(u[left[j]] * (1.0 - wts[j]) + u[right[j]] * wts[j], 0.0), 1.0)
+        a, w_top, t_v, t_voc, span = _blend_accel(
+            bounds.a_lo[j], bounds.a_hi[j], share, vp, vocs[worst], mass, dx, c, inv_eta_cells,
+            rs[worst], p.i_max_A, p.p_traction_max_W, p.thrust_max_N, bounds.v_cutoff_V, w_top)
+        cv, cs = share * t_v, share * t_voc * slopes[worst]
+        for g in range(n_g):
+            da[g] = cv * dv[g] + cs * dsoc[worst, g]
+        if 0 <= left[j] - g0 < n_g:
+            da[left[j] - g0] += (1.0 - wts[j]) * span
+        if 0 <= right[j] - g0 < n_g:
+            da[right[j] - g0] += wts[j] * span
+        if j == 0:
+            raw[0, _PEAK_A] = a
+            _copy(da, dres[0, _PEAK_A])
+            _copy(da, dlow[0, _PEAK_A])
+        v = step_speed_m_s(vp, a, dx)
         if v < 0.0 or vp + v <= 0.0:  # stops within the step, or never moves
-            moving = False
             raw[0, _STEPS] = j
-            break
-        dt = step_time_s(vp, v, dx)
-        # v = sqrt(vp^2 + 2 a dx), dt = 2 dx / (vp + v)
-        cvp, cva = (vp / v, dx / v) if v > 0.0 else (0.0, 0.0)
-        cdt = -dt / (vp + v)
-        f_drag = drag_force_N(v, c)
-        if braking:
-            regen = -mass * a - f_drag
-            p_regen = eta * max(0.0, regen) * 0.5 * (vp + v)
-            # d p_regen = k_a d a + k_v d v + k_vp d vp
-            k_a = k_v = k_vp = 0.0
-            if regen > 0.0:
-                k_a, k_v = -eta * mass * 0.5 * (vp + v), eta * (-c * v * (vp + v) + 0.5 * regen)
-                k_vp = 0.5 * eta * regen
-            for g in range(n_g):
-                dvn[g] = cvp * dv[g] + cva * da[g]
-                ddt[g] = cdt * (dv[g] + dvn[g])
-                dpc[g] = k_a * da[g] + k_v * dvn[g] + k_vp * dv[g]
-                dres[0, _TIME, g] += ddt[g]
-                dres[0, _SUM_V, g] += dvn[g]
-        else:
-            f_tr = thrust_N(mass, a, v, c)
-            p_tr = f_tr * v
-            new_f, new_a = _versus(f_tr, raw[0, _PEAK_F]), _versus(a, raw[0, _PEAK_A])
-            new_v, new_p = _versus(v, raw[0, _PEAK_V]), _versus(p_tr, raw[0, _PEAK_P])
-            raw[0, _PEAK_F] = max(raw[0, _PEAK_F], f_tr)
-            raw[0, _E_OUT] += p_tr * inv_eta * dt
-            raw[0, _A2] += a * a
-            raw[0, _PEAK_A] = max(raw[0, _PEAK_A], a)
-            raw[0, _PEAK_V] = max(raw[0, _PEAK_V], v)
-            raw[0, _PEAK_P] = max(raw[0, _PEAK_P], p_tr)
-            for g in range(n_g):
-                dvn[g] = cvp * dv[g] + cva * da[g]
-                ddt[g] = cdt * (dv[g] + dvn[g])
-                df[g] = mass * da[g] + 2.0 * c * v * dvn[g]
-                dp[g] = df[g] * v + f_tr * dvn[g]
-                dpc[g] = dp[g] * inv_eta_cells
-                dres[0, _TIME, g] += ddt[g]
-                dres[0, _SUM_V, g] += dvn[g]
-                dres[0, _E_OUT, g] += inv_eta * (dp[g] * dt + p_tr * ddt[g])
-                dres[0, _A2, g] += 2.0 * a * da[g]
-            _merge(new_f, df, dres[0, _PEAK_F], dlow[0, _PEAK_F])
-            _merge(new_a, da, dres[0, _PEAK_A], dlow[0, _PEAK_A])
-            _merge(new_v, dvn, dres[0, _PEAK_V], dlow[0, _PEAK_V])
-            _merge(new_p, dp, dres[0, _PEAK_P], dlow[0, _PEAK_P])
+            return vp, False
+        dt, cvp, cva, cdt = _step_slopes(vp, v, dx)
+        f_tr = thrust_N(mass, a, v, c)
+        p_tr = f_tr * v  # the traction power
+        new_f, raw[0, _PEAK_F] = _peak(f_tr, raw[0, _PEAK_F])
+        new_a, raw[0, _PEAK_A] = _peak(a, raw[0, _PEAK_A])
+        new_v, raw[0, _PEAK_V] = _peak(v, raw[0, _PEAK_V])
+        new_p, raw[0, _PEAK_P] = _peak(p_tr, raw[0, _PEAK_P])
+        raw[0, _E_OUT] += p_tr * inv_eta * dt
+        raw[0, _A2] += a * a
         raw[0, _TIME] += dt
         raw[0, _SUM_V] += v
-        for s in range(n_scen):
-            r, voc = rs[s], vocs[s]
-            ci_voc[s], ci_p[s] = 0.0, 0.0  # d i = ci_voc d voc + ci_p d p_cell
-            if braking:  # regenerative charging, up to i_charge_max and v_charge_max
-                p_cap = p_regen / (n_cells * voc)
-                lim = regen_current_limit_A(voc, r, v_charge_max)
-                i = -min(min(i_charge_max, p_cap), lim)
-                if p_cap <= i_charge_max and p_cap <= lim:
-                    ci_voc[s], ci_p[s] = p_cap / voc, -1.0 / (n_cells * voc)
-                elif lim < i_charge_max and 0.0 < lim < p_cap:
-                    ci_voc[s] = 1.0 / r
-                raw[s, _E_IN] -= n_cells * (voc - r * i) * i * dt
-            else:
-                p_cell = p_tr * inv_eta_cells
-                i, radicand = cell_current_A(voc, r, p_cell)
-                if radicand < 0.0:
-                    ci_voc[s] = 0.5 / r
-                elif radicand > 0.0:  # i = 2 p / (voc + S), S = sqrt(voc^2 - 4 r p)
-                    root = math.sqrt(radicand)
-                    den = voc + root
-                    ci_voc[s] = -2.0 * p_cell * (1.0 + voc / root) / (den * den)
-                    ci_p[s] = (2.0 * den + 4.0 * r * p_cell / root) / (den * den)
-                new_vmin[s] = _versus(r * i - voc, -raw[s, _MIN_V])
-                new_i[s] = _versus(i, raw[s, _PEAK_I])
-                raw[s, _MIN_V] = min(raw[s, _MIN_V], voc - r * i)
-                raw[s, _PEAK_I] = max(raw[s, _PEAK_I], i)
-            cur[s] = i
-            soc[s] -= i * dt * inv_caps[s]
+        _motion_tangent(tan, dres, cvp, cva, cdt, mass, c, a, v, f_tr, p_tr, dt, inv_eta,
+                        inv_eta_cells)
+        _merge(new_f, df, dres[0, _PEAK_F], dlow[0, _PEAK_F])
+        _merge(new_a, da, dres[0, _PEAK_A], dlow[0, _PEAK_A])
+        _merge(new_v, dvn, dres[0, _PEAK_V], dlow[0, _PEAK_V])
+        _merge(new_p, dp, dres[0, _PEAK_P], dlow[0, _PEAK_P])
+        for s in range(n_scen):  # each cell's current, SoC and temperature, and theirs
+            r, voc, sl, inv_cap = rs[s], vocs[s], slopes[s], inv_caps[s]
+            i, cvo, cp = _discharge_slopes(voc, r, p_tr * inv_eta_cells)
+            new_vmin, new_i = _versus(r * i - voc, -raw[s, _MIN_V]), _versus(i, raw[s, _PEAK_I])
+            raw[s, _MIN_V], raw[s, _PEAK_I] = min(raw[s, _MIN_V], voc - r * i), \
+                max(raw[s, _PEAK_I], i)
+            soc[s] -= i * dt * inv_cap
+            temp[s], heat, keep_t, heat_i = _heating(thermal, temp[s], i, r, dt, heat_p)
+            _cell_tangent(tan, cell_tan, s, sl, cvo, cp, r, i, dt, inv_cap, thermal, keep_t,
+                          heat, heat_i)
+            _merge(new_vmin, dvt, dres[s, _MIN_V], dlow[s, _MIN_V])
+            _merge(new_i, di, dres[s, _PEAK_I], dlow[s, _PEAK_I])
             if thermal:
-                heat[s] = (i * i * r - g_th * (temp[s] - t_coolant)) / heat_capacity
-                temp[s] = cell_temperature_C(temp[s], i, r, dt, g_th, t_coolant, heat_capacity)
-                new_t[s] = _versus(temp[s], raw[s, _PEAK_T])
-                raw[s, _PEAK_T] = max(raw[s, _PEAK_T], temp[s])
-        for s in range(n_scen):
-            r, voc, i, sl = rs[s], vocs[s], cur[s], slopes[s]
-            cvo, cp, inv_cap = ci_voc[s], ci_p[s], inv_caps[s]
-            keep_t = 1.0 - dt * g_th / heat_capacity if thermal else 0.0
-            heat_i = 2.0 * dt * i * r / heat_capacity if thermal else 0.0
-            for g in range(n_g):
-                dvo = sl * dsoc[s, g]
-                di[g] = cvo * dvo + cp * dpc[g]
-                dvt[g] = dvo - r * di[g]  # the terminal voltage's
-                if braking:
-                    dres[s, _E_IN, g] -= n_cells * (dvt[g] * i * dt
-                                                    + (voc - r * i) * (di[g] * dt + i * ddt[g]))
-                dsoc[s, g] -= (di[g] * dt + i * ddt[g]) * inv_cap
-                if thermal:
-                    dtemp[s, g] = keep_t * dtemp[s, g] + ddt[g] * heat[s] + heat_i * di[g]
-            if not braking:
-                _merge(new_vmin[s], dvt, dres[s, _MIN_V], dlow[s, _MIN_V])
-                _merge(new_i[s], di, dres[s, _PEAK_I], dlow[s, _PEAK_I])
-            if thermal:
-                _merge(new_t[s], dtemp[s], dres[s, _PEAK_T], dlow[s, _PEAK_T])
+                new_t, raw[s, _PEAK_T] = _peak(temp[s], raw[s, _PEAK_T])
+                _merge(new_t, dtemp[s], dres[s, _PEAK_T], dlow[s, _PEAK_T])
         _copy(dvn, dv)
         vp = v
-    # at a tie, a peak's derivative as a forward difference sees it: the largest of the
-    # tied steps' (the smallest for the minimum), or the other one for the genes ``down``
-    # (a difference that steps down, as at a gene's upper bound)
+    return vp, True
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _braking_tangents(p, n_cells, mass, n_prop, raw, scratch, vp):
+    """:func:`blend_tangents`'s braking zone (``n_prop`` on) from end speed ``vp`` [m/s]
+    (:func:`_propelled_tangents`; ``n_cells`` and ``mass`` [kg] the design's): the SoC at
+    its start, uniform deceleration to rest, regenerative charging, and their derivatives by
+    the genes. Returns whether the capsule still moves at its end (else ``raw[0, _STEPS]``)."""
+    dres, dlow, tan, cell_tan, cells, seg = scratch
+    n_steps, dx, c, eta, n_scen = p.n_steps, p.dx_m, p.half_rho_s_cd_kg_m, p.efficiency, \
+        p.n_scenarios
+    ocv_soc, ocv_slope, last = p.ocv_soc, p.ocv_slope, p.ocv_soc.shape[0] - 1
+    n_g, thermal = dres.shape[2], p.heat_capacity_J_K > 0.0
+    rs, inv_caps = (p.r_cell_ohm, p.eol_r_cell_ohm), (1.0 / p.capacity_As, 1.0 / p.eol_capacity_As)
+    heat_p = (p.g_th_W_K, p.t_coolant_C, p.heat_capacity_J_K)
+    soc, temp, vocs, slopes, dsoc, dtemp = cells[0], cells[1], cells[2], cells[3], \
+        cell_tan[0], cell_tan[1]
+    dv, dab, dvn, ddt, dpc, di, dvt = tan[0], tan[2], tan[3], tan[4], tan[5], tan[8], tan[9]
+    for s in range(n_scen):
+        raw[s, _SOC_CRUISE] = soc[s]
+        _copy(dsoc[s], dres[s, _SOC_CRUISE])
+    a = -vp * vp / (2.0 * (n_steps - n_prop) * dx)  # uniform deceleration from v_q to rest
+    for g in range(n_g):
+        dab[g] = (-vp / ((n_steps - n_prop) * dx)) * dv[g]
+    for j in range(n_prop, n_steps):
+        for s in range(n_scen):  # each cell's OCV at the step's start, and its slope
+            vocs[s], seg[s] = ocv_V(soc[s], ocv_soc, p.ocv_V, ocv_slope, seg[s])
+            slopes[s] = ocv_slope[seg[s]] if ocv_soc[0] < soc[s] < ocv_soc[last] else 0.0
+        v = max(step_speed_m_s(vp, a, dx), 0.0) if j < n_steps - 1 else 0.0
+        if v < 0.0 or vp + v <= 0.0:  # stops within the step, or never moves
+            raw[0, _STEPS] = j
+            return False
+        dt, cvp, cva, cdt = _step_slopes(vp, v, dx)
+        regen = -mass * a - drag_force_N(v, c)
+        p_regen = eta * max(0.0, regen) * 0.5 * (vp + v)
+        k_a = k_v = k_vp = 0.0  # d p_regen = k_a d a + k_v d v + k_vp d vp
+        if regen > 0.0:
+            k_a, k_v = -eta * mass * 0.5 * (vp + v), eta * (-c * v * (vp + v) + 0.5 * regen)
+            k_vp = 0.5 * eta * regen
+        for g in range(n_g):
+            dvn[g] = cvp * dv[g] + cva * dab[g]
+            ddt[g] = cdt * (dv[g] + dvn[g])
+            dpc[g] = k_a * dab[g] + k_v * dvn[g] + k_vp * dv[g]
+            dres[0, _TIME, g] += ddt[g]
+            dres[0, _SUM_V, g] += dvn[g]
+        raw[0, _TIME] += dt
+        raw[0, _SUM_V] += v
+        for s in range(n_scen):  # each cell's charging current, SoC and temperature
+            r, voc, sl, inv_cap = rs[s], vocs[s], slopes[s], inv_caps[s]
+            i, cvo, cp = _charge_slopes(voc, r, p_regen, n_cells, p.i_charge_max_A,
+                                        p.v_charge_max_V)
+            raw[s, _E_IN] -= n_cells * (voc - r * i) * i * dt
+            soc[s] -= i * dt * inv_cap
+            temp[s], heat, keep_t, heat_i = _heating(thermal, temp[s], i, r, dt, heat_p)
+            _cell_tangent(tan, cell_tan, s, sl, cvo, cp, r, i, dt, inv_cap, thermal, keep_t,
+                          heat, heat_i)
+            for g in range(n_g):  # the energy regenerated's, from the current's and voltage's
+                dres[s, _E_IN, g] -= n_cells * (dvt[g] * i * dt
+                                                + (voc - r * i) * (di[g] * dt + i * ddt[g]))
+            if thermal:
+                new_t, raw[s, _PEAK_T] = _peak(temp[s], raw[s, _PEAK_T])
+                _merge(new_t, dtemp[s], dres[s, _PEAK_T], dlow[s, _PEAK_T])
+        _copy(dvn, dv)
+        vp = v
+    return True
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _tangent_results(n_scen, down, g0, n_prop, moving, raw, draw, scratch):
+    """:func:`blend_tangents`'s results at the trip's end (``n_scen`` scenarios, ``n_prop``
+    propelled steps; ``moving``: the capsule arrived), as the kernel finishes them, into
+    ``raw``, and their derivatives into ``draw`` (genes, scenarios, RAW): at a tie, a peak's
+    as a forward difference sees it, the largest of the tied steps' (the smallest for the
+    minimum), or the other one for the genes ``down`` (a difference that steps down, as at
+    a gene's upper bound); the kinematic results the same in every scenario."""
+    dres, dlow, soc, dsoc = scratch.dres, scratch.dlow, scratch.cells[0], scratch.cell_tan[0]
+    n_g = draw.shape[0]
     for s in range(n_scen):
         for g in range(n_g):
             for k in _MAXIMA:
@@ -1127,7 +1124,6 @@ def blend_tangents(p, blend, bounds, g0, raw, draw, scratch):
                     dres[s, k, g] = dlow[s, k, g]
             if not down[g0 + g]:
                 dres[s, _MIN_V, g] = dlow[s, _MIN_V, g]
-    # the results at the end, as the kernel finishes them
     a2 = math.sqrt(raw[0, _A2])
     if a2 > 0.0:
         for g in range(n_g):
@@ -1146,3 +1142,128 @@ def blend_tangents(p, blend, bounds, g0, raw, draw, scratch):
         for k in range(_N_RAW):
             for g in range(n_g):
                 draw[g, s, k] = dres[s, k, g]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _blend_accel(lo, hi, share, v, voc, mass, dx, half_rho_s_cd, inv_eta_cells, r_cell, i_max,
+                 p_tr_max, f_max, v_cutoff, guess):
+    """A propelled step's BLEND acceleration ``lo + share (top - lo)`` [m/s^2] from speed
+    ``v`` and the worst cell's OCV ``voc`` (``top``: :func:`_largest_accel` at share 1, also
+    where the share is 0, without moving ``guess`` there); the next step's guess; ``top``'s
+    slopes by ``v`` and ``voc`` (:func:`_top_slopes`) and ``top - lo``, the acceleration's
+    derivative by the share (0 where ``hi <= lo``: the acceleration ``lo``)."""
+    a, t_v, t_voc, span = lo, 0.0, 0.0, 0.0
+    if hi > lo:
+        top, w = _largest_accel(lo, hi, 1.0, v, voc, mass, dx, half_rho_s_cd, inv_eta_cells,
+                                r_cell, i_max, p_tr_max, f_max, v_cutoff, guess)
+        if share > 0.0:
+            guess = w
+            a = lo + min(share, 1.0) * (top - lo)
+        t_v, t_voc = _top_slopes(lo, hi, top, w, v, voc, mass, dx, half_rho_s_cd, inv_eta_cells,
+                                 r_cell, i_max, p_tr_max, f_max, v_cutoff)
+        span = top - lo
+    return a, guess, t_v, t_voc, span
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _step_slopes(vp, v, dx):
+    """A step's duration ``dt = 2 dx / (vp + v)`` [s] from speed ``vp`` to ``v`` [m/s], the
+    slopes of ``v = sqrt(vp^2 + 2 a dx)`` by ``vp`` [-] and by ``a`` [s] (0 at rest), and
+    of ``dt`` by ``vp + v`` [s^2/m]."""
+    dt = step_time_s(vp, v, dx)
+    cvp, cva = (vp / v, dx / v) if v > 0.0 else (0.0, 0.0)
+    return dt, cvp, cva, -dt / (vp + v)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _peak(x, peak):
+    """``x`` versus the peak so far (:func:`_versus`), and the new peak."""
+    return _versus(x, peak), max(peak, x)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _discharge_slopes(voc, r, p_cell):
+    """A cell's current [A] at terminal power ``p_cell`` [W] from OCV ``voc`` [V] behind ``r``
+    [ohm] (:func:`hlevo.physics.cell_current_A`), and its derivatives by ``voc`` [A/V] and
+    by ``p_cell`` [A/W] (a negative radicand: the current ``voc / 2r``'s)."""
+    i, radicand = cell_current_A(voc, r, p_cell)
+    if radicand < 0.0:
+        return i, 0.5 / r, 0.0
+    if radicand > 0.0:  # i = 2 p / (voc + S), S = sqrt(voc^2 - 4 r p)
+        root = math.sqrt(radicand)
+        den = voc + root
+        return (i, -2.0 * p_cell * (1.0 + voc / root) / (den * den),
+                (2.0 * den + 4.0 * r * p_cell / root) / (den * den))
+    return i, 0.0, 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _charge_slopes(voc, r, p_regen, n_cells, i_charge_max, v_charge_max):
+    """A cell's regenerative current [A, negative] from the pack's regenerative power
+    ``p_regen`` [W] at OCV ``voc`` [V], up to ``i_charge_max`` and the current that keeps
+    the terminal voltage at ``v_charge_max``, and its derivatives by ``voc`` [A/V] and by
+    ``p_regen`` [A/W]."""
+    p_cap = p_regen / (n_cells * voc)
+    lim = regen_current_limit_A(voc, r, v_charge_max)
+    i = -min(min(i_charge_max, p_cap), lim)
+    if p_cap <= i_charge_max and p_cap <= lim:
+        return i, p_cap / voc, -1.0 / (n_cells * voc)
+    if lim < i_charge_max and 0.0 < lim < p_cap:
+        return i, 1.0 / r, 0.0
+    return i, 0.0, 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _heating(thermal, temp, i, r, dt, heat_p):
+    """A cell's temperature [degC] after a step of ``dt`` [s] at current ``i`` [A] from
+    ``temp`` (:func:`hlevo.physics.cell_temperature_C`; ``heat_p``: G_th [W/K], the coolant's
+    temperature [degC], the heat capacity [J/K]), its rate [K/s] at the step's start, and the
+    new temperature's slopes by ``temp`` [-] and by ``i`` [K/A]; unless ``thermal``, ``temp``
+    and zeros."""
+    if not thermal:
+        return temp, 0.0, 0.0, 0.0
+    g_th, t_coolant, heat_capacity = heat_p
+    heat = (i * i * r - g_th * (temp - t_coolant)) / heat_capacity
+    return (cell_temperature_C(temp, i, r, dt, g_th, t_coolant, heat_capacity), heat,
+            1.0 - dt * g_th / heat_capacity, 2.0 * dt * i * r / heat_capacity)
+
+
+# Helpers of the steps of blend_tangents's zones: each a loop over the genes, of arrays that
+# the zone's helper holds, with nothing in it that counts references (no slices, no calls),
+# so that the compiler drops the counts of the arrays it takes (:func:`_propelled_steps`).
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _motion_tangent(tan, dres, cvp, cva, cdt, mass, c, a, v, f_tr, p_tr, dt, inv_eta,
+                    inv_eta_cells):
+    """A propelled step's derivatives by the genes (``tan``, :class:`Tangents`) of its end
+    speed, duration, thrust, traction power and cell power from those of its start speed
+    and acceleration (slopes of :func:`_step_slopes`; ``c`` 1/2 rho S Cd [kg/m]), and
+    into ``dres`` those of the sums over the steps (time, speed, energy out, a^2)."""
+    for g in range(tan.shape[1]):
+        tan[3, g] = cvp * tan[0, g] + cva * tan[1, g]
+        tan[4, g] = cdt * (tan[0, g] + tan[3, g])
+        tan[6, g] = mass * tan[1, g] + 2.0 * c * v * tan[3, g]
+        tan[7, g] = tan[6, g] * v + f_tr * tan[3, g]
+        tan[5, g] = tan[7, g] * inv_eta_cells
+        dres[0, _TIME, g] += tan[4, g]
+        dres[0, _SUM_V, g] += tan[3, g]
+        dres[0, _E_OUT, g] += inv_eta * (tan[7, g] * dt + p_tr * tan[4, g])
+        dres[0, _A2, g] += 2.0 * a * tan[1, g]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _cell_tangent(tan, cell_tan, s, sl, cvo, cp, r, i, dt, inv_cap, thermal, keep_t, heat,
+                  heat_i):
+    """A step's derivatives by the genes of cell ``s``'s current (``tan[8]``) and terminal
+    voltage (``tan[9]``) from its OCV's (slope ``sl`` [V], ``cell_tan[0]`` the SoC's) and
+    the step's cell or regenerative power's (``tan[5]``; slopes ``cvo``, ``cp`` of
+    :func:`_discharge_slopes` or :func:`_charge_slopes`), and of its SoC and temperature
+    (slopes of :func:`_heating`) at the step's end, from the step's duration's (``tan[4]``)."""
+    for g in range(tan.shape[1]):
+        dvo = sl * cell_tan[0, s, g]
+        tan[8, g] = cvo * dvo + cp * tan[5, g]
+        tan[9, g] = dvo - r * tan[8, g]  # the terminal voltage's
+        cell_tan[0, s, g] -= (tan[8, g] * dt + i * tan[4, g]) * inv_cap
+        if thermal:
+            cell_tan[1, s, g] = keep_t * cell_tan[1, s, g] + tan[4, g] * heat + heat_i * tan[8, g]
