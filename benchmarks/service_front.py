@@ -17,7 +17,8 @@ import dataclasses
 import numpy as np
 
 import hlevo
-from hlevo.problem.config import R_TH_MIN_K_W, Thermal, changed
+from hlevo.problem.config import changed
+from hlevo.problem.parts import R_TH_MIN_K_W, Thermal
 
 
 def peak_temperature(exp, accel, n_parallel, r_th, key="peak_cell_temperature_C"):

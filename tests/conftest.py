@@ -59,7 +59,7 @@ def constant_profiles(exp):
 def short_route():
     """A 30 km route in the paper's zone pattern (300 steps: an NLP solve takes about a
     second), T_max 4 min."""
-    return hlevo.problem.config.Route.from_dict(dict(
+    return hlevo.problem.parts.Route.from_dict(dict(
         name="short", length_km=30, dx_m=100.0, v_max_km_h=1200.0, t_max_min=4.0,
         tube_air_density_kg_m3=0.0594, gravity_m_s2=9.81,
         zones=[{"name": "M1", "end_km": 2, "a_min_g": 0.05, "a_max_g": 0.9},

@@ -169,9 +169,9 @@ def test_trip_time_limit_is_checked_when_the_route_is_read(gz):
     data = {f.name: getattr(between, f.name) for f in dataclasses.fields(between)}
     data["zones"] = [{k: v for k, v in dataclasses.asdict(z).items() if v is not None}
                      for z in between.zones]
-    hlevo.problem.config.Route.from_dict(data)  # reachable on T_avg
+    hlevo.problem.parts.Route.from_dict(data)  # reachable on T_avg
     with pytest.raises(hlevo.ConfigError, match=r"unreachable .*\(fastest trip time = 12.62 min\)"):
-        hlevo.problem.config.Route.from_dict({**data, "time_limit": "trip"})
+        hlevo.problem.parts.Route.from_dict({**data, "time_limit": "trip"})
     assert gz.route.t_max_label == "T_max 20 min on T_avg"
 
 

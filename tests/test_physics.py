@@ -16,7 +16,7 @@ from hlevo.physics import (
     regen_current_limit_A,
     series_cells,
 )
-from hlevo.problem.config import Route
+from hlevo.problem.parts import Route
 
 
 def straight_route(accel_max_g=1.0, a_min_g=0.0, t_max_min=1000.0, **kw):

@@ -41,7 +41,8 @@ import numpy as np
 from numba import njit
 from scipy.interpolate import BSpline
 
-from ..problem.config import Experiment, Route
+from ..problem.config import Experiment
+from ..problem.parts import Route
 from ..problem.schema import UserError
 from . import forward as model
 from .forward import Evaluation, blend_shares, current_limited_accel

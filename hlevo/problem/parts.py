@@ -1,0 +1,445 @@
+"""The parts of a problem, as validated records: the route and its zones, the capsule, the
+cell, the propulsion (the problem data files of ``problems/``), the pack's bounds, and the
+service sizing of a design (``thermal``, ``ageing``, ``margins``).
+
+Units in YAML keys are the ones a designer reads on a data sheet (km, km/h, min, g, %);
+every record converts them to SI in properties whose names carry the unit. A mistake is a
+:class:`~hlevo.problem.schema.ConfigError` naming the file and the key.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from .schema import FromDict, num
+
+__all__ = ["Ageing", "Capsule", "Cell", "Margins", "Pack", "Propulsion", "R_TH_MIN_K_W", "Route",
+           "TIME_LIMITS", "Thermal", "Zone"]
+
+
+# ----------------------------------------------------------------------------- problem data
+
+#: What a route's ``t_max_min`` may bound (``route.time_limit``).
+TIME_LIMITS = {
+    "t_avg": "the paper's average travel time L^2 / (dx sum v_j), the default",
+    "trip": "the trip time, the sum of the step times from rest to rest",
+}
+
+
+def _read_only(array: np.ndarray) -> np.ndarray:
+    """``array``, no longer writeable: a value computed once and shared."""
+    array.flags.writeable = False
+    return array
+
+
+@dataclass(frozen=True)
+class Cell(FromDict):
+    """A battery cell: equivalent circuit (OCV source + series resistance) and limits."""
+
+    name: str
+    capacity_Ah: float = num(0, 1e4, hint="give Ah, not mAh")
+    r_cell_ohm: float = num(0, 1.0, hint="give ohm, not milliohm")
+    i_max_A: float = num(0, 1e5)
+    i_charge_max_A: float = num(0, 1e5, lo_open=False)
+    soc_min_percent: float = num(0, 100, lo_open=False, hint="give percent, not a fraction")
+    soc_max_percent: float = num(0, 100, hint="give percent, not a fraction")
+    v_max_V: float = num(0, 10)
+    v_cutoff_V: float = num(0, 10)
+    mass_kg: float = num(0, 100, hint="give kg, not g")
+    ocv_soc_percent: tuple[float, ...] = ()
+    ocv_V: tuple[float, ...] = ()
+    #: Whether the OCV curve is a proxy (another cell's, or a model's): the report says so.
+    ocv_proxy: bool = False
+    #: Specific heat capacity [J/(kg K)] and the highest allowed cell temperature [degC]:
+    #: needed by an experiment's ``thermal`` section only.
+    specific_heat_J_kgK: float | None = num(100, 1e4, default=None,
+                                            hint="give J/(kg K), not J/(g K)")
+    t_max_C: float | None = num(-50, 200, default=None, hint="give degC, not K")
+
+    def _check(self, err):
+        if self.soc_max_percent <= 1:
+            err("soc_max_percent", f"{self.soc_max_percent:g} % looks like a fraction; "
+                "SoC is given in percent (100 = full)")
+        if self.soc_min_percent >= self.soc_max_percent:
+            err("soc_min_percent", f"SoC_min = {self.soc_min_percent} % must be below "
+                f"soc_max_percent = {self.soc_max_percent} %")
+        if self.v_cutoff_V >= self.v_max_V:
+            err("v_cutoff_V", f"{self.v_cutoff_V} V must be below v_max_V = {self.v_max_V} V")
+        soc, ocv = np.asarray(self.ocv_soc_percent), np.asarray(self.ocv_V)
+        if len(soc) == 0 and len(ocv) == 0:
+            err("ocv_V", "the cell's open-circuit-voltage curve is required (ocv_soc_percent "
+                "and ocv_V): the model draws the current from it. Where the data sheet gives "
+                "none, use a proxy, the curve of a cell of the same chemistry, set ocv_proxy: "
+                "true and say where it comes from (docs/model.md, Open-circuit voltage; "
+                "problems/cells/samsung_inr21700_50s.yaml is one)")
+        if len(soc) < 2 or len(soc) != len(ocv):
+            err("ocv_V", f"needs as many values as ocv_soc_percent (at least 2); got "
+                f"{len(ocv)} voltages for {len(soc)} SoC points")
+        if np.any(np.diff(soc) <= 0) or soc[0] < 0 or soc[-1] > 100:
+            err("ocv_soc_percent", "must increase strictly, within 0..100 %")
+        if np.any(np.diff(ocv) < 0) or np.any(ocv <= 0):
+            err("ocv_V", "open-circuit voltages must be positive and non-decreasing in SoC")
+        self._check_plausible(err)  # a unit slip first: it explains the checks below
+        if not soc[0] <= self.soc_min_percent or not self.soc_max_percent <= soc[-1]:
+            err("ocv_soc_percent", f"the OCV table ({soc[0]:g}..{soc[-1]:g} %) must cover "
+                f"SoC_min..SoC_max = {self.soc_min_percent:g}..{self.soc_max_percent:g} %")
+        if self.ocv_at(self.soc_max) > self.v_max_V + 1e-9:
+            err("ocv_V", f"OCV at SoC_max ({self.ocv_at(self.soc_max):g} V) exceeds "
+                f"v_max_V = {self.v_max_V:g} V")
+        if self.r_cell_ohm * self.i_max_A >= self.ocv_at(self.soc_max):
+            err("i_max_A", "R_cell * I_max must stay below the OCV at SoC_max")
+        if self.v_cutoff_V >= self.ocv_at(self.soc_min):
+            err("v_cutoff_V", f"{self.v_cutoff_V:g} V is not below the OCV at SoC_min "
+                f"({self.ocv_at(self.soc_min):.3f} V): the cell could not deliver any current "
+                "down to SoC_min; give the discharge cut-off voltage of the data sheet")
+
+    @property
+    def v_cutoff_implied(self) -> bool:
+        """Whether the cut-off follows from SoC_min and I_max: the terminal voltage of a step
+        that starts at SoC >= SoC_min and draws at most I_max is at least
+        ``OCV(SoC_min) - R I_max`` (the OCV is non-decreasing), so when that is not below
+        ``v_cutoff_V`` no design that meets the SoC and current limits can cross it."""
+        return bool(self.ocv_at(self.soc_min) - self.r_cell_ohm * self.i_max_A >= self.v_cutoff_V)
+
+    #: Plausible specific energy of a cell [Wh/kg]: lead-acid cells store about 30, the best
+    #: lithium-ion about 300; a mass in g or a capacity in mAh is off by a factor 1000.
+    SPECIFIC_ENERGY_WH_KG = (10.0, 500.0)
+    #: Largest plausible capacity of one cell [Ah] (large prismatic LFP cells: a few hundred).
+    CAPACITY_MAX_AH = 2000.0
+    #: Largest plausible current of a cell, in C (capacity per hour): power cells reach 50 C.
+    C_RATE_MAX = 200.0
+
+    def _check_plausible(self, err):
+        """Unit slips that pass every range: a mass in g, a capacity in mAh, a current in mA."""
+        if self.capacity_Ah > self.CAPACITY_MAX_AH:
+            err("capacity_Ah", f"{self.capacity_Ah:g} Ah is implausible for one cell (at most "
+                f"{self.CAPACITY_MAX_AH:g} Ah); give Ah, not mAh")
+        wh = self.capacity_Ah * float(np.mean(self.ocv_V))
+        lo, hi = self.SPECIFIC_ENERGY_WH_KG
+        if not lo <= wh / self.mass_kg <= hi:
+            err("mass_kg", f"{self.capacity_Ah:g} Ah x {np.mean(self.ocv_V):.2f} V (mean OCV) "
+                f"in {self.mass_kg:g} kg is {wh / self.mass_kg:.3g} Wh/kg, outside the plausible "
+                f"{lo:g}..{hi:g} Wh/kg; give mass_kg in kg (not g) and capacity_Ah in Ah (not mAh)")
+        for key in ("i_max_A", "i_charge_max_A"):
+            c_rate = getattr(self, key) / self.capacity_Ah
+            if c_rate > self.C_RATE_MAX:
+                err(key, f"{getattr(self, key):g} A is {c_rate:.3g} C for a "
+                    f"{self.capacity_Ah:g} Ah cell, above a plausible {self.C_RATE_MAX:g} C; "
+                    "give A, not mA")
+
+    @property
+    def soc_min(self) -> float:
+        """Minimum state of charge [-]."""
+        return self.soc_min_percent / 100
+
+    @property
+    def soc_max(self) -> float:
+        """Maximum (initial) state of charge [-]."""
+        return self.soc_max_percent / 100
+
+    @property
+    def capacity_As(self) -> float:
+        """Cell capacity [A s]."""
+        return self.capacity_Ah * 3600.0
+
+    @cached_property
+    def ocv_soc(self) -> np.ndarray:
+        """SoC breakpoints of the OCV table [-] (read-only)."""
+        return _read_only(np.asarray(self.ocv_soc_percent, dtype=float) / 100)
+
+    @cached_property
+    def ocv_volts(self) -> np.ndarray:
+        """Open-circuit voltages of the OCV table [V] (read-only)."""
+        return _read_only(np.asarray(self.ocv_V, dtype=float))
+
+    def ocv_at(self, soc):
+        """Open-circuit voltage [V] at ``soc`` [-]: linear in the table, clamped outside."""
+        return np.interp(soc, self.ocv_soc, self.ocv_volts)
+
+
+@dataclass(frozen=True)
+class Capsule(FromDict):
+    """Passive capsule: payload, mechanics, aerodynamics."""
+
+    name: str
+    passengers: int = num(0, 10_000)
+    mass_per_passenger_kg: float = num(0, 1000, hint="give kg, not t")
+    mechanics_mass_kg: float = num(0, 1e6, hint="give kg, not t")
+    frontal_area_m2: float = num(0, 100, hint="give m^2, not cm^2")
+    drag_coefficient: float = num(0, 10, lo_open=False)
+    charging_efficiency: float = num(0, 1, hint="give a fraction, not percent")
+
+    #: Smallest plausible mass per passenger (a person) and of the mechanics [kg]: a
+    #: value given in t falls far below.
+    MASS_MIN_KG = {"mass_per_passenger_kg": 20.0, "mechanics_mass_kg": 100.0}
+
+    def _check(self, err):
+        for key, least in self.MASS_MIN_KG.items():
+            if getattr(self, key) < least:
+                err(key, f"{getattr(self, key):g} kg is implausibly light (below {least:g} kg); "
+                    "give kg, not t")
+
+    @property
+    def passive_mass_kg(self) -> float:
+        """m0 = payload + mechanics [kg], paper (5)."""
+        return self.passengers * self.mass_per_passenger_kg + self.mechanics_mass_kg
+
+
+@dataclass(frozen=True)
+class Propulsion(FromDict):
+    """Motor + inverter technology: mass per unit power and joint efficiency."""
+
+    name: str
+    k_motor_kg_per_kW: float = num(0, 100, lo_open=False, hint="give kg per kW, not per MW")
+    k_inverter_kg_per_kW: float = num(0, 100, lo_open=False, hint="give kg per kW, not per MW")
+    efficiency: float = num(0, 1, hint="give a fraction, not percent")
+    max_traction_power_MW: float | None = num(0, 500, default=None, hint="give MW, not kW")
+    max_thrust_kN: float | None = num(0, 1e4, default=None, hint="give kN, not N")
+
+    #: Lightest plausible motor or inverter [kg/kW]: 100 kW/kg, ten times the best machines
+    #: (a value per W is 1000 times too small). 0 leaves the component's mass out.
+    K_MIN_KG_PER_KW = 0.01
+
+    def _check(self, err):
+        for key in ("k_motor_kg_per_kW", "k_inverter_kg_per_kW"):
+            if 0 < getattr(self, key) < self.K_MIN_KG_PER_KW:
+                err(key, f"{getattr(self, key):g} kg/kW is {1 / getattr(self, key):,.0f} kW/kg, "
+                    f"implausibly light (below {self.K_MIN_KG_PER_KW:g} kg/kW); give kg per kW, "
+                    "not per W (0 leaves it out)")
+
+    @property
+    def k_kg_per_W(self) -> float:
+        """k1 + k2 [kg/W], paper (7)."""
+        return (self.k_motor_kg_per_kW + self.k_inverter_kg_per_kW) / 1000.0
+
+    @property
+    def max_traction_power_W(self) -> float | None:
+        """Rating on the traction power at the wheels ``(m a + F_drag) v`` [W], or None."""
+        return None if self.max_traction_power_MW is None else self.max_traction_power_MW * 1e6
+
+    @property
+    def max_thrust_N(self) -> float | None:
+        """Rating on the thrust ``m a + F_drag`` [N], or None."""
+        return None if self.max_thrust_kN is None else self.max_thrust_kN * 1e3
+
+
+@dataclass(frozen=True)
+class Zone(FromDict):
+    """A zone of the route, ``[previous end, end_km)``: propelled (with bounds) or braking."""
+
+    name: str
+    end_km: float = num(0, 1e5)
+    a_min_g: float | None = num(0, 2, lo_open=False, default=None,
+                                 hint="accelerations are in g, not m/s^2")
+    a_max_g: float | None = num(0, 2, lo_open=False, default=None,
+                                 hint="accelerations are in g, not m/s^2")
+    braking: bool = False
+
+    def _check(self, err):
+        if self.braking:
+            for key in ("a_min_g", "a_max_g"):
+                if getattr(self, key) is not None:
+                    err(key, "a braking zone decelerates uniformly to rest; remove the bound")
+        else:
+            for key in ("a_min_g", "a_max_g"):
+                if getattr(self, key) is None:
+                    err(key, "missing: a propelled zone needs a_min_g and a_max_g "
+                        "(or braking: true for the braking zone)")
+            if self.a_min_g > self.a_max_g:
+                err("a_min_g", f"a_min = {self.a_min_g} g exceeds a_max_g = {self.a_max_g} g")
+
+
+@dataclass(frozen=True)
+class Route(FromDict):
+    """Trajectory: length, sampling, zones, limits and the tube's air."""
+
+    name: str
+    length_km: float = num(0, 1e5)
+    dx_m: float = num(0, 1e5)
+    v_max_km_h: float = num(0, 1e4, hint="give km/h")
+    t_max_min: float = num(0, 1e4, hint="give minutes")
+    tube_air_density_kg_m3: float = num(0, 2, lo_open=False)
+    gravity_m_s2: float = num(9, 10.5)
+    zones: tuple[Zone, ...] = ()
+    time_limit: str = "t_avg"
+
+    def _check(self, err):
+        if self.time_limit not in TIME_LIMITS:
+            err("time_limit", f"{self.time_limit!r} is not a time that t_max_min can bound; "
+                "allowed: " + ", ".join(f"{k} ({v})" for k, v in TIME_LIMITS.items()))
+        steps = self.length_m / self.dx_m
+        if abs(steps - round(steps)) > 1e-9 * steps:
+            err("dx_m", f"length {self.length_km} km is not a whole number of {self.dx_m} m steps")
+        if len(self.zones) < 2:
+            err("zones", "needs at least one propelled zone and the braking zone")
+        start = 0.0
+        for i, zone in enumerate(self.zones):
+            key = f"zones[{i}].end_km"
+            if zone.end_km <= start:
+                err(key, f"zone ends must increase: {zone.end_km} km after {start} km")
+            n = zone.end_km * 1000 / self.dx_m
+            if abs(n - round(n)) > 1e-9 * max(n, 1):
+                err(key, f"{zone.end_km} km is not a multiple of dx_m = {self.dx_m} m")
+            if zone.braking != (i == len(self.zones) - 1):
+                err(f"zones[{i}].braking", "exactly one braking zone, the last, is allowed"
+                    if zone.braking
+                    else "braking zone missing: the last zone must have braking: true")
+            start = zone.end_km
+        if abs(self.zones[-1].end_km - self.length_km) > 1e-9 * self.length_km:
+            err(f"zones[{len(self.zones) - 1}].end_km",
+                f"the last zone must end at length_km = {self.length_km} km")
+        if self.zones[0].a_min_g == 0 and self.zones[0].a_max_g == 0:
+            err("zones[0].a_max_g", "the capsule can never leave the station with a_max = 0")
+        t_fast = self.fastest_time_s()
+        if t_fast > self.t_max_s:
+            err("t_max_min", f"T_max = {self.t_max_min:g} min is unreachable even at v_max with "
+                f"a_max in every zone (fastest {self.time_name} = {t_fast / 60:.2f} min)")
+
+    @property
+    def length_m(self) -> float:
+        return self.length_km * 1000.0
+
+    @property
+    def n_steps(self) -> int:
+        """Number of steps N = L / dx."""
+        return round(self.length_m / self.dx_m)
+
+    @property
+    def propelled_zones(self) -> tuple[Zone, ...]:
+        return self.zones[:-1]
+
+    @cached_property
+    def zone_steps(self) -> np.ndarray:
+        """Number of steps of each propelled zone (read-only: computed once)."""
+        ends = np.round(np.array([z.end_km for z in self.propelled_zones]) * 1000 / self.dx_m)
+        return _read_only(np.diff(ends, prepend=0).astype(np.int64))
+
+    def zone_slices(self) -> list[slice]:
+        """The propelled steps of each propelled zone, as slices of the step index."""
+        ends = np.cumsum(self.zone_steps)
+        return [slice(int(e - n), int(e)) for e, n in zip(ends, self.zone_steps)]
+
+    @property
+    def n_propelled(self) -> int:
+        """Number of propelled steps (all steps before the braking zone)."""
+        return int(self.zone_steps.sum())
+
+    @property
+    def v_max_m_s(self) -> float:
+        return self.v_max_km_h / 3.6
+
+    @property
+    def t_max_s(self) -> float:
+        return self.t_max_min * 60.0
+
+    def accel_bounds_m_s2(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per propelled step lower and upper acceleration bounds [m/s^2] (new arrays)."""
+        return self._accel_bounds[0].copy(), self._accel_bounds[1].copy()
+
+    @cached_property
+    def _accel_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        g = self.gravity_m_s2
+        return tuple(np.repeat([getattr(z, bound) * g for z in self.propelled_zones],
+                               self.zone_steps) for bound in ("a_min_g", "a_max_g"))
+
+    def braking_speed_fractions(self) -> np.ndarray:
+        """``v_j / v_q`` over the braking steps: uniform deceleration to rest,
+        ``v_j^2 = v_q^2 (1 - i / n_b)`` for i = 1..n_b."""
+        n_brake = self.n_steps - self.n_propelled
+        return np.sqrt(1 - np.arange(1, n_brake + 1) / n_brake)
+
+    @property
+    def time_name(self) -> str:
+        """The time that ``t_max_min`` bounds, as outputs name it: ``T_avg`` or ``trip time``."""
+        return "T_avg" if self.time_limit == "t_avg" else "trip time"
+
+    @property
+    def t_max_label(self) -> str:
+        """``T_max`` with what it bounds, e.g. ``T_max 20 min on T_avg``."""
+        return f"T_max {self.t_max_min:g} min on {self.time_name}"
+
+    def _fastest_speeds(self) -> np.ndarray:
+        """End-of-step speeds [m/s] at a_max everywhere, capped at v_max, then braking."""
+        lo, hi = self.accel_bounds_m_s2()
+        v = np.sqrt(np.minimum(np.cumsum(2 * hi * self.dx_m), self.v_max_m_s**2))
+        return np.concatenate([v, v[-1] * self.braking_speed_fractions()])
+
+    def fastest_avg_time_s(self) -> float:
+        """Lowest possible T_avg [s]: a_max everywhere, capped at v_max, no power limit."""
+        return self.length_m / np.mean(self._fastest_speeds())
+
+    def fastest_trip_time_s(self) -> float:
+        """Lowest possible trip time ``sum dt_j`` [s] of the same profile (a lower bound:
+        speeds capped at v_max without the steps that would reach it)."""
+        v = self._fastest_speeds()
+        v_prev = np.concatenate([[0.0], v[:-1]])
+        return float(np.sum(2 * self.dx_m / (v_prev + v)))
+
+    def fastest_time_s(self) -> float:
+        """Lowest possible value [s] of the time that ``t_max_min`` bounds."""
+        return (self.fastest_avg_time_s() if self.time_limit == "t_avg"
+                else self.fastest_trip_time_s())
+
+
+# ----------------------------------------------------------------------------- design space
+
+
+@dataclass(frozen=True)
+class Pack(FromDict):
+    """Battery pack design space: series count from a voltage target, parallel count searched."""
+
+    v_pack_target_V: float = num(0, 1e5, hint="give V, not kV")
+    n_series: int | None = num(0, 1e5, default=None)
+    n_parallel_min: int = num(0, 1e5, default=1)
+    n_parallel_max: int = num(0, 1e5, default=300)
+
+    def _check(self, err):
+        if self.n_parallel_min > self.n_parallel_max:
+            err("n_parallel_min", f"the Np bounds are empty: n_parallel_min = "
+                f"{self.n_parallel_min} > n_parallel_max = {self.n_parallel_max}")
+
+
+#: Smallest thermal resistance per cell [K/W]: the temperature is stepped explicitly, like
+#: the SoC, which is accurate while a step lasts much less than ``m c_p R_th`` (13 s for
+#: the Kokam cell at this bound; a step lasts about 0.1-5 s): a cell on a cold plate has
+#: 1-10 K/W.
+R_TH_MIN_K_W = 0.1
+
+
+@dataclass(frozen=True)
+class Thermal(FromDict):
+    """A lumped thermal state per cell (docs/model.md, Cell temperature): the cells start at
+    ``t_start_C`` and exchange heat with a coolant at ``t_coolant_C`` through a thermal
+    resistance per cell ``r_th_K_W`` (``null``: adiabatic, the conservative case)."""
+
+    t_start_C: float = num(-50, 100, lo_open=False, hint="give degC, not K")
+    t_coolant_C: float = num(-50, 100, lo_open=False, hint="give degC, not K")
+    r_th_K_W: float | None = num(R_TH_MIN_K_W, 1e5, lo_open=False, default=None,
+                                 hint="K/W per cell, not for the pack")
+
+
+@dataclass(frozen=True)
+class Ageing(FromDict):
+    """The end-of-life cell a pack must also make the trip with (docs/model.md, End of
+    life): its capacity as a fraction of the new cell's and its resistance as a multiple."""
+
+    capacity_fraction: float = num(0, 1, hint="give a fraction, not percent")
+    resistance_factor: float = num(0, 100, hint="a multiple of the new cell's, e.g. 1.5")
+
+    def _check(self, err):
+        if self.resistance_factor < 1:
+            err("resistance_factor", f"{self.resistance_factor:g}: an aged cell's resistance "
+                "does not fall below the new cell's; give a factor >= 1")
+
+
+@dataclass(frozen=True)
+class Margins(FromDict):
+    """Margins a designer keeps below the cell's limits: only ``i_max_fraction`` of I_max
+    is used, and ``soc_reserve_percent`` of SoC is kept above SoC_min at arrival."""
+
+    i_max_fraction: float = num(0, 1, default=1.0, hint="give a fraction, not percent")
+    soc_reserve_percent: float = num(0, 100, lo_open=False, default=0.0,
+                                     hint="give percent, not a fraction")
