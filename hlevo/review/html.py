@@ -38,7 +38,14 @@ from ..problem.schema import load_yaml
 from ..runs.folder import Run
 from ..runs.store import write_atomic
 from .designs import Design
-from .figures import PICK_COLORS, panel_scale, profile_panels, zoom_km
+from .figures import (
+    FRONT_COLOR,
+    LIMIT_STYLE,
+    PICK_COLORS,
+    panel_scale,
+    profile_panels,
+    zoom_km,
+)
 
 __all__ = ["DIGITS", "PROFILE_POINTS", "Y_OPTIONS", "compare_page", "energy_breakdown",
            "front_figure", "inputs_table", "page", "profile_data", "profile_rows",
@@ -54,8 +61,7 @@ PROFILE_POINTS = 400
 Y_OPTIONS = (("accel_norm", "‖a‖₂"), ("travel_time_avg_s", "T_avg"),
              ("travel_time_s", "trip time"), ("peak_traction_power_W", "peak traction power"),
              ("energy_Wh_per_pax_km", "energy per passenger-km"))
-FRONT_COLOR = "#d62728"
-LIMIT_COLOR = "#c00000"
+LIMIT_COLOR = LIMIT_STYLE["color"]  # the figures' limits, the same red
 PLOT_CONFIG = {"displaylogo": False, "responsive": True}
 
 
