@@ -38,7 +38,7 @@ def run(experiment: Experiment | str | Path, out: str | Path | None = None, *,
     ``diagnosis`` (:class:`hlevo.runs.folder.Diagnosis`: the violated constraints, by how much at
     the least-violating design, what to relax); ``diagnosis`` is None otherwise.
     """
-    from .review.figures import Drawing, run_figures  # matplotlib loads with the figures
+    from .review.figures import run_figures  # matplotlib loads with the figures
     from .review.report import write_report
     from .runs.explorer import explorer_run  # pymoo loads with the search only
 
@@ -46,9 +46,8 @@ def run(experiment: Experiment | str | Path, out: str | Path | None = None, *,
         experiment = load_experiment(experiment)
     # hlevo run's flags decide, not what the folder holds: without --resume, compute
     result, _ = explorer_run(experiment, out, resume=resume, force=force, on_progress=on_progress)
-    reviewed = report and result.info["status"] == "complete" and len(result.front)
-    with Drawing() as figures:  # the report draws the Pareto figure, its picks marked
-        run_figures(result, figures, pareto=not reviewed)
-        if reviewed:
-            write_report(result.path, weights)
+    if report and result.info["status"] == "complete" and len(result.front):
+        write_report(result.path, weights)  # every figure, the Pareto front's picks marked
+    else:
+        run_figures(result)
     return result

@@ -10,7 +10,7 @@ import hlevo
 from hlevo.cli import main
 from hlevo.model.spaces import SplineSpace
 from hlevo.references.gradient import WeightedSumNLP
-from hlevo.review.figures import Drawing, run_figures
+from hlevo.review.figures import run_figures
 from hlevo.runs.gradient import run_baseline
 
 
@@ -60,8 +60,7 @@ def test_baseline_run_folder(gz, tmp_path):
         assert sim.metrics["feasible"] == front.feasible[i]
     assert front.n_parallel[1] > front.n_parallel[0]  # a larger w buys a larger pack
     assert run.info["kind"] == "baseline" and run.info["n_solves"] == 2
-    with Drawing() as figures:  # a run folder's figures are the review's, drawn from it
-        run_figures(run, figures)
+    run_figures(run)  # a run folder's figures are the review's, drawn from it
     assert (tmp_path / "run" / "pareto.png").exists()
     # a baseline folder exports its designs like the explorer's: by pick or by row
     smallest = int(run.picks.loc["smallest", "front_row"])

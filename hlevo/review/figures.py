@@ -134,10 +134,14 @@ class Drawing:
                                "is above)")
 
 
-def run_figures(run: Run, drawing: Drawing, pareto: bool = True) -> None:
-    """A run folder's own figures, drawn from its data into ``drawing``: an explorer run's
-    Pareto front (``pareto``; the report draws it instead, its picks marked) and its
-    convergence; a gradient reference's front. None where no design is feasible."""
+def run_figures(run: Run, drawing: Drawing | None = None, pareto: bool = True) -> None:
+    """A run folder's own figures, drawn from its data into ``drawing`` (None: a
+    :class:`Drawing` of their own, waited for): an explorer run's Pareto front (``pareto``;
+    the report draws it instead, its picks marked) and its convergence; a gradient
+    reference's front. None where no design is feasible."""
+    if drawing is None:
+        with Drawing() as drawing:
+            return run_figures(run, drawing, pareto)
     exp, front = run.experiment, run.front
     if not len(front):
         return

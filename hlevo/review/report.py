@@ -612,9 +612,8 @@ def write_report(path: str | Path, weights=None, base: str | Path | None | bool 
     sims = {d.label: d.simulation for d in designs}
     marks = {d.label: d.row for d in designs}
     with plots.Drawing() as figures:  # drawn beside the rest
-        if run.has_archive and not (run.path / "hypervolume.png").exists():
-            plots.run_figures(run, figures, pareto=False)  # (a run stopped as it ended)
-        if run.has_archive:
+        if run.has_archive:  # the run's own figures, the Pareto front with its picks marked
+            plots.run_figures(run, figures, pareto=False)
             evaluations = run.evaluations
             figures.save(run.path, "pareto",
                          lambda: plots.pareto_figure(exp, evaluations, front, picks=marks))

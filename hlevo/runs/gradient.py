@@ -9,7 +9,6 @@ Its figures are drawn from it by :func:`hlevo.review.figures.run_figures`.
 from __future__ import annotations
 
 import hashlib
-import io
 import json
 import math
 import time
@@ -90,11 +89,11 @@ class Solves:
 def store_solve(folder: Path, key: str, name: str, s: Solve) -> None:
     """Store one finished solve of the run ``key`` (its JSON) in ``folder/solves/``."""
     meta = {k: getattr(s, k) for k in _SCALARS} | {"name": name, "key": key}
-    buf = io.BytesIO()
-    np.savez(buf, meta=json.dumps(meta), accel=_stored(s.accel_m_s2), coef=_stored(s.coefficients))
+    data = store.npz_bytes({"meta": json.dumps(meta), "accel": _stored(s.accel_m_s2),
+                            "coef": _stored(s.coefficients)})
     digest = hashlib.sha256(name.encode()).hexdigest()[:16]
     store.make_folder(Path(folder) / "solves")
-    store.write_atomic(Path(folder) / "solves" / f"{digest}.npz", buf.getvalue())
+    store.write_atomic(Path(folder) / "solves" / f"{digest}.npz", data)
 
 
 #: The scalar fields of a :class:`Solve`, as stored.

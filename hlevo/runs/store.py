@@ -58,7 +58,7 @@ from ..problem.schema import ConfigError
 
 __all__ = ["CHECKPOINT", "LOCK", "PICKLED_CHECKPOINT", "RUN_FILES", "STAGES",
            "Stage", "check_file", "clear_run_folder", "code_version", "folder_lock",
-           "make_folder", "read_csv", "read_json", "read_npy", "read_parquet",
+           "make_folder", "npz_bytes", "read_csv", "read_json", "read_npy", "read_parquet",
            "refuse_pickled_checkpoint", "remove_checkpoint", "resolved_config", "reuse",
            "sha256_of", "stage_key", "stage_modules", "write_atomic", "write_config",
            "write_frame_csv", "write_frame_parquet", "write_run_info"]
@@ -139,6 +139,13 @@ def write_npy(path: Path, array: np.ndarray) -> None:
     buf = io.BytesIO()
     np.save(buf, array)
     write_atomic(path, buf.getvalue())
+
+
+def npz_bytes(arrays: dict) -> bytes:
+    """``arrays`` as the bytes of an ``.npz`` file (to write with :func:`write_atomic`)."""
+    buf = io.BytesIO()
+    np.savez(buf, **arrays)
+    return buf.getvalue()
 
 
 def make_folder(folder: Path, option: str = "--out") -> Path:
@@ -421,12 +428,6 @@ ARCHIVE = ("generations", "X", "F", "G")
 CHECKPOINT_FORMAT = "hlevo checkpoint 1"
 
 
-def _npz(arrays: dict) -> bytes:
-    buf = io.BytesIO()
-    np.savez(buf, **arrays)
-    return buf.getvalue()
-
-
 def save_checkpoint(folder: Path, state) -> None:
     """The search state to resume from, as data (no pickle), at a cost that does not grow
     with the run:
@@ -446,11 +447,11 @@ def save_checkpoint(folder: Path, state) -> None:
     done = sum(n for _, n, _ in parts)
     if len(state.X) > done:
         name = f"checkpoint.{sum(len(x) for x in state.X[:done]):09d}.npz"
-        data = _npz({k: np.concatenate(getattr(state, k)[done:]) for k in ARCHIVE})
+        data = npz_bytes({k: np.concatenate(getattr(state, k)[done:]) for k in ARCHIVE})
         write_atomic(folder / name, data)
         parts.append((name, len(state.X) - done, hashlib.sha256(data).hexdigest()))
     values, arrays = state.to_data()
-    data = _npz(arrays)
+    data = npz_bytes(arrays)
     digest = hashlib.sha256(data).hexdigest()
     name = f"checkpoint.state.{digest[:16]}.npz"
     write_atomic(folder / name, data)

@@ -99,13 +99,12 @@ def run_point(experiment: Experiment, folder: str) -> str:
     """Reuse, resume or compute one explorer run into ``folder``, by the rule of
     :func:`hlevo.runs.explorer.explorer_run`: what a worker executes. Returns ``"reused"``,
     ``"resumed"`` or ``"computed"``."""
-    from ..review.figures import Drawing, run_figures  # matplotlib loads with the figures
+    from ..review.figures import run_figures  # matplotlib loads with the figures
 
     single_threaded()  # one single-threaded worker per core
     run, how = explorer_run(experiment, Path(folder))
     if how != "reused":
-        with Drawing() as figures:
-            run_figures(run, figures)
+        run_figures(run)
     return how
 
 
@@ -227,7 +226,7 @@ def run_baseline(experiment: Experiment, out=None, *, method: str = "weighted-su
     serially. A worker lost mid-solve costs that solve only: the scheduler runs it again.
     ``say`` gets one line saying which and why. Returns the run read back."""
     from ..references.gradient import check_grid, with_profile
-    from ..review.figures import Drawing, run_figures
+    from ..review.figures import run_figures
     from ..runs import gradient as baseline
 
     how = baseline.METHODS[method]
@@ -257,7 +256,6 @@ def run_baseline(experiment: Experiment, out=None, *, method: str = "weighted-su
                 f"than {SERIAL_BELOW}"
                 if todo else "serially: every independent solve is stored")
     run = how.run(experiment, folder, n_parallel, start_from, on_solve)
-    with Drawing() as figures:
-        run_figures(run, figures)
+    run_figures(run)
     return run
 

@@ -331,8 +331,7 @@ def _explorer(exp: Experiment, folder: Path, say, on_progress=None):
     run, how = explorer_run(exp, folder, on_progress=on_progress,
                             say=lambda line: say(f"explorer: {line}"))
     if how != "reused":
-        with plots.Drawing() as figures:
-            plots.run_figures(run, figures)
+        plots.run_figures(run)
     return run
 
 
@@ -345,8 +344,7 @@ def _baseline(exp: Experiment, folder: Path, say, on_solve=None):
     if done:
         return load_run(folder)
     run = run_baseline(exp, folder, on_solve=on_solve)
-    with plots.Drawing() as figures:
-        plots.run_figures(run, figures)
+    plots.run_figures(run)
     return run
 
 
