@@ -332,3 +332,51 @@ def test_compiled_kernels_are_dropped_when_any_model_source_changes(tmp_path):
     stamp.write_text("another source")
     model._drop_stale_caches()
     assert not marker.exists() and stamp.read_text() == digest
+
+
+def test_the_edge_stage_keeps_the_day_s_limits_with_their_derivatives(timetable):
+    """With a timetable the edge stage's margins are the trip's, the day's and the aged
+    day's (each of the day's within the first trip's: the day flies trip 1 first), finite
+    for any design, and its derivatives by differences agree with the tangent kernel's
+    where both exist (the first trip's margins and the objective)."""
+    from hlevo.problem.config import changed
+    from hlevo.problem.quantities import LIMITS, _scenarios
+    from hlevo.search.explorer import CapsuleProblem
+
+    problem, k = CapsuleProblem(timetable), timetable.objectives.at_fixed_pack
+    columns = [(lim.name, scenario) for lim in LIMITS if lim.limit(timetable) is not None
+               for scenario, key in _scenarios(timetable, lim) if key != "peak_cell_power_share"]
+    assert {s for _, s in columns} == {"new cell", "the day", "end of life"}
+    rng = np.random.default_rng(0)
+    X = rng.random((60, problem.edge_space.n_var)) ** rng.uniform(0.2, 5, (60, 1))
+    X[:, -1] = rng.integers(20, 300, 60)
+    X[0, :-1] = 1.0  # flies its day past every limit: SoC below 0, 160 degC
+    e = problem.edge_evaluations(X)
+    assert e.M.shape[1] == len(columns) and np.isfinite(e.M).all()
+    for name in ("I_max", "SoC_min", "V_cutoff", "T_cell_max"):
+        trip, day = (columns.index((name, s)) for s in ("new cell", "the day"))
+        assert np.all(e.M[:, day] <= e.M[:, trip] + 1e-12)
+
+    trip_only = changed(timetable, {"timetable": None, "life": None}, "--set")
+    x = np.full(problem.edge_space.n_var, 0.3)
+    x[-1] = 150
+    dF, dM = problem.edge_gradient(x, k)
+    tF, tM = CapsuleProblem(trip_only).edge_gradient(x, k)
+    trip_columns = [i for i, (_, s) in enumerate(columns) if s == "new cell"]
+    assert np.allclose(dF, tF, rtol=1e-3, atol=1e-6 * np.abs(tF).max())
+    assert np.allclose(dM[:, trip_columns], tM, rtol=1e-3, atol=1e-6 * np.abs(tM).max())
+
+
+def test_a_cell_that_fails_its_first_day_is_not_aged(timetable):
+    """The life is not run on a day the new cell fails (at SoC below 0, say): 0 years to
+    failure, no capacity or resistance factor, and the aged day is the new one."""
+    X = np.ones((1, timetable.route.n_propelled))
+    lo, hi = timetable.route.accel_bounds_m_s2()
+    accel = lo + (hi - lo) * X
+    m = forward.evaluate(timetable, accel, 30).metrics
+    assert not m["feasible"][0]
+    d = forward.day_series(timetable, accel[0], 30)
+    assert d.metrics["soc_min"] < timetable.soc_limit
+    assert d.aged["years_to_failure"] == 0.0 and np.isnan(d.aged["q_eol"])
+    assert d.aged["soc_min"] == d.metrics["soc_min"]
+    assert d.series["time_s"].iloc[0] < 3600 and d.series["time_s"].is_monotonic_increasing

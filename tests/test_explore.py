@@ -24,9 +24,9 @@ def test_population_is_evaluated_in_one_kernel_call(gz, monkeypatch):
     problem = explore.CapsuleProblem
     original, gradient = problem.evaluate_designs, problem.edge_gradient
 
-    def counted(self, X, space=None):  # each a kernel call (the design space's evaluate)
+    def counted(self, X, space=None, **kw):  # each a kernel call (the space's evaluate)
         calls.append(len(X))
-        return original(self, X, space)
+        return original(self, X, space, **kw)
 
     def counted_gradient(self, x, k):  # each one pass of the tangent kernel
         gradients.append(len(x))

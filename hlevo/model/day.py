@@ -89,6 +89,10 @@ class _Cell(NamedTuple):
     soc_full: float
 
 
+#: The capacity and resistance factors :func:`cell_of` stops at: a dead cell's.
+DEAD_Q, DEAD_R = 1e-3, 1e3
+
+
 @njit(cache=True, error_model="numpy")
 def full_soc(p, q, r):
     """The SoC at which a station charge ends [-]: SoC_max, or below it the SoC at which
@@ -108,9 +112,12 @@ def full_soc(p, q, r):
 
 @njit(cache=True, error_model="numpy")
 def cell_of(p, q, n_cells, capacity_factor, resistance_factor):
-    """The :class:`_Cell` of a design's pack at a capacity and resistance factor."""
-    r = p.r_cell_ohm * resistance_factor
-    cap = p.capacity_As * capacity_factor
+    """The :class:`_Cell` of a design's pack at a capacity and resistance factor, taken
+    at least DEAD_Q and at most DEAD_R: a life extrapolated past them (q to 0 or below, r
+    to infinity) is of a dead cell, which fails any day, and its day's numbers stay
+    finite (a gradient method's margins)."""
+    r = p.r_cell_ohm * min(resistance_factor, DEAD_R)
+    cap = p.capacity_As * max(capacity_factor, DEAD_Q)
     return _Cell(r, 1.0 / cap, cap, n_cells, full_soc(p, q, r))
 
 
@@ -418,7 +425,9 @@ def _design(p, q, accel, mass, n_cells, fly, out, aged, series, scratch, traject
     """Design ``accel``'s day(s): ``out`` the new cell's DAY row, ``aged`` the aged cell's
     (with ``life``: the life's end, or where it fails first; with the trip's fixed
     end-of-life cell, that cell's; else the new cell's); ``series`` the new cell's day
-    series from midnight. ``fly`` 0: not flown (NaN)."""
+    series from midnight. ``fly`` 0: not flown (NaN). A new cell that fails its day is
+    not aged (the life model is not defined on such a day, at SoC below 0 or 160 degC, say):
+    ``aged`` is its day, with its capacity and resistance NaN and 0 years to failure."""
     n_prop, n = accel.shape[0], p.n_steps
     dt, power, speed = scratch[0, :n], scratch[1, :n], scratch[2, :n]
     trip = trip_steps(p, accel, mass, n_cells, dt, power, speed) if fly else -1.0
@@ -431,6 +440,9 @@ def _design(p, q, accel, mass, n_cells, fly, out, aged, series, scratch, traject
     aged[:] = out
     if q.life_years > 0.0 and rows <= series.shape[0]:
         midnight(series, rows, q.first_departure_s)
+        if _fails(p, out):  # fails on its first day: no life to age
+            aged[_Q], aged[_R], aged[_YEARS] = np.nan, np.nan, 0.0
+            return rows
         soc, temp = (1, 2) if series.shape[1] == 3 else (4, 7)
         samples = _life.simulate(q.life_model, series[:rows, 0], series[:rows, soc],
                                  series[:rows, temp], q.life_years, trajectory)

@@ -44,14 +44,15 @@ METRICS = ("n_series", "n_parallel", "n_cells", "mass_kg", "bess_mass_kg", "ps_m
            "feasible")
 #: Metrics :func:`evaluate` adds with a timetable (docs/model.md, The day), NaN for a
 #: design not flown for the day (infeasible on its first trip): the new cell's day (lowest
-#: SoC, peak temperature [degC] and current [A]), the most minutes a turnaround needs to
-#: reach SoC_max, the grid's energy a day [kWh], and the life's end (capacity and
-#: resistance factors, the years to the first failed day: inf if the day at the life's end
-#: is flown, NaN for a design that fails it, whose year :func:`day_series` finds; 1, 1,
-#: inf without ``life``).
-DAY_METRICS = ("day_soc_min", "day_t_peak_C", "day_i_peak_A", "charge_min_needed",
-               "grid_kWh_per_day", "eol_capacity_fraction", "eol_resistance_factor",
-               "years_to_failure")
+#: SoC, peak temperature [degC] and current [A], lowest cell voltage [V]), the most
+#: minutes a turnaround needs to reach SoC_max, the grid's energy a day [kWh], and the
+#: life's end (capacity and resistance factors, the years to the first failed day: inf if
+#: the day at the life's end is flown, NaN for a design that fails it, whose year
+#: :func:`day_series` finds, 0 with NaN factors for one whose new cell fails its day;
+#: 1, 1, inf without ``life``).
+DAY_METRICS = ("day_soc_min", "day_t_peak_C", "day_i_peak_A", "day_v_min_V",
+               "charge_min_needed", "grid_kWh_per_day", "eol_capacity_fraction",
+               "eol_resistance_factor", "years_to_failure")
 
 
 _ACCEL_TOL_M_S2 = 1e-9  # accelerations this far outside a zone's bounds are rounding
@@ -256,11 +257,12 @@ def evaluate(experiment: Experiment, accel_m_s2, n_parallel, n_series=None) -> E
 
 
 def evaluate_shares(experiment: Experiment, share, n_parallel, n_series=None,
-                    blend: bool = False) -> Evaluation:
+                    blend: bool = False, screen: bool = True) -> Evaluation:
     """The designs of current shares (:func:`current_limited_accel`) decoded and evaluated
     in one kernel pass: the same :class:`Evaluation` as ``evaluate`` of their
-    accelerations gives."""
-    return _decode(experiment, share, n_parallel, n_series, blend, keep=False)[1]
+    accelerations gives. ``screen`` False: with a timetable, every design is flown for
+    the day, not only those feasible on their first trip (a gradient method's margins)."""
+    return _decode(experiment, share, n_parallel, n_series, blend, keep=False, screen=screen)[1]
 
 
 def evaluate_arcs(experiment: Experiment, arcs, n_parallel, n_series=None) -> Evaluation:
@@ -289,19 +291,22 @@ def evaluate_arcs(experiment: Experiment, arcs, n_parallel, n_series=None) -> Ev
                   *_pack(experiment, len(arcs), n_parallel, n_series), arcs, kernel.ARCS)
 
 
-def _decode(experiment, share, n_parallel, n_series, blend, keep) -> tuple[np.ndarray, Evaluation]:
+def _decode(experiment, share, n_parallel, n_series, blend, keep, screen=True
+            ) -> tuple[np.ndarray, Evaluation]:
     """The accelerations (with ``keep``; else an empty array: a population's would be a
     large array written and freed every generation) and the evaluation of current shares."""
     share = _check_shares(experiment, share)
     accel = np.empty((len(share), share.shape[1] if keep else 0))
     result = _batch(experiment, accel, *_pack(experiment, len(share), n_parallel, n_series),
-                    share, kernel.BLEND if blend else kernel.SHARE)
+                    share, kernel.BLEND if blend else kernel.SHARE, screen)
     return accel, result
 
 
-def _batch(experiment, accel, n_series, n_parallel, n_cells, mass, share, mode) -> Evaluation:
+def _batch(experiment, accel, n_series, n_parallel, n_cells, mass, share, mode, screen=True
+           ) -> Evaluation:
     """:func:`hlevo.model.kernel.batch` of validated inputs, decoding ``share`` by ``mode``;
-    with a timetable, then the day of each design feasible on its trip (:func:`_with_day`)."""
+    with a timetable, then the day of each design feasible on its trip, or with ``screen``
+    False of each (:func:`_with_day`)."""
     params, table = kernel_params(experiment), day_params(experiment)
     if table is not None and accel.shape[1] == 0:  # the day flies the decoded accelerations
         accel = np.empty((len(n_cells), experiment.route.n_propelled))
@@ -312,7 +317,8 @@ def _batch(experiment, accel, n_series, n_parallel, n_cells, mass, share, mode) 
     result = _finish(experiment, raw, viol, n_series, n_parallel)
     if table is None:
         return result
-    return _with_day(experiment, params, table, accel, n_cells, mass, result)
+    fly = result.metrics["feasible"] if screen else np.ones(len(n_cells), dtype=bool)
+    return _with_day(experiment, params, table, accel, n_cells, mass, result, fly)
 
 
 def day_params(experiment: Experiment) -> day.Day | None:
@@ -382,12 +388,12 @@ def _day_rows(params, table, accel, n_cells, mass, fly) -> tuple[np.ndarray, ...
     return out, aged
 
 
-def _with_day(experiment, params, table, accel, n_cells, mass, result) -> Evaluation:
-    """The trip's evaluation with the day's (trip 1 as a screen: a design that fails its
-    first trip, which starts from the best state, is not flown for the day): each violation
+def _with_day(experiment, params, table, accel, n_cells, mass, result, fly) -> Evaluation:
+    """The trip's evaluation with the day's of the designs ``fly`` (trip 1 as a screen: a
+    design that fails its first trip, which starts from the best state, fails its day, and
+    need not be flown; the others' day metrics are NaN): each violation
     the larger of the trip's, the day's and the aged cell's day's, the SoC's including the
     SoC the night leaves missing; DAY_METRICS, and with a life the eol_ cell state."""
-    fly = result.metrics["feasible"]
     out, aged = _day_rows(params, table, accel, n_cells, mass, fly)
     d = {name: np.fmax(out[:, i], aged[:, i]) for i, name in enumerate(day.DAY)}
     low = {name: np.fmin(out[:, i], aged[:, i]) for i, name in enumerate(day.DAY)}
@@ -403,7 +409,8 @@ def _with_day(experiment, params, table, accel, n_cells, mass, result) -> Evalua
     metrics["feasible"] = np.all([v == 0.0 for v in violations.values()], axis=0)
     col = {name: out[:, i] for i, name in enumerate(day.DAY)}
     metrics |= {"day_soc_min": col["soc_min"], "day_t_peak_C": col["t_peak_C"],
-                "day_i_peak_A": col["i_peak_A"], "charge_min_needed": col["charge_needed_s"] / 60,
+                "day_i_peak_A": col["i_peak_A"], "day_v_min_V": col["v_min_V"],
+                "charge_min_needed": col["charge_needed_s"] / 60,
                 "grid_kWh_per_day": col["grid_J"] / 3.6e6,
                 "eol_capacity_fraction": aged[:, day.DAY.index("q_eol")],
                 "eol_resistance_factor": aged[:, day.DAY.index("r_eol")],

@@ -304,11 +304,11 @@ class BlendSpace(_KnotsPerZone):
         return current_limited_accel(self.experiment, self.shares(X), self.n_parallel(X),
                                      blend=True)
 
-    def evaluate(self, X) -> Evaluation:
+    def evaluate(self, X, screen: bool = True) -> Evaluation:
         """Decoded and evaluated in one kernel pass
-        (:func:`hlevo.model.forward.evaluate_shares`)."""
+        (:func:`hlevo.model.forward.evaluate_shares`; ``screen`` False: every design's day)."""
         return model.evaluate_shares(self.experiment, self.shares(X), self.n_parallel(X),
-                                     blend=True)
+                                     blend=True, screen=screen)
 
     def linearised(self, x, step: float, down=None) -> dict[str, np.ndarray]:
         """The metrics of the design vector ``x`` linearised in its genes

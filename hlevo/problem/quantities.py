@@ -31,8 +31,9 @@ from .schema import UserError
 #: from this module): what is read of it here are its attributes.
 Experiment = Any
 
-__all__ = ["CELL_STATE", "CONSTRAINTS", "DISPLAY", "DOMINANCE_TOL", "FIGURES", "LIMITS",
-           "OBJECTIVE_METRICS", "Constraint", "Limit", "Margin", "Objective", "Objectives",
+__all__ = ["CELL_STATE", "CONSTRAINTS", "DAY_STATE", "DISPLAY", "DOMINANCE_TOL", "FIGURES",
+           "LIMITS", "OBJECTIVE_METRICS", "Constraint", "Limit", "Margin", "Objective",
+           "Objectives",
            "constraint_matrix", "display_of", "display_value", "format_value", "margin_matrix",
            "margins"]
 
@@ -74,6 +75,10 @@ DISPLAY: dict[str, Display] = {
 #: one). The motion, and every other metric, is the same for both.
 CELL_STATE = ("peak_cell_current_A", "min_cell_voltage_V", "soc_end_cruise",
               "peak_cell_temperature_C")
+#: The new cell's day's metric of each of :data:`CELL_STATE` (with a timetable: the
+#: highest current, lowest voltage, lowest SoC, highest temperature of the day).
+DAY_STATE = dict(zip(CELL_STATE, ("day_i_peak_A", "day_v_min_V", "day_soc_min",
+                                  "day_t_peak_C")))
 DISPLAY |= {f"eol_{m}": Display(f"{DISPLAY[m].label}, end of life", DISPLAY[m].scale,
                                 DISPLAY[m].unit, DISPLAY[m].fmt) for m in CELL_STATE}
 
@@ -396,17 +401,23 @@ def margins(experiment: Experiment, metrics: Mapping[str, float]) -> list[Margin
             continue
         options = [Margin(lim, float(metrics[key]), float(bound),
                           float(lim.relative(experiment, float(metrics[key]))), scenario)
-                   for scenario, key in _scenarios(experiment, lim)]
+                   for scenario, key in _scenarios(experiment, lim)
+                   if key in metrics and np.isfinite(metrics[key])]
         out.append(min(options, key=lambda m: m.relative))
     return out
 
 
 def _scenarios(experiment: Experiment, lim: Limit) -> list[tuple[str, str]]:
-    """The cells a limit is kept by, and the metric of each: the new cell, and the
-    end-of-life one for the cell's state where the experiment has ``ageing``."""
+    """The cells a limit is kept by, and the metric of each: the new cell on the (first)
+    trip; for the cell's state, with a timetable the new cell's day (its lowest or highest
+    over the day's trips, :data:`DAY_STATE`), and the end-of-life cell's (an experiment's
+    ``ageing``; with a timetable the aged cell's day: at the life's end with ``life``)."""
     cells = [("new cell", lim.metric)]
-    if experiment.ageing is not None and lim.metric in CELL_STATE:
-        cells.append(("end of life", f"eol_{lim.metric}"))
+    if lim.metric in CELL_STATE:
+        if experiment.timetable is not None:
+            cells.append(("the day", DAY_STATE[lim.metric]))
+        if experiment.ageing is not None or experiment.life is not None:
+            cells.append(("end of life", f"eol_{lim.metric}"))
     return cells
 
 

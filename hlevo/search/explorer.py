@@ -55,10 +55,12 @@ class CapsuleProblem(Problem):
         super().__init__(n_var=self.space.n_var, n_obj=len(experiment.objectives),
                          n_ieq_constr=len(CONSTRAINTS), xl=xl, xu=xu)
 
-    def evaluate_designs(self, X, space=None) -> Evaluation:
+    def evaluate_designs(self, X, space=None, screen: bool = True) -> Evaluation:
         """hlevo metrics of design vectors of ``space`` (default: NSGA-II's), one
-        batch-kernel call."""
-        return (space or self.space).evaluate(X)
+        batch-kernel call (``screen`` False: with a timetable every design's day,
+        :meth:`hlevo.model.spaces.BlendSpace.evaluate`)."""
+        space = space or self.space
+        return space.evaluate(X) if screen else space.evaluate(X, screen=False)
 
     def objectives_and_constraints(self, X) -> tuple[np.ndarray, np.ndarray]:
         """pymoo's F and G of design vectors (one batch-kernel call)."""
@@ -67,8 +69,10 @@ class CapsuleProblem(Problem):
                 constraint_matrix(self.experiment, result.violations))
 
     def edge_evaluations(self, X) -> Evaluations:
-        """F, G and the relative margins of the edge stage's design vectors (one call)."""
-        result = self.evaluate_designs(X, self.edge_space)
+        """F, G and the relative margins of the edge stage's design vectors (one call;
+        with a timetable every design is flown for the day, so that its margins are
+        there, continuous, on both sides of the first trip's limits)."""
+        result = self.evaluate_designs(X, self.edge_space, screen=False)
         return Evaluations(X, self.experiment.objectives.F(result.metrics),
                            constraint_matrix(self.experiment, result.violations),
                            margin_matrix(self.experiment, result.metrics))
@@ -77,12 +81,25 @@ class CapsuleProblem(Problem):
         """The derivatives by the genes of the edge stage's design vector ``x`` of its
         objective ``k`` (genes,) and its margins (genes, margins), by forward mode in one
         kernel pass (:meth:`BlendSpace.linearised`); from below for the genes within
-        :data:`STEP` of 1."""
+        :data:`STEP` of 1. With a timetable, by forward differences of
+        :meth:`edge_evaluations` (one call of every gene's step): the day's turnarounds and
+        life have no tangent kernel."""
+        if self.experiment.timetable is not None:
+            return self._differences(x, k)
         m = self.edge_space.linearised(x, LINEAR_STEP, x[:-1] + STEP > 1.0)
         F, M = self.experiment.objectives.F(m), margin_matrix(self.experiment, m)
         n = len(F) // 2
         return ((F[:n, k] - F[n:, k]) / (2 * LINEAR_STEP),
                 (M[:n] - M[n:]) / (2 * LINEAR_STEP))
+
+    def _differences(self, x, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`edge_gradient` by forward differences of :data:`STEP` (from below for the
+        genes within it of 1): one evaluation of ``x`` and of each gene's step."""
+        steps = np.where(x[:-1] + STEP > 1.0, -STEP, STEP)
+        X = np.repeat(np.asarray(x, dtype=float)[None], len(steps) + 1, axis=0)
+        X[1 + np.arange(len(steps)), np.arange(len(steps))] += steps
+        e = self.edge_evaluations(X)
+        return (e.F[1:, k] - e.F[0, k]) / steps, (e.M[1:] - e.M[0]) / steps[:, None]
 
     def sample_at(self, n_parallel: int, part: int = 0, parts: int = 1) -> Evaluations:
         """``search.edge_samples`` designs of NSGA-II's family at Np ``n_parallel``
