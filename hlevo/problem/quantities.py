@@ -33,9 +33,8 @@ Experiment = Any
 
 __all__ = ["CELL_STATE", "CONSTRAINTS", "DAY_STATE", "DISPLAY", "DOMINANCE_TOL", "FIGURES",
            "LIMITS", "OBJECTIVE_METRICS", "Constraint", "Limit", "Margin", "Objective",
-           "Objectives",
-           "constraint_matrix", "display_of", "display_value", "format_value", "margin_matrix",
-           "margins"]
+           "Objectives", "constraint_matrix", "display_of", "display_value", "format_value",
+           "margin_matrix", "margins"]
 
 
 @dataclass(frozen=True)

@@ -110,7 +110,7 @@ def front_designs(run: Run) -> list[Design]:
 def binding_text(design: Design) -> str:
     """The design's binding limits, in the order of :data:`LIMITS`, each with the cell that
     binds it where that is the end-of-life one: ``"I_max, SoC_min (end of life)"``."""
-    return ", ".join(m.limit.name + (" (end of life)" if m.scenario == "end of life" else "")
+    return ", ".join(m.limit.name + (f" ({m.scenario})" if m.scenario != "new cell" else "")
                      for m in sorted(design.binding, key=lambda m: LIMITS.index(m.limit)))
 
 
@@ -230,7 +230,7 @@ def _margins_table(run: Run, designs: list[Design]) -> str:
     free = [k for k in SAY_BOUNDED if k not in {m.limit.metric for m in designs[0].margins}]
     table = pd.DataFrame(
         {d.label: [f"{format_value(exp, m.limit.metric, m.value)} ({100 * m.relative:+.1f} %"
-                   + (", end of life)" if m.scenario == "end of life" else ")")
+                   + (f", {m.scenario})" if m.scenario != "new cell" else ")")
                    for m in d.margins] + [format_value(exp, k, d.figures[k]) for k in free]
          + [", ".join(m.limit.name for m in d.binding)] for d in designs},
         index=rows + [_md(f"{ROW_LABELS.get(k, display_of(k).label)} [{display_of(k).unit}]: "
@@ -580,7 +580,7 @@ def summary_sections(run: Run, designs: list[Design], bound: pd.DataFrame,
               f"{_with_unit(m.limit.metric)}, limit {m.limit.name} "
               f"{format_value(exp, m.limit.metric, m.bound)}{_with_unit(m.limit.metric)}: "
               f"margin {100 * m.relative:+.1f} %"
-              + (" (end of life)" if m.scenario == "end of life" else "") for m in d.margins]
+              + (f" ({m.scenario})" if m.scenario != "new cell" else "") for m in d.margins]
     limits.append(f"Binding: {binding_text(d)} (within {100 * AT_LIMIT:g} % of the limit, or "
                   "the closest).")
     fr = run.nondominated
@@ -757,11 +757,13 @@ violated). The binding limit is the one with the smallest margin; limits within
 
 
 def _trip_only(exp: Experiment) -> str:
-    """With a timetable: that the margins below are the first trip's."""
+    """With a timetable: whose margins the ones below are."""
     if exp.timetable is None:
         return ""
-    return ("These are the first trip's, of the new cell; a timetable's later trips and its "
-            "aged cell's day are in \"The day and the years\" below, and may bind first.\n\n")
+    aged = exp.life is not None or exp.ageing is not None
+    return ("These are the first trip's, of the new cell" + (
+        ", and (end of life) the aged cell's day" if aged else "") + "; the new cell's "
+        "later trips are in \"The day and the years\" below, and may bind first.\n\n")
 
 
 def _report_front(run: Run, designs: list[Design], bound: pd.DataFrame) -> str:
