@@ -284,6 +284,8 @@ def test_the_o1_pick_s_life_is_blast_lite_s(run, tmp_path):
     ("life.model=Nmc_Gr_Unknown", "life.model: 'Nmc_Gr_Unknown' is not an ageing model; allowed: "
      "Nmc111_Gr_Kokam75Ah_Battery"),
     ("thermal.r_th_station_K_W=null", "timetable: without cooling the day heats without bound"),
+    ("life.min_capacity_fraction=80", "life.min_capacity_fraction: 80 is outside the allowed "
+     "range (0, 1] (give a fraction, not percent)"),
 ])
 def test_bad_timetable_input_is_one_line_exit_2(override, expected, tmp_path):
     proc = subprocess.run([sys.executable, "-m", "hlevo.cli", "run", str(TIMETABLE), "--set",
@@ -380,3 +382,23 @@ def test_a_cell_that_fails_its_first_day_is_not_aged(timetable):
     assert d.aged["years_to_failure"] == 0.0 and np.isnan(d.aged["q_eol"])
     assert d.aged["soc_min"] == d.metrics["soc_min"]
     assert d.series["time_s"].iloc[0] < 3600 and d.series["time_s"].is_monotonic_increasing
+
+
+def test_a_capacity_floor_ends_the_life_where_the_capacity_crosses_it(run):
+    """``life.min_capacity_fraction``: a design that flies every day of its ten years fails
+    at the first life sample below the floor, and with the floor every front design keeps it
+    (the search's constraint)."""
+    from hlevo.problem.config import changed
+
+    row = run.row("O1")
+    free = run.day(row)
+    assert free.aged["years_to_failure"] == np.inf
+    q = free.life["capacity_fraction"].to_numpy()
+    floor = float(np.round(0.5 * (1.0 + q[-1]), 3))  # crossed within the life
+    exp = changed(run.experiment, {"life.min_capacity_fraction": floor}, "--set")
+    held = forward.day_series(exp, run.accel(row), int(run.front.loc[row, "n_parallel"]))
+    first = free.life["years"].to_numpy()[np.argmax(q < floor)]
+    assert held.aged["years_to_failure"] == pytest.approx(first, abs=1e-12)
+    assert held.aged["q_eol"] < floor
+    m = forward.evaluate(exp, run.accel(row)[None], [int(run.front.loc[row, "n_parallel"])])
+    assert not m.metrics["feasible"][0] and m.violations["capacity"][0] > 0

@@ -72,6 +72,7 @@ class Day(NamedTuple):
     cooling_cop: float           # 0: the station cooling's power is not counted
     life_years: float            # 0: no life
     life_model: int              # index in hlevo.model.life.MODELS
+    q_min: float                 # with a life: the least capacity factor a cell flies with
     failure_year: bool           # with a life: search the year of a failing design's first
     #                              failed day (else NaN: a population's designs need not)
     replay: bool                 # replay a trip and turnaround that repeat (exact)
@@ -440,7 +441,7 @@ def _design(p, q, accel, mass, n_cells, fly, out, aged, series, scratch, traject
     aged[:] = out
     if q.life_years > 0.0 and rows <= series.shape[0]:
         midnight(series, rows, q.first_departure_s)
-        if _fails(p, out):  # fails on its first day: no life to age
+        if _fails(p, q, out):  # fails on its first day: no life to age
             aged[_Q], aged[_R], aged[_YEARS] = np.nan, np.nan, 0.0
             return rows
         soc, temp = (1, 2) if series.shape[1] == 3 else (4, 7)
@@ -462,7 +463,7 @@ def _day_at(p, q, n_cells, aged, dt, power, speed, n_prop, trajectory, s):
     cell = cell_of(p, q, n_cells, qf, rf)
     fly_day(p, q, cell, aged, dt, power, speed, n_prop, np.empty((0, 8)))
     aged[_Q], aged[_R] = qf, rf
-    return _fails(p, aged)
+    return _fails(p, q, aged)
 
 
 @njit(cache=True, error_model="numpy")
@@ -491,11 +492,12 @@ def _aged_day(p, q, n_cells, aged, dt, power, speed, n_prop, trajectory, samples
 
 
 @njit(cache=True, error_model="numpy")
-def _fails(p, row):
-    """Whether a day (a DAY row) breaks a limit of the cell."""
+def _fails(p, q, row):
+    """Whether a day (a DAY row) breaks a limit of the cell, or its cell has less than
+    ``q.q_min`` of its capacity left."""
     return (row[_SOC_MIN] < p.soc_min) | (row[_I_PEAK] > p.i_max_A) | \
         (row[_T_PEAK] > p.t_max_C) | (row[_V_MIN] < p.v_cutoff_V) | (row[_RAD] > 0.0) | \
-        (row[_SHORT] > 0.0)
+        (row[_SHORT] > 0.0) | (row[_Q] < q.q_min)
 
 
 @njit(cache=True, error_model="numpy")

@@ -239,6 +239,7 @@ def _finish(experiment, raw, viol, n_series, n_parallel) -> Evaluation:
     worst = viol[:, 0] if viol.shape[1] == 1 else viol.max(axis=1)
     metrics["feasible"] = np.all(worst == 0.0, axis=1)
     violations = {name: worst[:, i] for i, name in enumerate(kernel.VIOLATIONS)}
+    violations["capacity"] = np.zeros(len(worst))  # (the life's: :func:`_with_day`)
     return Evaluation(metrics, violations)
 
 
@@ -338,6 +339,7 @@ def day_params(experiment: Experiment) -> day.Day | None:
         cooling_cop=table.cooling_cop or 0.0,
         life_years=0.0 if experiment.life is None else experiment.life.years,
         life_model=life.MODELS.index(experiment.life_model) if experiment.life else 0,
+        q_min=(experiment.life.min_capacity_fraction or 0.0) if experiment.life else 0.0,
         failure_year=False, replay=True)
 
 
@@ -393,14 +395,16 @@ def _with_day(experiment, params, table, accel, n_cells, mass, result, fly) -> E
     design that fails its first trip, which starts from the best state, fails its day, and
     need not be flown; the others' day metrics are NaN): each violation
     the larger of the trip's, the day's and the aged cell's day's, the SoC's including the
-    SoC the night leaves missing; DAY_METRICS, and with a life the eol_ cell state."""
+    SoC the night leaves missing, and the capacity the life's end has below
+    ``life.min_capacity_fraction``; DAY_METRICS, and with a life the eol_ cell state."""
     out, aged = _day_rows(params, table, accel, n_cells, mass, fly)
     d = {name: np.fmax(out[:, i], aged[:, i]) for i, name in enumerate(day.DAY)}
     low = {name: np.fmin(out[:, i], aged[:, i]) for i, name in enumerate(day.DAY)}
     amounts = {"current": d["i_peak_A"] - params.i_max_A, "power": d["radicand"],
                "soc": np.fmax(params.soc_min - low["soc_min"], d["night_short_soc"]),
                "voltage": params.v_cutoff_V - low["v_min_V"],
-               "temperature": d["t_peak_C"] - params.t_max_C}
+               "temperature": d["t_peak_C"] - params.t_max_C,
+               "capacity": table.q_min - aged[:, day.DAY.index("q_eol")]}
     violations = dict(result.violations)
     for name, amount in amounts.items():
         violations[name] = np.where(fly, np.fmax(violations[name], np.maximum(amount, 0.0)),

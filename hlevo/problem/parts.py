@@ -521,6 +521,8 @@ class Life(FromDict):
 
     years: float = num(0, 100, hint="give years")
     model: str | None = None
+    min_capacity_fraction: float | None = num(0, 1, default=None,
+                                              hint="give a fraction, not percent")
 
 
 @dataclass(frozen=True)

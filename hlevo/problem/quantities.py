@@ -68,6 +68,7 @@ DISPLAY: dict[str, Display] = {
     "O1_MW_per_min": Display("O1 = max P / T_avg", 1, "MW/min", "{:.4f}"),
     "O2_Wh_per_km_pax_min": Display("O2 = E / T_avg", 1, "Wh/(km pax min)", "{:.4f}"),
     "peak_cell_temperature_C": Display("peak cell temperature", 1, "degC", "{:.1f}"),
+    "eol_capacity_fraction": Display("capacity at the life's end", 100, "%", "{:.1f}"),
 }
 #: The metrics of the cell's state, which differ between the new and the end-of-life cell
 #: (an experiment's ``ageing``): ``eol_<metric>`` is the end-of-life cell's (NaN without
@@ -252,6 +253,11 @@ def _always(e: Experiment) -> bool:
     return True
 
 
+def _capacity_floor(e: Experiment) -> float | None:
+    """The least capacity factor a cell may have at the life's end (None: not set)."""
+    return None if e.life is None else e.life.min_capacity_fraction
+
+
 @dataclass(frozen=True)
 class Constraint:
     """A limit of the model: what a violation measures, in which unit, the natural scale
@@ -271,7 +277,7 @@ class Constraint:
         return f"{amount * self.display:.4g} {self.display_unit or self.unit}"
 
 
-#: The constraints, in the order of the kernel's violation columns.
+#: The constraints, in the order of the kernel's violation columns, then the life's.
 CONSTRAINTS: dict[str, Constraint] = {
     "speed": Constraint("speed above v_max", "m/s", lambda e: e.route.v_max_m_s,
                         display=3.6, display_unit="km/h"),
@@ -302,6 +308,11 @@ CONSTRAINTS: dict[str, Constraint] = {
     "temperature": Constraint("cell temperature above t_max_C", "K",
                               lambda e: e.cell.t_max_C - e.thermal.t_start_C,
                               active=lambda e: e.thermal is not None),
+    # the life's, not the kernel's (hlevo.model.forward: 0 without a timetable)
+    "capacity": Constraint("capacity at the life's end below life.min_capacity_fraction",
+                           "(capacity factor)", lambda e: 1.0,
+                           active=lambda e: _capacity_floor(e) is not None,
+                           display=100, display_unit="% of the new cell's capacity"),
 }
 
 
@@ -375,6 +386,9 @@ LIMITS: tuple[Limit, ...] = (
           lambda e: None if e.thermal is None else e.cell.t_max_C,
           scale=lambda e: e.cell.t_max_C - e.thermal.t_start_C, constraint="temperature",
           note="the cell's temperature limit; margin as a share of the rise from t_start_C"),
+    Limit("q_min", "eol_capacity_fraction", _capacity_floor, upper=False,
+          constraint="capacity",
+          note="the capacity left at the life's end, against life.min_capacity_fraction"),
 )
 
 
@@ -402,7 +416,8 @@ def margins(experiment: Experiment, metrics: Mapping[str, float]) -> list[Margin
                           float(lim.relative(experiment, float(metrics[key]))), scenario)
                    for scenario, key in _scenarios(experiment, lim)
                    if key in metrics and np.isfinite(metrics[key])]
-        out.append(min(options, key=lambda m: m.relative))
+        if options:
+            out.append(min(options, key=lambda m: m.relative))
     return out
 
 

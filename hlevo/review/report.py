@@ -842,8 +842,9 @@ def years_to_capacity(life: pd.DataFrame, fraction: float) -> float:
 def day_binding(exp: Experiment, front: pd.DataFrame) -> pd.DataFrame:
     """Each front design's day's tightest limit, as a share of its range (the new and the
     aged cell's day): lowest SoC above the SoC limit, peak current below the current
-    limit, peak temperature below t_max, the aged cell's lowest voltage above v_cutoff;
-    grouped by the limit, with the Np it spans."""
+    limit, peak temperature below t_max, the aged cell's lowest voltage above v_cutoff,
+    with ``life.min_capacity_fraction`` its capacity above it; grouped by the limit, with
+    the Np it spans."""
     cell, window = exp.cell, exp.cell.soc_max - exp.soc_limit
     eol = {m: front[f"eol_{m}"] if exp.life or exp.ageing else np.nan for m in
            ("soc_end_cruise", "peak_cell_current_A", "peak_cell_temperature_C",
@@ -857,6 +858,9 @@ def day_binding(exp: Experiment, front: pd.DataFrame) -> pd.DataFrame:
                                                eol["peak_cell_temperature_C"]))
         / (cell.t_max_C - exp.thermal.t_start_C),
         "aged voltage": (eol["min_cell_voltage_V"] - cell.v_cutoff_V) / cell.v_cutoff_V})
+    floor = exp.life.min_capacity_fraction if exp.life else None
+    if floor is not None:
+        margins["capacity"] = (front["eol_capacity_fraction"] - floor) / floor
     tight = margins.idxmin(axis=1, skipna=True)
     return (pd.DataFrame({"limit": tight, "Np": front["n_parallel"],
                           "margin": margins.min(axis=1)})

@@ -54,6 +54,8 @@ RELAX = {
     "temperature": "more cells in parallel (pack.n_parallel_max: less heat per cell), more "
                    "cooling (a lower thermal.r_th_K_W, a colder thermal.t_coolant_C), a lower "
                    "thermal.t_start_C, or a cell with a lower r_cell_ohm",
+    "capacity": "more cells in parallel (pack.n_parallel_max: shallower cycles), fewer "
+                "life.years, a lower life.min_capacity_fraction, or a cell that ages slower",
 }
 
 
