@@ -539,9 +539,9 @@ def simulate(experiment: Experiment, accel_m_s2, n_parallel: int, n_series: int 
     Returns
     -------
     Simulation with ``metrics`` (see :data:`METRICS`), ``violations`` (see
-    :data:`hlevo.model.kernel.VIOLATIONS`; all zero when feasible) and ``profile``: a first row
-    at rest (position 0, time 0, speed 0, SoC_max), then one row per step (end-of-step
-    values; truncated where a capsule stops).
+    :data:`hlevo.model.kernel.VIOLATIONS` and the life's ``capacity``; all zero when feasible)
+    and ``profile``: a first row at rest (position 0, time 0, speed 0, SoC_max), then one
+    row per step (end-of-step values; truncated where a capsule stops).
     """
     if np.ndim(accel_m_s2) != 1:
         raise UserError(f"accel_m_s2 must be one design's 1-D array, got shape "

@@ -68,7 +68,6 @@ DISPLAY: dict[str, Display] = {
     "O1_MW_per_min": Display("O1 = max P / T_avg", 1, "MW/min", "{:.4f}"),
     "O2_Wh_per_km_pax_min": Display("O2 = E / T_avg", 1, "Wh/(km pax min)", "{:.4f}"),
     "peak_cell_temperature_C": Display("peak cell temperature", 1, "degC", "{:.1f}"),
-    "eol_capacity_fraction": Display("capacity at the life's end", 100, "%", "{:.1f}"),
 }
 #: The metrics of the cell's state, which differ between the new and the end-of-life cell
 #: (an experiment's ``ageing``): ``eol_<metric>`` is the end-of-life cell's (NaN without
@@ -85,6 +84,7 @@ DISPLAY |= {f"eol_{m}": Display(f"{DISPLAY[m].label}, end of life", DISPLAY[m].s
 #: Figures of a design that :mod:`hlevo.review.report` derives from its Simulation, read like
 #: :data:`DISPLAY`'s metrics (``display_of`` looks in both).
 FIGURES: dict[str, Display] = {
+    "eol_capacity_fraction": Display("capacity at the life's end", 100, "%", "{:.1f}"),
     "pack_energy_Wh": Display("pack energy", 1e-3, "kWh", "{:,.0f}"),
     "usable_energy_Wh": Display("usable energy", 1e-3, "kWh", "{:,.0f}"),
     "pack_voltage_V": Display("pack voltage at SoC_max", 1, "V", "{:,.0f}"),
