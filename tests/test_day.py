@@ -402,3 +402,14 @@ def test_a_capacity_floor_ends_the_life_where_the_capacity_crosses_it(run):
     assert held.aged["q_eol"] < floor
     m = forward.evaluate(exp, run.accel(row)[None], [int(run.front.loc[row, "n_parallel"])])
     assert not m.metrics["feasible"][0] and m.violations["capacity"][0] > 0
+
+
+def test_the_gradient_references_refuse_a_timetable(tmp_path):
+    """The references solve one trip: with a timetable they say so, in one line, exit 2."""
+    proc = subprocess.run([sys.executable, "-m", "hlevo.cli", "baseline", str(TIMETABLE),
+                           "--method", "epsilon", "--np", "100", "--out", str(tmp_path / "eps")],
+                          capture_output=True, text=True)
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2 and len(lines) == 1, proc.stderr
+    assert "timetable: the gradient references solve one trip" in lines[0]
+    assert "--set timetable=null --set life=null" in lines[0]

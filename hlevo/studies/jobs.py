@@ -230,6 +230,10 @@ def run_baseline(experiment: Experiment, out=None, *, method: str = "weighted-su
     from ..runs import gradient as baseline
 
     how = baseline.METHODS[method]
+    if experiment.timetable is not None:
+        raise ConfigError(experiment.source, "timetable", "the gradient references solve one "
+                          "trip and take no timetable yet: run them without it (--set "
+                          "timetable=null --set life=null)")
     check_grid(experiment, n_parallel)
     experiment = with_profile(experiment, profile)
     folder = Path(out) if out is not None else how.folder(experiment)
