@@ -413,3 +413,23 @@ def test_the_gradient_references_refuse_a_timetable(tmp_path):
     assert proc.returncode == 2 and len(lines) == 1, proc.stderr
     assert "timetable: the gradient references solve one trip" in lines[0]
     assert "--set timetable=null --set life=null" in lines[0]
+
+
+def test_the_clipped_throughput_in_closed_form_is_the_stepped_one(run):
+    """The stressors' EFC and mean SoC at each capacity node (life._clipped), in closed form
+    where the rescaled SoC does not clip, against the stepped sums of the clipped SoC."""
+    series = run.day(run.row("O1")).series
+    days = [(series["time_s"].to_numpy(), series["soc"].to_numpy(),
+             series["cell_temperature_C"].to_numpy())] + [_synthetic(d)[:3] for d in (0.1, 0.35)]
+    for t, soc, temp in days:
+        seg = life._stressors(t, soc, temp)
+        ends = life.segments(t, soc)
+        starts = np.concatenate([[0], ends[:-1] + 1])
+        for row, a, b in zip(seg, starts, ends):
+            c = soc[a]
+            for m, u in enumerate(life.U_NODES):
+                x = np.clip(c + (soc[a:b + 1] - c) * (1 + u), 0, 1)
+                x[0] = min(max(c, 0.0), 1.0)
+                assert row[life._EFC_U + m] == pytest.approx(
+                    np.abs(np.diff(x)).sum() / 2 / (1 + u), rel=1e-12, abs=1e-15)
+                assert row[life._MEAN_U + m] == pytest.approx(x.mean(), rel=1e-12)

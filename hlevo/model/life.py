@@ -252,19 +252,31 @@ def _averages(t, soc, temp_C, seg, seg_a, seg_b):
 def _clipped(soc, a, b, row):
     """A segment's equivalent full cycles (BLAST-Lite's ``delta_efc``: the rescaled
     throughput times ``q``) and point mean of its SoC rescaled at each of U_NODES and
-    clipped to [0, 1] (equal to the new cell's EFC and affine in ``u`` until it clips)."""
-    c = soc[a]
+    clipped to [0, 1] (equal to the new cell's EFC and affine in ``u`` until it clips).
+    At a node where the segment's rescaled SoC stays within [0, 1] (its extremes
+    ``row[_S_MIN]``, ``row[_S_MAX]`` do) both are the unclipped ones in closed form, from
+    one pass over the points: to rounding, not bit for bit, the stepped sums."""
+    c, n = soc[a], b - a + 1
+    path, total = 0.0, soc[a]
+    for i in range(a + 1, b + 1):
+        path += abs(soc[i] - soc[i - 1])
+        total += soc[i]
     for m in range(_N_U):
         f = 1.0 + U_NODES[m]
+        if (0.0 <= c <= 1.0) and c + (row[_S_MIN] - c) * f >= 0.0 and \
+                c + (row[_S_MAX] - c) * f <= 1.0:
+            row[_EFC_U + m] = path / 2.0
+            row[_MEAN_U + m] = c + (total / n - c) * f
+            continue
         prev = min(max(c, 0.0), 1.0)
-        total, throughput = prev, 0.0
+        total_m, throughput = prev, 0.0
         for i in range(a + 1, b + 1):
             x = min(max(c + (soc[i] - c) * f, 0.0), 1.0)
             throughput += abs(x - prev)
-            total += x
+            total_m += x
             prev = x
         row[_EFC_U + m] = throughput / 2.0 / f
-        row[_MEAN_U + m] = total / (b - a + 1)
+        row[_MEAN_U + m] = total_m / n
 
 
 @njit(cache=True, error_model="numpy")
