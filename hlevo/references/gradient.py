@@ -59,7 +59,7 @@ from ..problem.config import Experiment, changed
 from ..problem.schema import ConfigError
 from ..search.dominance import front_indices
 
-__all__ = ["EPSILON_W", "WARM_START", "Log", "Solve", "WeightedSumNLP", "check_grid",
+__all__ = ["EPSILON_W", "WARM_START", "Log", "Solve", "WeightedSumNLP", "check_inputs",
            "constant_name", "constant_starts", "designs_frame", "epsilon_grid",
            "epsilon_grid_solves", "feasible_best", "run_starts", "smallest_pack",
            "solves_frame", "warm_name", "with_profile", "ws_name"]
@@ -508,8 +508,13 @@ def solves_frame(solves: list[Solve]) -> pd.DataFrame:
     return pd.DataFrame([{k: getattr(s, k) for k in columns} for s in solves], columns=columns)
 
 
-def check_grid(experiment: Experiment, n_parallel) -> None:
-    """An epsilon grid's Np inside the pack's bounds, or a ConfigError of ``--np``."""
+def check_inputs(experiment: Experiment, n_parallel=None) -> None:
+    """A ConfigError unless the references can solve ``experiment`` (one trip: no
+    timetable) on the epsilon grid ``n_parallel`` (inside the pack's bounds, ``--np``)."""
+    if experiment.timetable is not None:
+        raise ConfigError(experiment.source, "timetable", "the gradient references solve one "
+                          "trip and take no timetable yet: run them without it (--set "
+                          "timetable=null --set life=null)")
     pack = experiment.pack
     outside = [n for n in (n_parallel or ()) if not pack.n_parallel_min <= n <= pack.n_parallel_max]
     if outside:

@@ -25,7 +25,7 @@ from ..references.gradient import (
     WARM_START,
     Solve,
     WeightedSumNLP,
-    check_grid,
+    check_inputs,
     constant_name,
     designs_frame,
     epsilon_grid,
@@ -118,6 +118,7 @@ def run_baseline(experiment: Experiment, out=None, *, profile: str | None = None
     config). ``on_solve(k, total, solve)`` is called after each solve. Returns the run
     read back.
     """
+    check_inputs(experiment)
     experiment = with_profile(experiment, profile)
     folder = Path(out) if out is not None else experiment.baseline_dir
     with store.folder_lock(folder), stop_on_sigint() as stop:
@@ -190,7 +191,7 @@ def run_epsilon(experiment: Experiment, out=None, *, n_parallel=None, start_from
     :func:`epsilon_grid` from the smallest pack the method finds feasible. Ctrl-C writes
     what is done (status interrupted). Returns the run read back.
     """
-    check_grid(experiment, n_parallel)
+    check_inputs(experiment, n_parallel)
     folder = Path(out) if out is not None else experiment.epsilon_dir
     reference = load_run(start_from) if start_from is not None else None
     inputs = {"n_parallel": None if n_parallel is None else sorted(set(map(int, n_parallel))),

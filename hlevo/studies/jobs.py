@@ -225,16 +225,12 @@ def run_baseline(experiment: Experiment, out=None, *, method: str = "weighted-su
     Without ``scheduler`` and ``jobs``, fewer than :data:`SERIAL_BELOW` such solves run
     serially. A worker lost mid-solve costs that solve only: the scheduler runs it again.
     ``say`` gets one line saying which and why. Returns the run read back."""
-    from ..references.gradient import check_grid, with_profile
+    from ..references.gradient import check_inputs, with_profile
     from ..review.figures import run_figures
     from ..runs import gradient as baseline
 
     how = baseline.METHODS[method]
-    if experiment.timetable is not None:
-        raise ConfigError(experiment.source, "timetable", "the gradient references solve one "
-                          "trip and take no timetable yet: run them without it (--set "
-                          "timetable=null --set life=null)")
-    check_grid(experiment, n_parallel)
+    check_inputs(experiment, n_parallel)
     experiment = with_profile(experiment, profile)
     folder = Path(out) if out is not None else how.folder(experiment)
     say = say or (lambda line: None)
