@@ -26,9 +26,9 @@ from ..problem.schema import UserError
 from . import day, kernel, life
 
 __all__ = ["DAY_METRICS", "METRICS", "NEVER_ARRIVES_S", "PHASES", "DaySeries", "Evaluation",
-           "Simulation", "blend_linearised", "blend_shares", "current_limited_accel", "day_series",
-           "evaluate", "evaluate_arcs", "evaluate_shares", "kernel_params", "kernel_threads",
-           "simulate", "single_threaded"]
+           "Simulation", "blend_linearised", "blend_shares", "current_limited_accel",
+           "day_metrics", "day_series", "evaluate", "evaluate_arcs", "evaluate_shares",
+           "kernel_params", "kernel_threads", "simulate", "single_threaded"]
 
 #: Travel time [s] reported for a capsule that never reaches the end of the route.
 NEVER_ARRIVES_S = 1e12
@@ -411,20 +411,23 @@ def _with_day(experiment, params, table, accel, n_cells, mass, result, fly) -> E
                                     violations[name])
     metrics = dict(result.metrics)
     metrics["feasible"] = np.all([v == 0.0 for v in violations.values()], axis=0)
-    col = {name: out[:, i] for i, name in enumerate(day.DAY)}
-    metrics |= {"day_soc_min": col["soc_min"], "day_t_peak_C": col["t_peak_C"],
-                "day_i_peak_A": col["i_peak_A"], "day_v_min_V": col["v_min_V"],
-                "charge_min_needed": col["charge_needed_s"] / 60,
-                "grid_kWh_per_day": col["grid_J"] / 3.6e6,
-                "eol_capacity_fraction": aged[:, day.DAY.index("q_eol")],
-                "eol_resistance_factor": aged[:, day.DAY.index("r_eol")],
-                "years_to_failure": aged[:, day.DAY.index("years_to_failure")]}
-    if experiment.life is not None or experiment.ageing is not None:  # the aged cell's day
-        metrics |= {"eol_peak_cell_current_A": aged[:, day.DAY.index("i_peak_A")],
-                    "eol_min_cell_voltage_V": aged[:, day.DAY.index("v_min_V")],
-                    "eol_soc_end_cruise": aged[:, day.DAY.index("soc_min")],
-                    "eol_peak_cell_temperature_C": aged[:, day.DAY.index("t_peak_C")]}
-    return Evaluation(metrics, violations)
+    named = day_metrics(dict(zip(day.DAY, out.T)), dict(zip(day.DAY, aged.T)))
+    if experiment.life is None and experiment.ageing is None:  # (no aged cell's day)
+        named = {k: v for k, v in named.items() if k in DAY_METRICS}
+    return Evaluation(metrics | named, violations)
+
+
+def day_metrics(new: dict, aged: dict) -> dict:
+    """The front's names of a day's values: DAY_METRICS and the aged cell's ``eol_`` state,
+    from the new and the aged cell's DAY values (numbers or arrays, keyed by DAY)."""
+    return {"day_soc_min": new["soc_min"], "day_t_peak_C": new["t_peak_C"],
+            "day_i_peak_A": new["i_peak_A"], "day_v_min_V": new["v_min_V"],
+            "charge_min_needed": new["charge_needed_s"] / 60,
+            "grid_kWh_per_day": new["grid_J"] / 3.6e6,
+            "eol_capacity_fraction": aged["q_eol"], "eol_resistance_factor": aged["r_eol"],
+            "years_to_failure": aged["years_to_failure"],
+            "eol_peak_cell_current_A": aged["i_peak_A"], "eol_min_cell_voltage_V": aged["v_min_V"],
+            "eol_soc_end_cruise": aged["soc_min"], "eol_peak_cell_temperature_C": aged["t_peak_C"]}
 
 
 def _bounds(experiment: Experiment, v_cutoff_V: float) -> kernel.Bounds:

@@ -404,6 +404,11 @@ class Margin:
     relative: float
     scenario: str = "new cell"
 
+    @property
+    def qualifier(self) -> str:
+        """The cell it is the margin of, as a review names it: '' for the new cell's trip."""
+        return "" if self.scenario == "new cell" else self.scenario
+
 
 def margins(experiment: Experiment, metrics: Mapping[str, float]) -> list[Margin]:
     """The design's margin to every limit of :data:`LIMITS` the experiment sets."""

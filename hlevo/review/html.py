@@ -572,7 +572,7 @@ def _hover(experiment: Experiment, d: Design) -> str:
     lines.insert(4, f"pack current: {f['peak_cell_current_A'] * n:,.0f} A (peak cell current "
                     f"{f['peak_cell_current_A']:.1f} A × Np {n})")
     binding = ", ".join(f"{m.limit.name} {100 * m.relative:+.2f} %"
-                        + (f" ({m.scenario})" if m.scenario != "new cell" else "")
+                        + (f" ({m.qualifier})" if m.qualifier else "")
                         for m in d.binding)
     lines.append(f"binding: {binding}")
     return "<br>".join(lines)

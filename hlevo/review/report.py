@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..model.forward import Simulation, simulate
+from ..model.forward import Simulation, day_metrics, simulate
 from ..physics import cell_power_share, open_circuit_energy_Wh
 from ..problem.config import Experiment, load_experiment
 from ..problem.parts import AGEING_MODELS
@@ -110,7 +110,7 @@ def front_designs(run: Run) -> list[Design]:
 def binding_text(design: Design) -> str:
     """The design's binding limits, in the order of :data:`LIMITS`, each with the cell that
     binds it where that is the end-of-life one: ``"I_max, SoC_min (end of life)"``."""
-    return ", ".join(m.limit.name + (f" ({m.scenario})" if m.scenario != "new cell" else "")
+    return ", ".join(m.limit.name + (f" ({m.qualifier})" if m.qualifier else "")
                      for m in sorted(design.binding, key=lambda m: LIMITS.index(m.limit)))
 
 
@@ -230,7 +230,7 @@ def _margins_table(run: Run, designs: list[Design]) -> str:
     free = [k for k in SAY_BOUNDED if k not in {m.limit.metric for m in designs[0].margins}]
     table = pd.DataFrame(
         {d.label: [f"{format_value(exp, m.limit.metric, m.value)} ({100 * m.relative:+.1f} %"
-                   + (f", {m.scenario})" if m.scenario != "new cell" else ")")
+                   + (f", {m.qualifier})" if m.qualifier else ")")
                    for m in d.margins] + [format_value(exp, k, d.figures[k]) for k in free]
          + [", ".join(m.limit.name for m in d.binding)] for d in designs},
         index=rows + [_md(f"{ROW_LABELS.get(k, display_of(k).label)} [{display_of(k).unit}]: "
@@ -580,7 +580,7 @@ def summary_sections(run: Run, designs: list[Design], bound: pd.DataFrame,
               f"{_with_unit(m.limit.metric)}, limit {m.limit.name} "
               f"{format_value(exp, m.limit.metric, m.bound)}{_with_unit(m.limit.metric)}: "
               f"margin {100 * m.relative:+.1f} %"
-              + (f" ({m.scenario})" if m.scenario != "new cell" else "") for m in d.margins]
+              + (f" ({m.qualifier})" if m.qualifier else "") for m in d.margins]
     limits.append(f"Binding: {binding_text(d)} (within {100 * AT_LIMIT:g} % of the limit, or "
                   "the closest).")
     fr = run.nondominated
@@ -649,10 +649,12 @@ def write_report(path: str | Path, weights=None, base: str | Path | None | bool 
         figures.save(run.path, "front_metrics",
                      lambda: plots.front_metrics_figure(exp, front, marks))
         days = {d.label: run.day(d.row) for d in designs} if exp.timetable else {}
+        notes = {label: calibration_note(exp, d) for label, d in days.items()} if exp.life else {}
+        day_rows = day_table(days) if days else None
+        day_bound = day_binding(exp, front[front["feasible"]]) if days else None
         if days:
             figures.save(run.path, "day", lambda: plots.day_figure(exp, days))
         if days and exp.life:
-            notes = {label: calibration_note(exp, d) for label, d in days.items()}
             figures.save(run.path, "life", lambda: plots.life_figure(exp, days, notes))
             figures.save(run.path, "life_front",
                          lambda: plots.life_front_figure(exp, front, marks))
@@ -665,14 +667,11 @@ def write_report(path: str | Path, weights=None, base: str | Path | None | bool 
         write_atomic(run.path / "summary.md", summary_text(title, sections))
         out = run.path / "report.md"
         write_atomic(out, _report_text(run, designs, bound, base, weights)
-                     + _day_text(exp, days, front[front["feasible"]] if days else None))
+                     + _day_text(exp, day_rows, day_bound, notes))
         write_frame_csv(run.path / "picks.csv", table)
         html.write_report_html(run, designs, along, table, bound,
                                None if base is None else base_text(run, base, weights),
-                               days, day_table(days) if days else None,
-                               day_binding(exp, front[front["feasible"]]) if days else None,
-                               {label: calibration_note(exp, d) for label, d in days.items()}
-                               if exp.life else {})
+                               days, day_rows, day_bound, notes)
     return out
 
 
@@ -874,45 +873,40 @@ def day_table(days: dict) -> pd.DataFrame:
     :data:`DAY_COLUMNS` formatted."""
     rows = []
     for label, d in days.items():
-        values = d.metrics | {"charge_min_needed": d.metrics["charge_needed_s"] / 60,
-                              "grid_kWh_per_day": d.metrics["grid_J"] / 3.6e6,
-                              "day_soc_min": d.metrics["soc_min"],
-                              "day_t_peak_C": d.metrics["t_peak_C"],
-                              "day_i_peak_A": d.metrics["i_peak_A"],
-                              "eol_min_cell_voltage_V": d.aged["v_min_V"],
-                              "eol_peak_cell_current_A": d.aged["i_peak_A"],
-                              "eol_capacity_fraction": d.aged["q_eol"],
-                              "eol_resistance_factor": d.aged["r_eol"],
-                              "years_to_failure": d.aged["years_to_failure"],
-                              "years_to_eol_capacity": years_to_capacity(d.life,
-                                                                         plots.EOL_CAPACITY)}
+        values = day_metrics(d.metrics, d.aged) | {
+            "years_to_eol_capacity": years_to_capacity(d.life, plots.EOL_CAPACITY)}
         rows.append({"design": label} | {head: fmt.format(values[key] * scale)
                                          for key, head, scale, fmt in DAY_COLUMNS})
     return pd.DataFrame(rows)
 
 
-def _day_text(exp: Experiment, days: dict, front: pd.DataFrame | None = None) -> str:
-    """report.md's section of the chosen designs' day and life ('' without a timetable)."""
-    if not days:
+def _day_text(exp: Experiment, rows: pd.DataFrame | None, bound: pd.DataFrame | None,
+              notes: dict) -> str:
+    """report.md's section of the chosen designs' day and life ('' without a timetable):
+    their :func:`day_table` ``rows``, the front's :func:`day_binding` ``bound`` and, with a
+    life, their :func:`calibration_note` ``notes``."""
+    if rows is None:
         return ""
+    floor = exp.life.min_capacity_fraction if exp.life else None
+    asked = ("hlevo does not require it" if floor is None else
+             f"the run requires {100 * floor:g} % at the life's end (life.min_capacity_fraction)")
     text = ["## The day and the years", "",
             "Each chosen design's day of the timetable (its new cell) and, with a life, its "
             "cell at the life's end: `hlevo export RUN --design NAME --day` writes the day. "
             "A design fails on the first day it breaks a limit; the year its capacity falls "
             f"below {100 * plots.EOL_CAPACITY:g} %, a traction cell's usual end of life, is "
-            "beside it: hlevo does not require it.",
-            "", day_table(days).to_markdown(index=False, disable_numparse=True), "",
+            f"beside it: {asked}.",
+            "", rows.to_markdown(index=False, disable_numparse=True), "",
             "![the day](day.png)", ""]
-    if front is not None and len(front):
-        table = day_binding(exp, front)
+    if bound is not None and len(bound):
+        table = bound.copy()
         table["smallest_margin"] = [f"{100 * m:.2f} %" for m in table["smallest_margin"]]
         text += ["The tightest limit of each front design's day (its new cell's and, with a "
                  "life, its aged cell's), as a share of the limit's range:", "",
                  table.to_markdown(index=False), ""]
     if exp.life:
-        notes = [f"* {label}: {note}." for label, d in days.items()
-                 if (note := calibration_note(exp, d))]
+        lines = [f"* {label}: {note}." for label, note in notes.items() if note]
         text += ["Where the days leave the ageing model's calibrated range (the life there is "
-                 "the model's extrapolation):", "", *(notes or ["* nowhere."]), "",
+                 "the model's extrapolation):", "", *(lines or ["* nowhere."]), "",
                  "![the life](life.png)", "", "![the front by its life](life_front.png)", ""]
     return "\n".join(text)
