@@ -503,19 +503,40 @@ def _fails(p, q, row):
 @njit(cache=True, error_model="numpy")
 def midnight(series, rows, first_departure_s):
     """A day series flown from the first departure, rotated in place to run from midnight:
-    the night's rows after 24:00 moved to the front, their clock less a day."""
-    cut = rows
-    for k in range(rows):
-        if series[k, 0] > _DAY_S:
-            cut = k
-            break
+    the night's rows after 24:00 moved to the front, their clock less a day (through a
+    buffer; the day's rows moved on over themselves). Its clock never goes back (every
+    step lasts a time), so the first row after 24:00 is found by bisection. Only the rows
+    the buffer holds (``rows`` counts the day's steps: a shorter buffer holds the first)."""
+    rows = min(rows, series.shape[0])
+    cut = np.searchsorted(series[:rows, 0], _DAY_S, side="right")
     if cut == rows:
         return
-    tail = series[cut:rows].copy()
-    tail[:, 0] -= _DAY_S
-    head = series[:cut].copy()
-    series[:rows - cut] = tail
-    series[rows - cut:rows] = head
+    n_tail, width = rows - cut, series.shape[1]
+    tail = np.empty((n_tail, width))
+    for k in range(n_tail):
+        for j in range(width):
+            tail[k, j] = series[cut + k, j]
+        tail[k, 0] -= _DAY_S
+    _move_on(series, cut, n_tail)
+    for k in range(n_tail):
+        for j in range(width):
+            series[k, j] = tail[k, j]
+
+
+@njit(cache=True, error_model="numpy")
+def _move_on(series, rows, by):
+    """The first ``rows`` rows of ``series`` moved ``by`` rows on, in place (from the
+    last); a life's three columns unrolled."""
+    if series.shape[1] == 3:
+        for back in range(rows):
+            k = rows - 1 - back
+            series[k + by, 0], series[k + by, 1] = series[k, 0], series[k, 1]
+            series[k + by, 2] = series[k, 2]
+        return
+    for back in range(rows):
+        k = rows - 1 - back
+        for j in range(series.shape[1]):
+            series[k + by, j] = series[k, j]
 
 
 @njit(cache=True, nogil=True, error_model="numpy")

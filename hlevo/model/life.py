@@ -8,7 +8,8 @@ one equivalent full cycle, or a day, has passed), and steps the model's states o
 segment, every day, with the SoC swing rescaled by ``1 / q`` as capacity fades. Here:
 
 * the segments are BLAST-Lite's, from the same rainflow and breakpoint rules
-  (:func:`segments`);
+  (:func:`segments`): one pass over the day finds its reversals and its running
+  throughput (BLAST-Lite's EFC, to the bit), the rainflow then runs on the reversals;
 * BLAST-Lite rescales each segment's SoC swings by ``1 / q`` from the segment's first value
   and clips it to [0, 1]; its shift of the rest of the day to follow on is taken after the
   segment is written back, so is zero: each segment starts where the new cell's day does;
@@ -17,13 +18,17 @@ segment, every day, with the SoC swing rescaled by ``1 / q`` as capacity fades. 
   cycles and mean SoC of the clipped SoC, and its calendar rate (through the anode
   potential of the rescaled SoC), each computed at U_NODES and interpolated between them;
   the time averages of the rates over the segment (trapezoids) on the day sampled at most
-  LIFE_DT_S apart (its reversals kept);
-* the states are advanced along their exact trajectories (``y = k x^p`` and the sigmoid)
-  with the day's rates, SAMPLES - 1 equal steps of the years, each at its midpoint's
-  capacity. BLAST-Lite steps them once a segment by their derivative (explicit Euler):
-  for the steep LAM sigmoid that lags its exact trajectory by days at the knee, so the
-  sigmoid takes Euler's second-order lag too (:func:`_sigmoid`). tests/test_day.py runs
-  BLAST-Lite itself.
+  LIFE_DT_S apart (its reversals kept). The clipped SoC is monotone where the SoC is, so
+  its throughput is its change from reversal to reversal; a point clips at every node
+  after the first where it clips, so one pass gives the means at all nodes
+  (:func:`_clipped`); equal to rounding, not bit for bit, the sums point by point;
+* the states are advanced along their exact trajectories (``y = k x^p``, on which
+  ``y^(1/p)`` moves by ``k^(1/p)`` a unit of ``x``, and the sigmoid) with the day's rates,
+  SAMPLES - 1 equal steps of the years, each at its midpoint's capacity. BLAST-Lite steps
+  them once a segment by their derivative (explicit Euler): for the steep LAM sigmoid that
+  lags its exact trajectory by days at the knee, so the sigmoid takes Euler's second-order
+  lag too (:func:`_sigmoid`). tests/test_day.py runs BLAST-Lite itself; tests/test_life.py
+  holds the kernel against references written point by point from BLAST-Lite's code.
 """
 
 from __future__ import annotations
@@ -68,15 +73,17 @@ def _ua(soc):
 
 
 @njit(cache=True, error_model="numpy")
-def _reversals(soc, idx, val):
+def _reversals(soc, idx, path):
     """BLAST-Lite's ``rainflow.reversals``: the first point, each point where the SoC turns
-    (the last of a flat run), and the last point, into ``idx``/``val``; returns how many."""
+    (the last of a flat run), and the last point, their indices into ``idx``; returns how
+    many. ``path`` [-]: the SoC's throughput (its steps' |change| summed in order) up to
+    each, to the bit BLAST-Lite's running sum (a flat step adds nothing)."""
     n = soc.shape[0]
     if n < 2:
         return 0
     x_last, x = soc[0], soc[1]
     d_last = x - x_last
-    idx[0], val[0] = 0, x_last
+    idx[0], path[0], total = 0, 0.0, abs(d_last)
     m = 1
     for index in range(1, n - 1):
         x_next = soc[index + 1]
@@ -84,13 +91,45 @@ def _reversals(soc, idx, val):
             continue
         d_next = x_next - x
         if d_last * d_next < 0:
-            idx[m], val[m] = index, x
+            idx[m], path[m] = index, total
             m += 1
+        total += abs(d_next)
         x, d_last = x_next, d_next
     if n > 2:
-        idx[m], val[m] = n - 1, soc[n - 1]
+        idx[m], path[m] = n - 1, total
         m += 1
     return m
+
+
+@njit(cache=True, error_model="numpy")
+def _cycle_ends(soc, idx, m):
+    """The end of every cycle of BLAST-Lite's ``rainflow.extract_cycles`` on the reversals
+    ``idx[:m]``: their ranks in ``idx``, sorted, each once."""
+    stack = np.empty(m, np.int64)  # (ranks)
+    ends = np.empty(2 * m, np.int64)
+    lo, hi, e = 0, 0, 0
+    for r in range(m):
+        stack[hi] = r
+        hi += 1
+        while hi - lo >= 3:
+            x1, x2 = soc[idx[stack[hi - 3]]], soc[idx[stack[hi - 2]]]
+            x3 = soc[idx[stack[hi - 1]]]
+            if abs(x3 - x2) < abs(x2 - x1):
+                break
+            if hi - lo == 3:  # a half cycle from the starting point
+                ends[e] = stack[lo + 1]
+                e += 1
+                lo += 1
+            else:  # a full cycle: drop its peak and valley
+                ends[e] = stack[hi - 2]
+                e += 1
+                stack[hi - 3] = stack[hi - 1]
+                hi -= 2
+    while hi - lo > 1:  # the rest, half cycles
+        ends[e] = stack[lo + 1]
+        e += 1
+        lo += 1
+    return np.unique(ends[:e])
 
 
 @njit(cache=True, error_model="numpy")
@@ -98,32 +137,46 @@ def turning_points(soc):
     """The end index of every cycle of BLAST-Lite's ``rainflow.extract_cycles``, sorted,
     each once: where its life simulation may break the day."""
     n = soc.shape[0]
-    idx, val = np.empty(n, np.int64), np.empty(n)
-    m = _reversals(soc, idx, val)
-    sidx, sval = np.empty(m, np.int64), np.empty(m)
-    ends = np.empty(2 * m, np.int64)
-    lo, hi, e = 0, 0, 0
-    for r in range(m):
-        sidx[hi], sval[hi] = idx[r], val[r]
-        hi += 1
-        while hi - lo >= 3:
-            x1, x2, x3 = sval[hi - 3], sval[hi - 2], sval[hi - 1]
-            if abs(x3 - x2) < abs(x2 - x1):
-                break
-            if hi - lo == 3:  # a half cycle from the starting point
-                ends[e] = sidx[lo + 1]
-                e += 1
-                lo += 1
-            else:  # a full cycle: drop its peak and valley
-                ends[e] = sidx[hi - 2]
-                e += 1
-                sidx[hi - 3], sval[hi - 3] = sidx[hi - 1], sval[hi - 1]
-                hi -= 2
-    while hi - lo > 1:  # the rest, half cycles
-        ends[e] = sidx[lo + 1]
-        e += 1
-        lo += 1
-    return np.unique(ends[:e])
+    idx, path = np.empty(n, np.int64), np.empty(n)
+    m = _reversals(soc, idx, path)
+    return idx[_cycle_ends(soc, idx, m)]
+
+
+@njit(cache=True, error_model="numpy")
+def _path_to(soc, idx, path, m, i):
+    """The SoC's throughput [-] up to point ``i``, to the bit as :func:`_reversals` sums
+    it: from the last reversal at or before ``i`` on."""
+    r = np.searchsorted(idx[:m], i, "right") - 1
+    total = path[r]
+    for j in range(idx[r] + 1, i + 1):
+        total += abs(soc[j] - soc[j - 1])
+    return total
+
+
+@njit(cache=True, error_model="numpy")
+def _breakpoints(t, soc, idx, path, m, max_dt_s, max_efc):
+    """:func:`segments` from the day's reversals (:func:`_reversals`)."""
+    n = soc.shape[0]
+    out = np.empty(n + 1, np.int64)
+    k, last, efc_last = 0, 0, 0.0  # (BLAST-Lite's EFC: half the throughput)
+    for r in _cycle_ends(soc, idx, m):
+        i = idx[r]
+        if t[i] - t[last] > max_dt_s:
+            for i_time in range(last, i):
+                if t[i_time] - t[last] > max_dt_s:
+                    out[k] = i_time
+                    k += 1
+                    last = i_time
+                    efc_last = _path_to(soc, idx, path, m, last) / 2.0
+            continue
+        if path[r] / 2.0 - efc_last > max_efc:
+            out[k] = i
+            k += 1
+            last, efc_last = i, path[r] / 2.0
+    if k == 0 or out[k - 1] != n - 1:
+        out[k] = n - 1
+        k += 1
+    return out[:k]
 
 
 @njit(cache=True, error_model="numpy")
@@ -131,169 +184,215 @@ def segments(t, soc, max_dt_s=86400.0, max_efc=1.0):
     """BLAST-Lite's breakpoints of a day (``_find_breakpoints`` at its defaults, and the
     last point): each segment runs from the point after the previous breakpoint to its own."""
     n = soc.shape[0]
-    efc = np.empty(n)
-    efc[0] = 0.0
-    for i in range(1, n):
-        efc[i] = efc[i - 1] + abs(soc[i] - soc[i - 1])
-    efc /= 2.0
-    out = np.empty(n + 1, np.int64)
-    k, last = 0, 0
-    for i in turning_points(soc):
-        if t[i] - t[last] > max_dt_s:
-            for i_time in range(last, i):
-                if t[i_time] - t[last] > max_dt_s:
-                    out[k] = i_time
-                    k += 1
-                    last = i_time
-            continue
-        if efc[i] - efc[last] > max_efc:
-            out[k] = i
-            k += 1
-            last = i
-    if k == 0 or out[k - 1] != n - 1:
-        out[k] = n - 1
-        k += 1
-    return out[:k]
+    idx, path = np.empty(n, np.int64), np.empty(n)
+    m = _reversals(soc, idx, path)
+    return _breakpoints(t, soc, idx, path, m, max_dt_s, max_efc)
 
 
 # ----------------------------------------------------------------------------- stressors
 
 # A segment's columns (``_stressors``): days, its first SoC, its max and min, the time
 # averages of the cycling rate's temperature factor and of T - 55 degC; then per U_NODES
-# the log calendar rate, the EFC and the mean SoC.
+# the log calendar rate, the EFC and the mean SoC; then the cycling rate's temperature
+# factor as the two EFC states take it, ``Q3T^(1/q4)`` and ``(r3 Q3T)^(1/r4)``.
 _DAYS, _S_A, _S_MAX, _S_MIN, _Q3T, _T55 = range(6)
 _N_U = U_NODES.shape[0]
 _L1 = 6               # the log calendar rate at each of U_NODES
 _EFC_U = _L1 + _N_U   # the equivalent full cycles of the rescaled, clipped SoC
 _MEAN_U = _EFC_U + _N_U  # and its point mean
-_N_SEG = _MEAN_U + _N_U
+_Q3T_Q, _Q3T_R = _MEAN_U + _N_U, _MEAN_U + _N_U + 1
+_N_SEG = _Q3T_R + 1
 
 # Nmc111_Gr_Kokam75Ah_Battery._params_life (BLAST-Lite 1.1.1)
 _Q1_0, _Q1_1, _Q1_2, _Q2 = 2.66e7, -17.8, -5.21, 0.357
 _Q3_0, _Q3_1, _Q3_2, _Q4 = 3.80e3, -18.4, 1.04, 0.778
 _Q5_0, _Q5_1, _P_LAM = 1e4, 153.0, 10.0
 _R1, _R2, _R3, _R4, _R5, _R6 = 0.0570, 1.25, 4.87, 0.712, -0.08, 1.09
-
-
-@njit(cache=True, error_model="numpy")
-def _coarse(t, seg_a, seg_b):
-    """Indices of the day's samples the rates are averaged on: every segment's ends and
-    points at most LIFE_DT_S apart."""
-    n = t.shape[0]
-    keep = np.zeros(n, np.bool_)
-    for s in range(seg_a.shape[0]):
-        keep[seg_a[s]] = True
-        keep[seg_b[s]] = True
-        last = t[seg_a[s]]
-        for i in range(seg_a[s] + 1, seg_b[s]):
-            if t[i + 1] - last > LIFE_DT_S:
-                keep[i] = True
-                last = t[i]
-    return np.nonzero(keep)[0]
+_LOG_Q1_0, _LOG_Q3_0, _LOG_R1 = float(np.log(_Q1_0)), float(np.log(_Q3_0)), float(np.log(_R1))
 
 
 @njit(cache=True, error_model="numpy")
 def _stressors(t, soc, temp_C):
     """The day's segments (rows of _N_SEG columns) at the new cell (``q = 1``)."""
-    ends = segments(t, soc)
+    n = soc.shape[0]
+    idx, path = np.empty(n, np.int64), np.empty(n)
+    m = _reversals(soc, idx, path)
+    ends = _breakpoints(t, soc, idx, path, m, 86400.0, 1.0)
     n_seg = ends.shape[0]
     seg = np.zeros((n_seg, _N_SEG))
     seg_a, seg_b = np.empty(n_seg, np.int64), ends
-    prior = 0
+    prior, r = 0, 0
     for s in range(n_seg):
-        seg_a[s] = prior
-        prior = ends[s] + 1
-    for s in range(n_seg):
-        a, b = seg_a[s], seg_b[s]
+        a, b = prior, ends[s]
+        seg_a[s], prior = a, b + 1
+        while r < m and idx[r] <= a:
+            r += 1
+        first = r
+        while r < m and idx[r] < b:
+            r += 1
+        turns = idx[first:r]  # (the reversals inside: the SoC is monotone between)
         row = seg[s]
         row[_DAYS], row[_S_A] = (t[b] - t[a]) / _SECONDS_PER_DAY, soc[a]
-        row[_S_MAX], row[_S_MIN] = soc[a:b + 1].max(), soc[a:b + 1].min()
-        _clipped(soc, a, b, row)
+        row[_S_MAX], row[_S_MIN] = max(soc[a], soc[b]), min(soc[a], soc[b])
+        for j in turns:
+            row[_S_MAX], row[_S_MIN] = max(row[_S_MAX], soc[j]), min(row[_S_MIN], soc[j])
+        _clipped(soc, a, b, turns, row)
     _averages(t, soc, temp_C, seg, seg_a, seg_b)
+    for row in seg:
+        row[_Q3T_Q], row[_Q3T_R] = row[_Q3T] ** (1.0 / _Q4), (_R3 * row[_Q3T]) ** (1.0 / _R4)
     return seg
 
 
 @njit(cache=True, error_model="numpy")
-def _averages(t, soc, temp_C, seg, seg_a, seg_b):
-    """Each segment's time averages (trapezoids on :func:`_coarse` samples): the cycling
-    rate's temperature factor, T - 55 degC, and the log calendar rate at each U_NODES
-    (the rescaled SoC's anode potential)."""
-    keep = _coarse(t, seg_a, seg_b)
-    n_u = U_NODES.shape[0]
-    s, acc = 0, np.zeros(2 + n_u)
-    prev_t, prev = 0.0, np.zeros(2 + n_u)
-    here = np.zeros(2 + n_u)
-    for i in keep:
-        while i > seg_b[s]:
-            s += 1
-        row = seg[s]
-        tk = temp_C[i] + 273.15
-        tn = tk / (273.15 + 35.0)
-        here[0] = _Q3_0 * np.exp(_Q3_1 / tn)
-        here[1] = temp_C[i] - 55.0
-        base = _Q1_0 * np.exp(_Q1_1 / tn)
-        for m in range(n_u):
-            x = row[_S_A] + (soc[i] - row[_S_A]) * (1.0 + U_NODES[m])
-            here[2 + m] = base * np.exp(_Q1_2 * (_ua(x) / 0.123) / tn)
-        if i == seg_a[s]:
-            acc[:] = 0.0
-        else:
-            acc += 0.5 * (here + prev) * (t[i] - prev_t)
-        if i == seg_b[s]:
-            span = t[seg_b[s]] - t[seg_a[s]]
-            if span > 0.0:
-                row[_Q3T], row[_T55] = acc[0] / span, acc[1] / span
-                for m in range(n_u):
-                    row[_L1 + m] = np.log(acc[2 + m] / span)
-        prev_t, prev[:] = t[i], here
+def _node_rates(c, soc, temp_C, here):
+    """At one sample (SoC ``soc`` [-], ``temp_C`` [degC]) of a segment that starts at SoC
+    ``c``, into ``here``: the cycling rate's temperature factor ``q3_0 exp(q3_1 / TN)``,
+    T - 55 degC, and the calendar rate ``q1_0 exp((q1_1 + q1_2 Ua / 0.123) / TN)`` (``TN``
+    T / 308.15 K) at each U_NODES, ``Ua`` the anode potential [V] of the SoC rescaled from
+    ``c`` and clipped (one exp for the nodes where it clips alike)."""
+    inv_tn = (273.15 + 35.0) / (temp_C + 273.15)
+    here[0] = np.exp(_LOG_Q3_0 + _Q3_1 * inv_tn)
+    here[1] = temp_C - 55.0
+    x_last, rate = np.nan, 0.0
+    for m in range(_N_U):
+        x = min(max(c + (soc - c) * (1.0 + U_NODES[m]), 0.0), 1.0)
+        if x != x_last:
+            rate, x_last = np.exp(_LOG_Q1_0 + (_Q1_1 + _Q1_2 / 0.123 * _ua(x)) * inv_tn), x
+        here[2 + m] = rate
 
 
 @njit(cache=True, error_model="numpy")
-def _clipped(soc, a, b, row):
+def _averages(t, soc, temp_C, seg, seg_a, seg_b):
+    """Each segment's time averages (trapezoids) of :func:`_node_rates` into its row: the
+    cycling rate's temperature factor, T - 55 degC, and the log calendar rate at each
+    U_NODES. The samples: the segment's ends, and within it each point whose next point
+    lies more than LIFE_DT_S [s] after the last sample."""
+    n_col = 2 + _N_U
+    here, prev, acc = np.empty(n_col), np.empty(n_col), np.empty(n_col)
+    for s in range(seg_a.shape[0]):
+        a, b, row = seg_a[s], seg_b[s], seg[s]
+        c = row[_S_A]
+        _node_rates(c, soc[a], temp_C[a], prev)
+        acc[:] = 0.0
+        last = t[a]
+        for i in range(a + 1, b + 1):
+            if i < b and not t[i + 1] - last > LIFE_DT_S:
+                continue
+            _node_rates(c, soc[i], temp_C[i], here)
+            dt = t[i] - last
+            for j in range(n_col):
+                acc[j] += 0.5 * (here[j] + prev[j]) * dt
+                prev[j] = here[j]
+            last = t[i]
+        span = t[b] - t[a]
+        if span > 0.0:
+            row[_Q3T], row[_T55] = acc[0] / span, acc[1] / span
+            for m in range(_N_U):
+                row[_L1 + m] = np.log(acc[2 + m] / span)
+
+
+@njit(cache=True, error_model="numpy")
+def _clipped(soc, a, b, turns, row):
     """A segment's equivalent full cycles (BLAST-Lite's ``delta_efc``: the rescaled
     throughput times ``q``) and point mean of its SoC rescaled at each of U_NODES and
-    clipped to [0, 1] (equal to the new cell's EFC and affine in ``u`` until it clips).
-    At a node where the segment's rescaled SoC stays within [0, 1] (its extremes
-    ``row[_S_MIN]``, ``row[_S_MAX]`` do) both are the unclipped ones in closed form, from
-    one pass over the points: to rounding, not bit for bit, the stepped sums."""
-    c, n = soc[a], b - a + 1
-    path, total = 0.0, soc[a]
-    for i in range(a + 1, b + 1):
-        path += abs(soc[i] - soc[i - 1])
-        total += soc[i]
+    clipped to [0, 1], ``turns`` the SoC's reversals within the segment (points ``a`` to
+    ``b``). The clipped SoC is monotone where the SoC is: its throughput is its change
+    from reversal to reversal. The means from one pass (:func:`_clipped_means`); to
+    rounding, not bit for bit, the stepped sums."""
+    c = soc[a]
     for m in range(_N_U):
         f = 1.0 + U_NODES[m]
-        if (0.0 <= c <= 1.0) and c + (row[_S_MIN] - c) * f >= 0.0 and \
-                c + (row[_S_MAX] - c) * f <= 1.0:
-            row[_EFC_U + m] = path / 2.0
-            row[_MEAN_U + m] = c + (total / n - c) * f
-            continue
         prev = min(max(c, 0.0), 1.0)
-        total_m, throughput = prev, 0.0
-        for i in range(a + 1, b + 1):
-            x = min(max(c + (soc[i] - c) * f, 0.0), 1.0)
+        throughput = 0.0
+        for k in range(turns.shape[0] + 1):
+            j = turns[k] if k < turns.shape[0] else b
+            x = min(max(c + (soc[j] - c) * f, 0.0), 1.0)
             throughput += abs(x - prev)
-            total_m += x
             prev = x
         row[_EFC_U + m] = throughput / 2.0 / f
-        row[_MEAN_U + m] = total_m / n
+    if 0.0 <= c <= 1.0:
+        _clipped_means(soc, a, b, row)
+        return
+    for m in range(_N_U):  # (a start outside [0, 1]: point by point)
+        f, total = 1.0 + U_NODES[m], 0.0
+        for i in range(a, b + 1):
+            total += min(max(c + (soc[i] - c) * f, 0.0), 1.0)
+        row[_MEAN_U + m] = total / (b - a + 1)
 
 
 @njit(cache=True, error_model="numpy")
-def _calendar(row, u, col=_L1):
-    """A segment's value of columns ``col`` (one per U_NODES; the log calendar rate by
-    default) at ``u``: quadratic through the three nearest nodes (u held at the last node
-    beyond it)."""
+def _clips(c, d, m):
+    """Whether the SoC ``c + d`` [-] of a segment that starts at ``c``, rescaled at node
+    ``m`` of U_NODES, lies outside [0, 1]."""
+    x = c + d * (1.0 + U_NODES[m])
+    return (x > 1.0) | (x < 0.0)
+
+
+@njit(cache=True, error_model="numpy")
+def _clipped_means(soc, a, b, row):
+    """The point means of :func:`_clipped` of a segment that starts in [0, 1], at every
+    node. A point's rescaled SoC ``c + (x - c) f`` moves away from ``c`` as ``f`` grows,
+    so once it clips at a node it clips at every later one: each point is counted at the
+    first node where it clips (:func:`_first_clips`; none where the segment's extremes
+    ``row[_S_MAX]``, ``row[_S_MIN]`` clip at no node), the nodes' unclipped sums and
+    clipped counts then cumulated."""
+    c, n, last = soc[a], b - a + 1, _N_U
+    count, above = np.zeros(last + 1, np.int64), np.zeros(last + 1, np.int64)
+    dsum = np.zeros(last + 1)
+    if _clips(c, row[_S_MAX] - c, last - 1) or _clips(c, row[_S_MIN] - c, last - 1):
+        _first_clips(soc, a, b, count, above, dsum)
+    else:
+        count[last] = n
+        for i in range(a, b + 1):
+            dsum[last] += soc[i] - c
+    n_in, d_in, above_in, above_all = count[last], dsum[last], above[last], np.sum(above)
+    for m in range(last - 1, -1, -1):  # (unclipped at node m: the points first clipping later)
+        n_above = above_all - above_in
+        n_below = n - n_in - n_above
+        f = 1.0 + U_NODES[m]
+        row[_MEAN_U + m] = c + (f * d_in + n_above * (1.0 - c) - n_below * c) / n
+        n_in, d_in, above_in = n_in + count[m], d_in + dsum[m], above_in + above[m]
+
+
+@njit(cache=True, error_model="numpy")
+def _first_clips(soc, a, b, count, above, dsum):
+    """Per node k of U_NODES (k = their number: none), the points ``a`` to ``b`` of a
+    segment that starts at ``c = soc[a]`` in [0, 1] that clip first at node k: added to
+    ``count[k]``, those above ``c`` to ``above[k]``, their sum of ``x - c`` to ``dsum[k]``."""
+    c, last = soc[a], _N_U
+    k, run_k, run_n, run_above, run_sum = last, last, 0, 0, 0.0
+    for i in range(a, b + 1):
+        d = soc[i] - c
+        while k > 0 and _clips(c, d, k - 1):
+            k -= 1
+        while k < last and not _clips(c, d, k):
+            k += 1
+        if k != run_k:  # (the SoC is smooth: runs of points clip first at one node)
+            count[run_k] += run_n
+            above[run_k] += run_above
+            dsum[run_k] += run_sum
+            run_k, run_n, run_above, run_sum = k, 0, 0, 0.0
+        run_n += 1
+        run_above += int(d > 0.0)
+        run_sum += d
+    count[run_k] += run_n
+    above[run_k] += run_above
+    dsum[run_k] += run_sum
+
+
+@njit(cache=True, error_model="numpy")
+def _lagrange(u):
+    """The quadratic through the three U_NODES nearest ``u`` (u held at the last node
+    beyond it): the first one's index and the three's weights at ``u``."""
     n = U_NODES.shape[0]
     u = min(max(u, 0.0), U_NODES[n - 1])
     k = 1
     while k < n - 2 and u > U_NODES[k]:
         k += 1
     x0, x1, x2 = U_NODES[k - 1], U_NODES[k], U_NODES[k + 1]
-    y0, y1, y2 = row[col + k - 1], row[col + k], row[col + k + 1]
-    return (y0 * (u - x1) * (u - x2) / ((x0 - x1) * (x0 - x2))
-            + y1 * (u - x0) * (u - x2) / ((x1 - x0) * (x1 - x2))
-            + y2 * (u - x0) * (u - x1) / ((x2 - x0) * (x2 - x1)))
+    return (k - 1, (u - x1) * (u - x2) / ((x0 - x1) * (x0 - x2)),
+            (u - x0) * (u - x2) / ((x1 - x0) * (x1 - x2)),
+            (u - x0) * (u - x1) / ((x2 - x0) * (x2 - x1)))
 
 
 # ----------------------------------------------------------------------------- the model
@@ -302,12 +401,15 @@ def _calendar(row, u, col=_L1):
 @njit(cache=True, error_model="numpy")
 def _day_rates(seg, q, rates):
     """The day's effective rate of each state at capacity ``q`` into ``rates``: per power
-    state ``(sum_s k_s^(1/p) dx_s / sum_s dx_s)^p``, for the sigmoid ``sum_s k_s dx_s /
-    sum_s dx_s`` (the states' derivatives summed over the day's segments), the day's time
-    [days] and equivalent full cycles, and for the sigmoid ``sum_s (k_s dx_s)^2 / sum_s
-    dx_s`` (:func:`_sigmoid`)."""
+    state ``y = k x^p`` the rate of ``y^(1/p)``, ``sum_s k_s^(1/p) dx_s / sum_s dx_s``, for
+    the sigmoid ``sum_s k_s dx_s / sum_s dx_s`` (the states' derivatives summed over the
+    day's segments), the day's time [days] and equivalent full cycles, and for the sigmoid
+    ``sum_s (k_s dx_s)^2 / sum_s dx_s`` (:func:`_sigmoid`). A segment's columns per
+    U_NODES (calendar rate, EFC, mean SoC) are taken at ``u = 1 / q - 1`` on their
+    quadratic through the three nearest nodes."""
     u = 1.0 / q - 1.0
-    acc = np.zeros(6)
+    k, w0, w1, w2 = _lagrange(u)
+    a0, a1, a2, a3, a4, a5 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     days, efc = 0.0, 0.0
     for s in range(seg.shape[0]):
         row = seg[s]
@@ -316,59 +418,75 @@ def _day_rates(seg, q, rates):
         c = row[_S_A]  # (each segment starts where the new cell's day does: module doc)
         hi = min(c + (row[_S_MAX] - c) * (1.0 + u), 1.0)
         lo = max(c + (row[_S_MIN] - c) * (1.0 + u), 0.0)
-        dod, mean, n_efc = hi - lo, _calendar(row, u, _MEAN_U), _calendar(row, u, _EFC_U)
-        q1 = np.exp(_calendar(row, u))
-        q3 = np.exp(_Q3_2 * np.exp(dod * dod)) * row[_Q3T]
+        dod = hi - lo
+        log_q1 = w0 * row[_L1 + k] + w1 * row[_L1 + k + 1] + w2 * row[_L1 + k + 2]
+        n_efc = w0 * row[_EFC_U + k] + w1 * row[_EFC_U + k + 1] + w2 * row[_EFC_U + k + 2]
+        mean = w0 * row[_MEAN_U + k] + w1 * row[_MEAN_U + k + 1] + w2 * row[_MEAN_U + k + 2]
+        log_q3 = _Q3_2 * np.exp(dod * dod)  # (q3 = exp(log_q3) Q3T)
         q5 = _Q5_0 + _Q5_1 * dod * (mean / 0.6) * row[_T55]
-        acc[0] += q1 ** (1.0 / _Q2) * row[_DAYS]
-        acc[1] += (_R1 * q1) ** (1.0 / _R2) * row[_DAYS]
-        acc[2] += q3 ** (1.0 / _Q4) * n_efc
-        acc[3] += (_R3 * q3) ** (1.0 / _R4) * n_efc
-        acc[4] += n_efc / q5
-        acc[5] += (n_efc / q5) ** 2
+        a0 += np.exp(log_q1 / _Q2) * row[_DAYS]                        # q1^(1/q2)
+        a1 += np.exp((log_q1 + _LOG_R1) / _R2) * row[_DAYS]            # (r1 q1)^(1/r2)
+        a2 += np.exp(log_q3 / _Q4) * row[_Q3T_Q] * n_efc               # q3^(1/q4)
+        a3 += np.exp(log_q3 / _R4) * row[_Q3T_R] * n_efc               # (r3 q3)^(1/r4)
+        a4 += n_efc / q5
+        a5 += (n_efc / q5) ** 2
         days += row[_DAYS]
         efc += n_efc
-    for k, p in enumerate((_Q2, _R2, _Q4, _R4)):
-        dx = days if k < 2 else efc
-        rates[k] = (acc[k] / dx) ** p if dx > 0.0 else 0.0
-    rates[4] = acc[4] / efc if efc > 0.0 else 0.0
+    rates[0], rates[1] = (a0 / days, a1 / days) if days > 0.0 else (0.0, 0.0)
+    rates[2], rates[3] = (a2 / efc, a3 / efc) if efc > 0.0 else (0.0, 0.0)
+    rates[4] = a4 / efc if efc > 0.0 else 0.0
     rates[5], rates[6] = days, efc
-    rates[7] = acc[5] / efc if efc > 0.0 else 0.0
+    rates[7] = a5 / efc if efc > 0.0 else 0.0
 
 
 @njit(cache=True, error_model="numpy")
-def _power(y, k, p, dx):
-    """A state on ``y = k x^p`` moved on by ``dx``."""
-    if k <= 0.0 or dx <= 0.0:
+def _power(y, root, rate, p, dx):
+    """A state on ``y = k x^p`` moved on by ``dx``: ``root`` its ``y^(1/p)``, which moves
+    by ``rate = k^(1/p)`` a unit of ``x``."""
+    if rate <= 0.0 or dx <= 0.0:
         return y
-    return k * ((y / k) ** (1.0 / p) + dx) ** p
+    return (root + rate * dx) ** p
 
 
 @njit(cache=True, error_model="numpy")
-def _sigmoid(y, k, k2, p, dx):
+def _sigmoid(y, w, curvature, k, k2, p, dx):
     """A state on ``y = f(w) = 2 (1/2 - 1 / (1 + exp(w^p)))``, ``w = k x`` (y_inf 1), moved
-    on by ``dx`` as BLAST-Lite's explicit Euler steps move it: each step of ``h = k_s
-    dx_s`` (a segment's) advances ``w`` by ``h - h^2 f''(w) / (2 f'(w))`` to second order;
-    ``k2`` the steps' ``sum h^2 / sum dx_s``. The exact trajectory's increment ``k dx``
-    alone runs ahead of BLAST-Lite's by days at the sigmoid's knee, where they matter."""
+    on by ``dx`` as BLAST-Lite's explicit Euler steps move it (``w`` and ``curvature`` =
+    f''(w) / f'(w) of ``y``: :func:`_positions`): each step of ``h = k_s dx_s`` (a
+    segment's) advances ``w`` by ``h - h^2 f''(w) / (2 f'(w))`` to second order; ``k2`` the
+    steps' ``sum h^2 / sum dx_s``. The exact trajectory's increment ``k dx`` alone runs
+    ahead of BLAST-Lite's by days at the sigmoid's knee, where they matter."""
     if k <= 0.0 or dx <= 0.0 or y >= 1.0 - 1e-12:  # (saturated: the state stays)
         return y
-    w = np.log(-(2.0 / (y - 1.0)) - 1.0) ** (1.0 / p)
-    z = w ** p
-    curvature = (p - 1.0) / w - p * w ** (p - 1.0) * np.tanh(0.5 * z)  # f'' / f'
     w += dx * (k - 0.5 * k2 * curvature)
     return 2.0 * (0.5 - 1.0 / (1.0 + np.exp(w ** p)))
 
 
 @njit(cache=True, error_model="numpy")
-def _advance(states, rates, n_days, out):
-    """The states after ``n_days`` days at ``rates`` (:func:`_day_rates`) into ``out``."""
+def _positions(states, pos):
+    """Where the states are on their trajectories, into ``pos``: each power state's
+    ``y^(1/p)`` (:func:`_power`), the sigmoid's ``w`` and ``f''(w) / f'(w)``
+    (:func:`_sigmoid`; 0 where saturated)."""
+    pos[0], pos[1] = states[0] ** (1.0 / _Q2), states[1] ** (1.0 / _R2)
+    pos[2], pos[3] = states[2] ** (1.0 / _Q4), states[3] ** (1.0 / _R4)
+    y, p = states[4], _P_LAM
+    pos[4], pos[5] = 0.0, 0.0
+    if y < 1.0 - 1e-12:
+        w = np.log(-(2.0 / (y - 1.0)) - 1.0) ** (1.0 / p)
+        z = w ** p
+        pos[4], pos[5] = w, (p - 1.0) / w - p * (z / w) * np.tanh(0.5 * z)
+
+
+@njit(cache=True, error_model="numpy")
+def _advance(states, pos, rates, n_days, out):
+    """The states (at ``pos``: :func:`_positions`) after ``n_days`` days at ``rates``
+    (:func:`_day_rates`) into ``out``."""
     days, efc = rates[5] * n_days, rates[6] * n_days
-    out[0] = _power(states[0], rates[0], _Q2, days)   # qLoss_LLI_t
-    out[1] = _power(states[1], rates[1], _R2, days)   # rGain_LLI_t
-    out[2] = _power(states[2], rates[2], _Q4, efc)    # qLoss_LLI_EFC
-    out[3] = _power(states[3], rates[3], _R4, efc)    # rGain_LLI_EFC
-    out[4] = _sigmoid(states[4], rates[4], rates[7], _P_LAM, efc)  # qLoss_LAM
+    out[0] = _power(states[0], pos[0], rates[0], _Q2, days)   # qLoss_LLI_t
+    out[1] = _power(states[1], pos[1], rates[1], _R2, days)   # rGain_LLI_t
+    out[2] = _power(states[2], pos[2], rates[2], _Q4, efc)    # qLoss_LLI_EFC
+    out[3] = _power(states[3], pos[3], rates[3], _R4, efc)    # rGain_LLI_EFC
+    out[4] = _sigmoid(states[4], pos[4], pos[5], rates[4], rates[7], _P_LAM, efc)  # qLoss_LAM
 
 
 @njit(cache=True, error_model="numpy")
@@ -388,7 +506,7 @@ def simulate(model, t, soc, temp_C, years, trajectory):
     equal steps; returns its rows. ``model``: an index of MODELS."""
     seg = _stressors(t, soc, temp_C)
     states = np.array((0.0, 0.0, 0.0, 0.0, 1e-8))
-    mid, rates = np.empty(5), np.empty(8)
+    mid, pos, rates = np.empty(5), np.empty(6), np.empty(8)
     trajectory[0, 0], trajectory[0, 1], trajectory[0, 2] = 0.0, 1.0, 1.0
     _day_rates(seg, 1.0, rates)
     if rates[5] <= 0.0:
@@ -396,11 +514,12 @@ def simulate(model, t, soc, temp_C, years, trajectory):
     n_days = 365.0 * years / rates[5] / (SAMPLES - 1)  # BLAST-Lite's days: a day lasts rates[5]
     for m in range(1, SAMPLES):
         q, _ = _outputs(states)
+        _positions(states, pos)
         _day_rates(seg, q, rates)
-        _advance(states, rates, 0.5 * n_days, mid)
+        _advance(states, pos, rates, 0.5 * n_days, mid)
         q, _ = _outputs(mid)
         _day_rates(seg, max(q, 1e-3), rates)
-        _advance(states, rates, n_days, mid)
+        _advance(states, pos, rates, n_days, mid)
         states[:] = mid
         q, r = _outputs(states)
         trajectory[m, 0], trajectory[m, 1], trajectory[m, 2] = years * m / (SAMPLES - 1), q, r
