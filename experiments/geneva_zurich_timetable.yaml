@@ -35,7 +35,7 @@ search:
   generations: 400
   seed: 1
   profile: arcs
-  arcs: {M1: 1, M2: 1, M3: 1}
+  arcs: {M1: 2, M2: 2, M3: 1}  # two arcs in the propelled zones: the aged cell's limits reward a profile one arc cannot fly (docs/results.md)
   knots: {M1: 4, M2: 4, M3: 2}
   objectives: [n_cells, -accel_norm]
 output: runs/{name}

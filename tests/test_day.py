@@ -404,15 +404,80 @@ def test_a_capacity_floor_ends_the_life_where_the_capacity_crosses_it(run):
     assert not m.metrics["feasible"][0] and m.violations["capacity"][0] > 0
 
 
-def test_the_gradient_references_refuse_a_timetable(tmp_path):
-    """The references solve one trip: with a timetable they say so, in one line, exit 2."""
+def test_the_weighted_sum_reference_refuses_a_timetable(tmp_path):
+    """The weighted sum solves one trip: with a timetable it says so, in one line, exit 2."""
     proc = subprocess.run([sys.executable, "-m", "hlevo.cli", "baseline", str(TIMETABLE),
-                           "--method", "epsilon", "--np", "100", "--out", str(tmp_path / "eps")],
-                          capture_output=True, text=True)
+                           "--out", str(tmp_path / "ws")], capture_output=True, text=True)
     lines = proc.stderr.strip().splitlines()
     assert proc.returncode == 2 and len(lines) == 1, proc.stderr
-    assert "timetable: the gradient references solve one trip" in lines[0]
+    assert "timetable: the weighted-sum reference solves one trip" in lines[0]
     assert "--set timetable=null --set life=null" in lines[0]
+
+
+def test_the_epsilon_reference_s_life_gradients_are_the_kernel_s(run):
+    """The aged cell's capacity and resistance factors that the epsilon reference's NLP
+    takes linearised (references.gradient.departures): their derivative along each smooth
+    direction is that direction's forward difference of the kernel; along smooth changes
+    of the whole profile (all of it scaled, the first zone raised) the capacity's predicts
+    the kernel's change within 10 % (measured: 1 %). The resistance's does not: on this
+    test's design it gives the first zone's change with the wrong sign (a factor -1.5),
+    on the reference's designs within 6 % (docs/methods.md). Rough changes neither
+    predicts (references.gradient.departures)."""
+    from hlevo.references.gradient import DIFFERENCE_STEP, departures, directions
+
+    exp = run.experiment
+    row = run.row("O1")
+    n, accel = int(run.front.loc[row, "n_parallel"]), run.accel(row)
+    dep = departures(exp, accel, n)
+    assert dep.feasible and dep.values[4] == pytest.approx(run.front.loc[row,
+                                                                          "eol_capacity_fraction"])
+    basis = directions(exp)
+    picked = [0, 5, basis.shape[1] // 2]
+    m = forward.evaluate(exp, accel + DIFFERENCE_STEP * basis[:, picked].T, n).metrics
+    for key, grad, base in (("eol_capacity_fraction", dep.dq, dep.values[4]),
+                            ("eol_resistance_factor", dep.dr, dep.values[5])):
+        np.testing.assert_allclose(basis[:, picked].T @ grad, (m[key] - base) / DIFFERENCE_STEP,
+                                   rtol=1e-9, atol=1e-12)
+    lo, hi = exp.route.accel_bounds_m_s2()
+    zone = np.zeros_like(accel)
+    zone[exp.route.zone_slices()[0]] = 1.0
+    for direction in (accel, zone):
+        step = 1e-2 / np.linalg.norm(direction)
+        m = forward.evaluate(exp, np.clip(accel + step * direction, lo, hi)[None], n).metrics
+        q = m["eol_capacity_fraction"][0] - dep.values[4]
+        assert abs(q) > 1e-6 and step * dep.dq @ direction == pytest.approx(q, rel=0.1)
+
+
+def test_the_epsilon_reference_s_trust_region_keeps_what_the_kernel_flies(run, monkeypatch):
+    """The epsilon reference with the timetable at the O1 pick's pack of a 10-generation
+    search (three trust-region solves after its first): every solve the kernel does not
+    fly halves the radius, and the best of its start and its solves is one the kernel
+    flies, never below the start. (Here the NLP's aged cell, departing at its full charge
+    and the new cell's temperature, is 4 % short of the kernel's aged voltage: no solve
+    is flown, and the start is the reference's design.)"""
+    from hlevo.references import gradient
+
+    monkeypatch.setattr(gradient, "DAY_STEPS", 3)
+    exp = run.experiment
+    row = run.row("O1")
+    n, accel = int(run.front.loc[row, "n_parallel"]), run.accel(row)
+    nlp = gradient.WeightedSumNLP(exp, "steps", exp.baseline.max_iter, ipopt=gradient.WARM_START)
+    solves = gradient.day_solves(exp, nlp, lambda name, solve: solve(), "test", n, accel,
+                                 "O1", lambda day: nlp.solve(
+                                     gradient.EPSILON_W, 0.0, 0.0, n_parallel=n, accel=accel,
+                                     day=day, radius=gradient.DAY_RADIUS, start="O1"))
+    assert len(solves) == 4 and all(s.success for s in solves)
+    flown = forward.evaluate(exp, np.array([s.accel_m_s2 for s in solves]), n).metrics
+    radius, best = gradient.DAY_RADIUS, run.front.loc[row, "accel_norm"]
+    for k, s in enumerate(solves[1:], start=1):  # (solve k - 1 judged before solve k)
+        better = flown["feasible"][k - 1] and flown["accel_norm"][k - 1] > best
+        best = flown["accel_norm"][k - 1] if better else best
+        if k > 1:
+            radius = 2 * radius if better else radius / 2
+        assert f"(radius {radius:.3g})" in s.start
+    best = gradient.feasible_best(exp, [("start", accel)] + [(s.start, s.accel_m_s2)
+                                                             for s in solves], n)
+    assert best is not None and np.linalg.norm(best[1]) >= run.front.loc[row, "accel_norm"]
 
 
 def test_the_clipped_throughput_in_closed_form_is_the_stepped_one(run):

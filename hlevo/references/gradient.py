@@ -53,14 +53,16 @@ import numpy as np
 import pandas as pd
 from scipy.linalg import block_diag
 
-from ..model.forward import evaluate, kernel_params, simulate
-from ..model.spaces import SplineSpace
+from ..model.day import DEAD_Q, DEAD_R
+from ..model.forward import day_params, day_series, evaluate, kernel_params, simulate
+from ..model.spaces import SplineSpace, hat_basis
 from ..problem.config import Experiment, changed
 from ..problem.schema import ConfigError
 from ..search.dominance import front_indices
 
-__all__ = ["EPSILON_W", "WARM_START", "Log", "Solve", "WeightedSumNLP", "check_inputs",
-           "constant_name", "constant_starts", "designs_frame", "epsilon_grid",
+__all__ = ["DEPARTURES", "EPSILON_W", "WARM_START", "Departures", "Log", "Solve",
+           "WeightedSumNLP", "charged_soc", "check_inputs", "constant_name", "constant_starts",
+           "day_solves", "departures", "designs_frame", "epsilon_grid",
            "epsilon_grid_solves", "feasible_best", "run_starts", "smallest_pack",
            "solves_frame", "warm_name", "with_profile", "ws_name"]
 
@@ -139,6 +141,15 @@ class WeightedSumNLP:
         n_par = ca.MX.sym("Np")
         a, controls, control_bounds = self._controls(ca)
         v, z, w = ca.MX.sym("v", n), ca.MX.sym("z"), ca.MX.sym("w")
+        # with a timetable the cells' departures and the aged cell are parameters (DEPARTURES);
+        # with a life the aged cell's factors are variables, linearised in the profile about
+        # a design (its profile and their gradients, parameters: _life_rows)
+        self._day = (ca.MX.sym("day", len(DEPARTURES)) if experiment.timetable is not None
+                     else None)
+        self._lin = (ca.MX.sym("lin", 3 * n) if self._day is not None
+                     and experiment.life is not None else None)
+        self._factors = None if self._lin is None else (ca.MX.sym("q"), ca.MX.sym("r"))
+        params = ca.vertcat(*(s for s in (w, self._day, self._lin) if s is not None))
         v_prev = ca.vertcat(0, v[:-1])
         n_cells = ns * n_par
         thrust = (m0 + n_cells * mass_per_cell) * a + p.half_rho_s_cd_kg_m * v**2
@@ -153,9 +164,12 @@ class WeightedSumNLP:
               ((z - ca.sumsqr(a)) / 1e3, 0.0, 0.0), (self._time_row(ca, v, v_prev), 0.0, np.inf),
               *((row, 0.0, np.inf) for row in limits)]
         xs, gs = xs + new.states[2:], gs + new.rows
-        if p.n_scenarios > 1:  # the end-of-life cell, on the same motion
+        if self._aged:  # the end-of-life cell, on the same motion
             eol = self._cell_rows(ca, True, v, v_prev, n_cells, traction)
             xs, gs = xs + eol.states, gs + eol.equations + eol.rows
+        if self._lin is not None:
+            life_xs, life_gs = self._life_rows(ca, a)
+            xs, gs = xs + life_xs, gs + life_gs
         x = ca.vertcat(*(sym for sym, _, _ in xs))
         g = ca.vertcat(*(row for row, _, _ in gs))
         self._lbx, self._ubx = (np.concatenate([np.broadcast_to(b[k], (sym.shape[0],))
@@ -164,7 +178,7 @@ class WeightedSumNLP:
                                                 for row, *b in gs]) for k in (0, 1))
         scale = ns * pack.n_parallel_max + w * float(np.linalg.norm(self.hi))
         f = (n_cells - w * ca.sqrt(z)) / scale
-        self._solver = ca.nlpsol("weighted_sum", "ipopt", {"x": x, "f": f, "g": g, "p": w}, {
+        self._solver = ca.nlpsol("weighted_sum", "ipopt", {"x": x, "f": f, "g": g, "p": params}, {
             "ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": 0,
             "ipopt.max_iter": max_iter,
             # adaptive barrier update instead of IPOPT's default monotone one: on the long
@@ -203,6 +217,38 @@ class WeightedSumNLP:
         return (ca.sum1(v) + c_brake * v[-1]
                 - (1 + BACKOFF) * route.length_m**2 / (dx * route.t_max_s)) / 1e4
 
+    @property
+    def _aged(self) -> bool:
+        """Whether the NLP has an end-of-life cell: the experiment's ``ageing``, or with a
+        timetable its ``life``."""
+        return self._p.n_scenarios > 1 or (self._day is not None
+                                            and self.experiment.life is not None)
+
+    def _life_rows(self, ca, a) -> tuple[list, list]:
+        """With a life, the aged cell's capacity and resistance factors as variables, and
+        their rows: each equal to its value at the linearisation's design plus its gradient
+        times the accelerations' change (the parameters ``lin``: the design's profile, the
+        gradients)."""
+        n, q, r = self._n, *self._factors
+        a0, dq, dr = (self._lin[k * n:(k + 1) * n] for k in range(3))
+        xs = [(q, DEAD_Q, 1.0), (r, 1.0, DEAD_R)]
+        gs = [(q - self._day[4] - ca.dot(dq, a - a0), 0.0, 0.0),
+              ((r - self._day[5] - ca.dot(dr, a - a0)) / 10.0, 0.0, 0.0)]
+        return xs, gs
+
+    def _scenario(self, eol: bool) -> tuple:
+        """A cell's SoC [-] and temperature [degC] at departure, resistance [ohm] and
+        capacity [A s]: the trip's (SoC_max, t_start_C), or with a timetable the day's
+        (the parameters of :data:`DEPARTURES`)."""
+        p, d = self._p, self._day
+        if d is None:
+            return (p.soc_start, p.t_start_C, *((p.eol_r_cell_ohm, p.eol_capacity_As) if eol
+                                                  else (p.r_cell_ohm, p.capacity_As)))
+        if eol:
+            q, r = self._factors or (d[4], d[5])
+            return d[2], d[3], p.r_cell_ohm * r, p.capacity_As * q
+        return d[0], d[1], p.r_cell_ohm, p.capacity_As
+
     def _cell_rows(self, ca, eol: bool, v, v_prev, n_cells, traction_W) -> _Cell:
         """One scenario of the cell (the new cell, or with ``eol`` the end-of-life cell:
         its resistance and capacity) on the shared motion: its current, SoC and (with
@@ -211,10 +257,10 @@ class WeightedSumNLP:
         order), the end-of-life cell's is here: both unless SoC_min and I_max imply it for
         every cell (:attr:`hlevo.problem.config.Experiment.v_cutoff_implied`)."""
         p, n, dx = self._p, self._n, self.experiment.route.dx_m
-        name, r_cell, capacity_As = (("_eol", p.eol_r_cell_ohm, p.eol_capacity_As) if eol
-                                     else ("", p.r_cell_ohm, p.capacity_As))
+        name = "_eol" if eol else ""
+        soc_start, t_start, r_cell, capacity_As = self._scenario(eol)
         i, soc = ca.MX.sym(f"I{name}", n), ca.MX.sym(f"soc{name}", n)
-        soc_prev = ca.vertcat(p.soc_start, soc[:-1])
+        soc_prev = ca.vertcat(soc_start, soc[:-1])
         ocv = float(p.ocv_V[0])  # linear in the table, clamped: numpy.interp exactly
         for k in range(len(p.ocv_soc) - 1):
             x0, x1 = float(p.ocv_soc[k]), float(p.ocv_soc[k + 1])
@@ -231,7 +277,7 @@ class WeightedSumNLP:
         if p.heat_capacity_J_K > 0:
             temp = ca.MX.sym(f"T{name}", n)
             states.append((temp, -np.inf, self._t_high))
-            rows += self._thermal_rows(ca, temp, i, r_cell, v, v_prev)
+            rows += self._thermal_rows(ca, temp, t_start, i, r_cell, v, v_prev)
         return _Cell(states, equations, rows, ocv - r_cell * i)
 
     @property
@@ -240,7 +286,7 @@ class WeightedSumNLP:
         p = self._p
         return p.t_max_C - BACKOFF * (p.t_max_C - p.t_start_C)
 
-    def _thermal_rows(self, ca, temp, i, r_cell, v, v_prev) -> list:
+    def _thermal_rows(self, ca, temp, t_start, i, r_cell, v, v_prev) -> list:
         """The kernel's heat balance on every propelled step, ``(T_j - T_{j-1}) m c_p
         (v_{j-1} + v_j) = 2 dx (R I_j^2 - g_th (T_{j-1} - T_coolant))`` (no division by the
         speed), and the braking zone's heating bounded in closed form.
@@ -258,15 +304,17 @@ class WeightedSumNLP:
         ``t_b = 2 L_b / v_q`` is below ``(Q - g_th (T_q - T_coolant)) t_b / m c_p``: the
         row ``(T_high - T_q) v_q >= (Q - g_th (T_q - T_coolant)) 2 L_b / m c_p``. The
         braking steps' largest ``dt`` is the last one's, ``tau / v_q``: ``beta <= 1`` is
-        the row ``v_q >= g_th tau / m c_p`` (far from binding on any capsule that moves)."""
+        the row ``v_q >= g_th tau / m c_p`` (far from binding on any capsule that moves).
+        With a timetable (the resistance a parameter) the rise's row is there whatever the
+        steady state: it bounds the rise in either case."""
         p, route = self._p, self.experiment.route
         dx, c_th, g_th = route.dx_m, p.heat_capacity_J_K, p.g_th_W_K
-        t_prev = ca.vertcat(p.t_start_C, temp[:-1])
+        t_prev = ca.vertcat(t_start, temp[:-1])
         heat = r_cell * i**2 - g_th * (t_prev - p.t_coolant_C)
         rows = [(((temp - t_prev) * c_th * (v_prev + v) - 2 * dx * heat) / 1e4, 0.0, 0.0)]
         brake_m = (route.n_steps - self._n) * dx
         q_w = r_cell * p.i_charge_max_A**2
-        if g_th == 0 or p.t_coolant_C + q_w / g_th > self._t_high:
+        if self._day is not None or g_th == 0 or p.t_coolant_C + q_w / g_th > self._t_high:
             rise = (q_w - g_th * (temp[-1] - p.t_coolant_C)) * 2 * brake_m / c_th
             rows.append((((self._t_high - temp[-1]) * v[-1] - rise) / 1e2, 0.0, np.inf))
         if g_th > 0:
@@ -323,24 +371,44 @@ class WeightedSumNLP:
         else:
             controls = accel
         # in the order of the NLP's variables: the paper's, then the service's
+        # (the aged cell of a life: its states start at the new cell's)
+        aged = [] if not self._aged else cell("eol_") if p.n_scenarios > 1 else new
+        factors = [] if self._lin is None else [np.ones(2)]  # (set by solve)
         return np.concatenate([[n_par], controls, v, *new[:2], [np.sum(accel**2)], *new[2:],
-                               *(cell("eol_") if p.n_scenarios > 1 else [])])
+                               *aged, *factors])
 
     def solve(self, w: float, a_init_m_s2: float, nsnp_init: float, *,
-              n_parallel: int | None = None, accel=None, start: str = "constant") -> Solve:
+              n_parallel: int | None = None, accel=None, start: str = "constant",
+              day: Departures | None = None, radius: float = math.inf) -> Solve:
         """One IPOPT solve; a failure is reported in the result, never raised.
 
         ``n_parallel`` fixes Np (the epsilon-constraint problem); ``accel`` replaces the
-        constant start by a per-step profile, described by ``start``.
+        constant start by a per-step profile, described by ``start``. With a timetable
+        ``day`` gives the :class:`Departures` (default: the start's own day at its Np
+        rounded up, :func:`departures`), and ``radius`` [m/s^2] bounds each acceleration's
+        change from the profile of ``day``'s linearisation.
         """
         t0 = time.perf_counter()
         lbx, ubx = self._lbx.copy(), self._ubx.copy()
         if n_parallel is not None:
             lbx[0] = ubx[0] = n_parallel
             nsnp_init = n_parallel * self.n_series
+        x0 = self.start(a_init_m_s2, nsnp_init, accel)
+        params = [w]
+        if self._day is not None:
+            if day is None:
+                profile = np.clip(np.asarray(self._accel(x0)).ravel(), self.lo, self.hi)
+                day = departures(self.experiment, profile, math.ceil(x0[0] - 1e-9))
+            params.append(day.values)
+        if self._lin is not None:
+            params += [day.accel_m_s2, day.dq, day.dr]
+            x0[-2:] = day.values[4:6]  # (the start's factors: those of the linearisation)
+            a = slice(1, 1 + self._n)  # (the per-step accelerations: the trust region)
+            lbx[a] = np.maximum(lbx[a], day.accel_m_s2 - radius)
+            ubx[a] = np.minimum(ubx[a], day.accel_m_s2 + radius)
+        params = np.concatenate([np.ravel(v) for v in params])
         try:
-            res = self._solver(x0=self.start(a_init_m_s2, nsnp_init, accel), p=w, lbx=lbx,
-                               ubx=ubx, lbg=self._lbg, ubg=self._ubg)
+            res = self._solver(x0=x0, p=params, lbx=lbx, ubx=ubx, lbg=self._lbg, ubg=self._ubg)
             stats = self._solver.stats()
             status, iterations = stats["return_status"], int(stats["iter_count"])
         except RuntimeError as exc:  # CasADi raises on evaluation errors
@@ -353,6 +421,131 @@ class WeightedSumNLP:
                      float(self._objective(x, w)), time.perf_counter() - t0, float(x[0]),
                      accel, coef, start)
 
+
+
+#: The NLP's parameters with a timetable: the new cell's lowest SoC [-] and highest
+#: temperature [degC] at a trip's departure over the day, the aged cell's (at the life's
+#: end, or the experiment's fixed ``ageing``) and its capacity and resistance factors.
+DEPARTURES = ("soc_new", "t_new_C", "soc_aged", "t_aged_C", "q_aged", "r_aged")
+
+
+@dataclass(frozen=True)
+class Departures:
+    """A design's day as the NLP takes it (:data:`DEPARTURES`). With a life also the
+    gradients of the aged cell's capacity and resistance factors in the design's per-step
+    accelerations [1/(m/s^2)] (forward differences of the kernel, :func:`departures`), about
+    ``accel_m_s2``, and whether the kernel flies the design (``feasible``) with its
+    ||a||_2 [m/s^2]."""
+
+    values: np.ndarray
+    accel_m_s2: np.ndarray
+    feasible: bool
+    accel_norm: float
+    dq: np.ndarray | None = None
+    dr: np.ndarray | None = None
+
+
+def charged_soc(experiment: Experiment, resistance_factor: float) -> float:
+    """The SoC a turnaround's charge ends at with the cell's resistance times
+    ``resistance_factor`` (:func:`hlevo.model.day.full_soc`: the CV current at the cut-off)."""
+    p, d = kernel_params(experiment), day_params(experiment)
+    target = p.v_charge_max_V - p.r_cell_ohm * resistance_factor * d.i_cutoff_A
+    return float(min(np.interp(target, p.ocv_V, p.ocv_soc), p.soc_start))
+
+
+#: The forward-difference step [m/s^2] of :func:`departures`' gradients, and the knots
+#: per propelled zone of the smooth directions they are taken along.
+DIFFERENCE_STEP, DIFFERENCE_KNOTS = 1e-3, 24
+
+
+def directions(experiment: Experiment) -> np.ndarray:
+    """(steps, directions): the smooth directions of the profile that :func:`departures`
+    differentiates the life along, per propelled zone the hats of DIFFERENCE_KNOTS knots
+    (:func:`hlevo.model.spaces.hat_basis`; a zone of fewer steps, one per step)."""
+    zones = experiment.route.zone_slices()
+    return block_diag(*(hat_basis(DIFFERENCE_KNOTS, z.stop - z.start) for z in zones))
+
+
+def departures(experiment: Experiment, accel_m_s2, n_parallel: int,
+               gradients: bool = True) -> Departures:
+    """The :class:`Departures` of a design's day: the new cell's lowest SoC and highest
+    temperature at a departure, from its day series; the aged cell's at the life's end
+    (or the fixed ``ageing``), departing at the end of its charge and the new cell's
+    temperature. (A new cell that fails its day is not aged: the aged cell is the new.)
+    With a life and ``gradients``, the aged factors' gradients: forward differences of
+    DIFFERENCE_STEP along each of the smooth :func:`directions` ``B`` (back, where one
+    would pass an upper bound), one kernel call, as the per-step gradient ``B (B^T B)^-1
+    g_B`` of the directional derivatives ``g_B``: a direction's predicted change is that
+    of its projection on the directions. (Per-step differences are no gradient of the
+    life: its throughput counts |dSoC|, which has no derivative where the SoC is flat,
+    and a sum of single steps' changes missed the resistance's change along the whole
+    profile by a factor of 40 and its sign.)"""
+    accel = np.asarray(accel_m_s2, float)
+    n = max(int(n_parallel), 1)
+    d = day_series(experiment, accel, n)
+    series = d.series
+    trips = series[series["trip"] > 0]
+    first = trips.groupby("trip").head(1).index
+    before = series.loc[np.maximum(first - 1, 0)]
+    soc_new, t_new = float(before["soc"].min()), float(before["cell_temperature_C"].max())
+    q, r = d.aged["q_eol"], d.aged["r_eol"]
+    if not (np.isfinite(q) and np.isfinite(r)):
+        q, r = 1.0, 1.0
+    values = np.array([soc_new, t_new, charged_soc(experiment, r), t_new, q, r])
+    if not (gradients and experiment.life is not None):
+        m = evaluate(experiment, accel[None], n).metrics
+        return Departures(values, accel, bool(m["feasible"][0]), float(m["accel_norm"][0]))
+    basis = directions(experiment)
+    _, hi = experiment.route.accel_bounds_m_s2()
+    up = np.all(accel[:, None] + DIFFERENCE_STEP * basis <= hi[:, None], axis=0)
+    h = np.where(up, DIFFERENCE_STEP, -DIFFERENCE_STEP)
+    m = evaluate(experiment, np.vstack([accel, accel + (basis * h).T]), n).metrics
+    to_steps = basis @ np.linalg.inv(basis.T @ basis)
+    dq, dr = (to_steps @ np.nan_to_num((m[k][1:] - m[k][0]) / h)
+              for k in ("eol_capacity_fraction", "eol_resistance_factor"))
+    return Departures(values, accel, bool(m["feasible"][0]), float(m["accel_norm"][0]), dq, dr)
+
+
+#: With a life: the most solves of :func:`day_solves` after its first, the first radius
+#: [m/s^2] of its trust region (the largest change of one acceleration), the radius below
+#: which it stops, and the longest a solve may take [s] (IPOPT's ``max_cpu_time``: an NLP
+#: with no feasible point can take many minutes to say so).
+DAY_STEPS, DAY_RADIUS, DAY_RADIUS_MIN, DAY_CPU_S = 12, 0.05, 1e-3, 120.0
+
+
+def day_solves(experiment: Experiment, nlp: WeightedSumNLP, log: Log, name: str, n: int,
+               accel_m_s2, label: str, first: Callable[[Departures], Solve]) -> list[Solve]:
+    """With a timetable, the epsilon solves at Np ``n`` from the profile ``accel_m_s2``:
+    ``first(departures)`` the first solve, on the start's own day (:func:`departures`).
+    Without a life that is all. With one, the aged cell's capacity and resistance factors
+    are steep functions of the profile (the design's own day, ten years of it): the NLP
+    takes them linearised about a design, and a trust region keeps each solve near the
+    best design the kernel flies (the start or the first solve's; none: the first solve
+    is all), each acceleration within a radius of its value. A solve that the kernel
+    flies with a larger ||a||_2 becomes that design (linearised anew, the radius
+    doubled); any other halves the radius. It stops after :data:`DAY_STEPS` solves after
+    the first or below :data:`DAY_RADIUS_MIN`. (From a design the kernel does not fly,
+    a solve linearised about it, without a trust region, ran into IPOPT's time limit.)"""
+    start = departures(experiment, accel_m_s2, n)
+    s = log(name, lambda: first(start))
+    solves = [s]
+    if experiment.life is None:
+        return solves
+    best, radius = (start if start.feasible else None), DAY_RADIUS
+    for step in range(1, DAY_STEPS + 1):
+        found = departures(experiment, s.accel_m_s2, n) if s.success else None
+        if found is not None and found.feasible and (best is None
+                                                     or found.accel_norm > best.accel_norm):
+            best, radius = found, (radius if step == 1 else 2.0 * radius)
+        elif step > 1:
+            radius *= 0.5
+        if best is None or radius < DAY_RADIUS_MIN:
+            break
+        s = log(f"{name} step {step}", lambda best=best, radius=radius, step=step: nlp.solve(
+            EPSILON_W, 0.0, 0.0, n_parallel=n, accel=best.accel_m_s2, day=best, radius=radius,
+            start=f"{label}, step {step} (radius {radius:.3g})"))
+        solves.append(s)
+    return solves
 
 
 def with_profile(experiment: Experiment, profile: str | None) -> Experiment:
@@ -414,26 +607,36 @@ def feasible_best(experiment: Experiment, candidates: list[tuple[str, np.ndarray
 
 
 def constant_starts(experiment: Experiment, nlp: WeightedSumNLP, n: int, log: Log,
-                     solved: dict) -> list[tuple[str, np.ndarray]]:
+                     solved: dict, warm: WeightedSumNLP | None = None
+                     ) -> list[tuple[str, np.ndarray]]:
     """The epsilon-constraint solves at ``n`` from the constant starts (once per Np:
-    kept in ``solved``), as (label, profile) candidates."""
+    kept in ``solved``), as (label, profile) candidates; with a timetable each start's
+    :func:`day_solves` (the later ones by ``warm``)."""
     if n not in solved:
         solved[n] = []
         for a in experiment.baseline.a_init_m_s2:
-            s = log(constant_name(n, a), lambda a=a: nlp.solve(
-                EPSILON_W, a, 0.0, n_parallel=n, start=f"constant {a:g}"))
-            if s.success:
-                solved[n].append((f"IPOPT from {s.start}", s.accel_m_s2))
+            def first(day=None, a=a):
+                return nlp.solve(EPSILON_W, a, 0.0, n_parallel=n, start=f"constant {a:g}",
+                                 day=day)
+            if experiment.timetable is None:
+                found = [log(constant_name(n, a), first)]
+            else:
+                found = day_solves(experiment, warm or nlp, log, constant_name(n, a), n,
+                                   np.clip(np.full(len(nlp.lo), a), nlp.lo, nlp.hi),
+                                   f"constant {a:g}", first)
+            solved[n] += [(f"IPOPT from {s.start}", s.accel_m_s2) for s in found if s.success]
     return solved[n]
 
 
 def smallest_pack(experiment: Experiment, nlp: WeightedSumNLP, log: Log,
-                   solved: dict) -> int | None:
+                   solved: dict, warm: WeightedSumNLP | None = None) -> int | None:
     """The smallest Np with a feasible profile that the method finds: the relaxed
     minimum-cells solves (w = 1) give a lower bound, and whole Np from it upwards are
     solved until one is feasible. None if none is, up to ``n_parallel_max``. (Below the
     bound IPOPT would have to prove an NLP infeasible, which can take it longer than all
-    the other solves together.)"""
+    the other solves together.) With a timetable, :func:`day_smallest` instead."""
+    if experiment.timetable is not None:
+        return day_smallest(experiment, nlp, log, solved, warm)
     pack = experiment.pack
     relaxed = []
     for a in experiment.baseline.a_init_m_s2:
@@ -453,14 +656,67 @@ def smallest_pack(experiment: Experiment, nlp: WeightedSumNLP, log: Log,
     return next((n for n in range(guess, pack.n_parallel_max + 1) if feasible(n)), None)
 
 
+#: Packs below the smallest feasible one :func:`day_smallest` tries as well.
+SCAN_BELOW = 2
+
+
+def day_smallest(experiment: Experiment, nlp: WeightedSumNLP, log: Log, solved: dict,
+                 warm: WeightedSumNLP | None = None) -> int | None:
+    """With a timetable, the smallest Np with a feasible profile the method finds: the
+    pack's bounds bisected, then the :data:`SCAN_BELOW` packs below the smallest so found,
+    and below any of them that is feasible. A pack is feasible where a constant start's
+    solves (:func:`constant_starts`) or those from the best design of the nearest
+    feasible pack above it (:func:`day_solves`) find a design the kernel flies for the
+    day and its life. The relaxed minimum-cells bound of the trip is far below a day's
+    (no turnaround, no ageing), and a scan up from it would take a solve a pack; the
+    bisection takes feasibility as monotone in Np to bracket it, which the scan below
+    checks, though it proves nothing. None if ``n_parallel_max`` is infeasible."""
+    pack, best = experiment.pack, {}  # best: the best feasible profile per Np solved
+
+    def feasible(n):
+        if n not in best:
+            candidates = list(constant_starts(experiment, nlp, n, log, solved, warm))
+            above = [m for m in best if m > n and best[m] is not None]
+            if above:
+                m = min(above)
+                label = f"Np {m}'s best"
+                candidates += [(f"IPOPT from {s.start}", s.accel_m_s2) for s in day_solves(
+                    experiment, warm or nlp, log, warm_name(n, label), n, best[m], label,
+                    lambda day, n=n, m=m, label=label: (warm or nlp).solve(
+                        EPSILON_W, 0.0, 0.0, n_parallel=n, accel=best[m], start=label,
+                        day=day, radius=DAY_RADIUS)) if s.success]
+            found = feasible_best(experiment, candidates, n)
+            best[n] = None if found is None else found[1]
+        return best[n] is not None
+
+    lo, hi = pack.n_parallel_min - 1, pack.n_parallel_max
+    if not feasible(hi):
+        return None
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        lo, hi = (lo, mid) if feasible(mid) else (mid, hi)
+    n = hi
+    while True:
+        below = range(n - 1, max(n - 1 - SCAN_BELOW, pack.n_parallel_min - 1), -1)
+        m = next((m for m in below if feasible(m)), None)
+        if m is None:
+            return n
+        n = m
+
+
 def run_starts(run: Any, n_parallel: int) -> list[tuple[str, np.ndarray]]:
     """The design of ``run`` (a run folder read back, :class:`hlevo.runs.folder.Run`, or
     None) with the most cells in parallel up to ``n_parallel``: feasible
     at ``n_parallel`` too, since more cells relax every constraint of the paper's model
-    (docs/model.md; a propulsion rating is the exception, and only a start then)."""
+    (docs/model.md; a propulsion rating is the exception, and only a start then). With a
+    timetable, below the run's smallest pack, that pack's design: a start that breaks a
+    limit at ``n_parallel``, from which the reference seeks a smaller pack."""
     if run is None:
         return []
-    fit = run.front[run.front["feasible"].astype(bool) & (run.front["n_parallel"] <= n_parallel)]
+    feasible = run.front[run.front["feasible"].astype(bool)]
+    fit = feasible[feasible["n_parallel"] <= n_parallel]
+    if not len(fit) and run.experiment.timetable is not None:
+        fit = feasible[feasible["n_parallel"] == feasible["n_parallel"].min()]
     if not len(fit):
         return []
     i = fit["n_parallel"].idxmax()
@@ -472,25 +728,31 @@ def epsilon_grid_solves(experiment: Experiment, log: Log, n_parallel, reference)
     stopped: the grid, the best feasible design's row and profile per Np, and whether the
     grid was completed."""
     pack = experiment.pack
-    nlp = WeightedSumNLP(experiment, "steps", experiment.baseline.max_iter)
-    warm_nlp = WeightedSumNLP(experiment, "steps", experiment.baseline.max_iter, ipopt=WARM_START)
+    limit = {} if experiment.life is None else {"max_cpu_time": DAY_CPU_S}
+    nlp = WeightedSumNLP(experiment, "steps", experiment.baseline.max_iter, ipopt=limit)
+    warm_nlp = WeightedSumNLP(experiment, "steps", experiment.baseline.max_iter,
+                              ipopt=WARM_START | limit)
     rows, designs, grid, solved = [], [], [], {}
     try:
         if n_parallel is None:
-            smallest = smallest_pack(experiment, nlp, log, solved)
+            smallest = smallest_pack(experiment, nlp, log, solved, warm_nlp)
             grid = [] if smallest is None else epsilon_grid(smallest, pack.n_parallel_max)
         else:
             grid = sorted(set(int(n) for n in n_parallel))
         previous = []
         for n in grid:
             warm = previous + run_starts(reference, n)  # feasible at n unless a rating binds
-            candidates = list(warm) + constant_starts(experiment, nlp, n, log, solved)
+            candidates = list(warm) + constant_starts(experiment, nlp, n, log, solved,
+                                                      warm_nlp)
             for label, accel in warm:
-                s = log(warm_name(n, label), lambda n=n, label=label, accel=accel:
-                        warm_nlp.solve(EPSILON_W, 0.0, 0.0, n_parallel=n, accel=accel,
-                                       start=label))
-                if s.success:
-                    candidates.append((f"IPOPT from {label}", s.accel_m_s2))
+                def first(day=None, n=n, label=label, accel=accel):
+                    return warm_nlp.solve(EPSILON_W, 0.0, 0.0, n_parallel=n, accel=accel,
+                                          start=label, day=day, radius=DAY_RADIUS)
+                found = ([log(warm_name(n, label), first)] if experiment.timetable is None
+                         else day_solves(experiment, warm_nlp, log, warm_name(n, label), n,
+                                         accel, label, first))
+                candidates += [(f"IPOPT from {s.start}", s.accel_m_s2)
+                               for s in found if s.success]
             best = feasible_best(experiment, candidates, n)
             if best is not None:
                 rows.append({"start": best[0], "n_parallel_continuous": float(n)})
@@ -508,17 +770,17 @@ def solves_frame(solves: list[Solve]) -> pd.DataFrame:
     return pd.DataFrame([{k: getattr(s, k) for k in columns} for s in solves], columns=columns)
 
 
-def check_inputs(experiment: Experiment, n_parallel=None) -> None:
-    """A ConfigError unless the references can solve ``experiment`` (one trip: no
-    timetable) on the epsilon grid ``n_parallel`` (inside the pack's bounds, ``--np``)."""
-    if experiment.timetable is not None:
-        raise ConfigError(experiment.source, "timetable", "the gradient references solve one "
-                          "trip and take no timetable yet: run them without it (--set "
-                          "timetable=null --set life=null)")
+def check_inputs(experiment: Experiment, n_parallel=None, epsilon: bool = False) -> None:
+    """A ConfigError unless the references can solve ``experiment`` on the epsilon grid
+    ``n_parallel`` (inside the pack's bounds, ``--np``): with a timetable only the
+    ``epsilon`` reference (the weighted sum solves one trip)."""
+    if experiment.timetable is not None and not epsilon:
+        raise ConfigError(experiment.source, "timetable", "the weighted-sum reference solves "
+                          "one trip and takes no timetable: run it without one (--set "
+                          "timetable=null --set life=null), or run the epsilon reference "
+                          "(--method epsilon)")
     pack = experiment.pack
     outside = [n for n in (n_parallel or ()) if not pack.n_parallel_min <= n <= pack.n_parallel_max]
     if outside:
         raise ConfigError(experiment.source, "--np", f"Np {outside[0]} is outside the pack's "
                           f"bounds [{pack.n_parallel_min}, {pack.n_parallel_max}]")
-
-

@@ -191,7 +191,7 @@ def run_epsilon(experiment: Experiment, out=None, *, n_parallel=None, start_from
     :func:`epsilon_grid` from the smallest pack the method finds feasible. Ctrl-C writes
     what is done (status interrupted). Returns the run read back.
     """
-    check_inputs(experiment, n_parallel)
+    check_inputs(experiment, n_parallel, epsilon=True)
     folder = Path(out) if out is not None else experiment.epsilon_dir
     reference = load_run(start_from) if start_from is not None else None
     inputs = {"n_parallel": None if n_parallel is None else sorted(set(map(int, n_parallel))),
@@ -233,6 +233,8 @@ def _epsilon_plan(experiment: Experiment, folder: Path, n_parallel=None,
               "start_from": None if reference is None else reference.info["key"]}
     stage_key = store.stage_key(experiment, "epsilon", inputs)
     grid = inputs["n_parallel"]
+    if experiment.timetable is not None:  # (every solve follows a day's chain: run serially)
+        return json.dumps(stage_key, sort_keys=True), []
     if grid is None:
         with stop_on_sigint() as stop:
             log = Solves(folder, stage_key, stop)

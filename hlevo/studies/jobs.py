@@ -230,7 +230,7 @@ def run_baseline(experiment: Experiment, out=None, *, method: str = "weighted-su
     from ..runs import gradient as baseline
 
     how = baseline.METHODS[method]
-    check_inputs(experiment, n_parallel)
+    check_inputs(experiment, n_parallel, epsilon=method == "epsilon")
     experiment = with_profile(experiment, profile)
     folder = Path(out) if out is not None else how.folder(experiment)
     say = say or (lambda line: None)
