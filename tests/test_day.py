@@ -448,6 +448,25 @@ def test_the_epsilon_reference_s_life_gradients_are_the_kernel_s(run):
         assert abs(q) > 1e-6 and step * dep.dq @ direction == pytest.approx(q, rel=0.1)
 
 
+def test_the_epsilon_reference_s_differences_stay_within_the_zones_bounds(timetable):
+    """A forward difference along a hat never leaves its zone's bounds: up where it can,
+    else down, else by the larger room (a hat over steps at both bounds). The coasting
+    zone's bounds are [0, 0.001 g]: a hat over a step at its top and one at 0 broke the
+    kernel's bound check before (an acceleration of -5.6e-6 m/s^2)."""
+    from hlevo.references.gradient import DIFFERENCE_STEP, difference_steps, directions
+
+    basis = directions(timetable)
+    lo, hi = timetable.route.accel_bounds_m_s2()
+    assert np.all(difference_steps(timetable, (lo + hi) / 2, basis) == DIFFERENCE_STEP)
+    accel = hi - DIFFERENCE_STEP / 2  # no room up: down ...
+    accel[::97] = lo[::97]  # ... except where a hat holds a step at 0 too
+    h = difference_steps(timetable, accel, basis)
+    moved = accel[:, None] + basis * h
+    assert np.all(moved >= lo[:, None]) and np.all(moved <= hi[:, None])
+    assert np.any(h == -DIFFERENCE_STEP) and np.any((h > 0) & (h < DIFFERENCE_STEP))
+    assert np.all(h != 0)
+
+
 def test_the_epsilon_reference_s_trust_region_keeps_what_the_kernel_flies(run, monkeypatch):
     """The epsilon reference with the timetable at the O1 pick's pack of a 10-generation
     search (three trust-region solves after its first): every solve the kernel does not

@@ -466,6 +466,22 @@ def directions(experiment: Experiment) -> np.ndarray:
     return block_diag(*(hat_basis(DIFFERENCE_KNOTS, z.stop - z.start) for z in zones))
 
 
+def difference_steps(experiment: Experiment, accel_m_s2: np.ndarray, basis: np.ndarray
+                     ) -> np.ndarray:
+    """The signed step [m/s^2] along each direction (column of ``basis``) that keeps the
+    profile within its zones' bounds: DIFFERENCE_STEP up, else down, else the larger of
+    the two rooms (a hat over steps at both bounds of its zone)."""
+    lo, hi = experiment.route.accel_bounds_m_s2()
+    def room(gap):  # the largest step along each direction within ``gap`` of a bound
+        return np.divide(gap[:, None], basis, out=np.full(basis.shape, np.inf),
+                         where=basis > 0).min(axis=0)
+
+    up, down = room(hi - accel_m_s2), room(accel_m_s2 - lo)
+    return np.where(up >= DIFFERENCE_STEP, DIFFERENCE_STEP,
+                    np.where(down >= DIFFERENCE_STEP, -DIFFERENCE_STEP,
+                             np.where(up >= down, up, -down)))
+
+
 def departures(experiment: Experiment, accel_m_s2, n_parallel: int,
                gradients: bool = True) -> Departures:
     """The :class:`Departures` of a design's day: the new cell's lowest SoC and highest
@@ -473,8 +489,8 @@ def departures(experiment: Experiment, accel_m_s2, n_parallel: int,
     (or the fixed ``ageing``), departing at the end of its charge and the new cell's
     temperature. (A new cell that fails its day is not aged: the aged cell is the new.)
     With a life and ``gradients``, the aged factors' gradients: forward differences of
-    DIFFERENCE_STEP along each of the smooth :func:`directions` ``B`` (back, where one
-    would pass an upper bound), one kernel call, as the per-step gradient ``B (B^T B)^-1
+    DIFFERENCE_STEP along each of the smooth :func:`directions` ``B`` (within the zones'
+    bounds, :func:`difference_steps`), one kernel call, as the per-step gradient ``B (B^T B)^-1
     g_B`` of the directional derivatives ``g_B``: a direction's predicted change is that
     of its projection on the directions. (Per-step differences are no gradient of the
     life: its throughput counts |dSoC|, which has no derivative where the SoC is flat,
@@ -496,12 +512,11 @@ def departures(experiment: Experiment, accel_m_s2, n_parallel: int,
         m = evaluate(experiment, accel[None], n).metrics
         return Departures(values, accel, bool(m["feasible"][0]), float(m["accel_norm"][0]))
     basis = directions(experiment)
-    _, hi = experiment.route.accel_bounds_m_s2()
-    up = np.all(accel[:, None] + DIFFERENCE_STEP * basis <= hi[:, None], axis=0)
-    h = np.where(up, DIFFERENCE_STEP, -DIFFERENCE_STEP)
+    h = difference_steps(experiment, accel, basis)
     m = evaluate(experiment, np.vstack([accel, accel + (basis * h).T]), n).metrics
     to_steps = basis @ np.linalg.inv(basis.T @ basis)
-    dq, dr = (to_steps @ np.nan_to_num((m[k][1:] - m[k][0]) / h)
+    dq, dr = (to_steps @ np.nan_to_num(np.divide(m[k][1:] - m[k][0], h, out=np.zeros(len(h)),
+                                                 where=h != 0))
               for k in ("eol_capacity_fraction", "eol_resistance_factor"))
     return Departures(values, accel, bool(m["feasible"][0]), float(m["accel_norm"][0]), dq, dr)
 
