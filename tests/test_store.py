@@ -115,6 +115,19 @@ def test_reuse_is_keyed_per_stage_and_ignores_the_output_folder(finished, gz):
     assert store.stage_key(fewer, "explorer") == store.stage_key(exp, "explorer")
 
 
+def test_every_problem_section_keys_every_stage(gz):
+    """Each section of an experiment but its search and method settings and its output
+    folder keys every stage's reuse: a timetable or a life changed is recomputed (they
+    keyed none before, and a run with another timetable was reused)."""
+    config = store.resolved_config(gz)
+    problem = set(config) - {"name", "search", "baseline", "output"}
+    for stage in store.STAGES.values():
+        assert problem <= {key.split(".")[0] for key in stage.inputs}, stage.kind
+    timetable = hlevo.load_experiment(gz.source.parent / "geneva_zurich_timetable.yaml")
+    fewer = hlevo.problem.config.changed(timetable, {"timetable.trips_per_day": 11})
+    assert store.stage_key(fewer, "explorer") != store.stage_key(timetable, "explorer")
+
+
 def test_a_run_of_another_model_version_is_recomputed_and_says_so(finished, gz, monkeypatch):
     monkeypatch.setattr(store, "code_version", lambda stage: "0123456789ab")
     done, why = store.reuse(finished, small(gz), "explorer")

@@ -83,9 +83,10 @@ class Stage:
     packages: tuple[str, ...]
 
 
-#: The problem's sections, service sizing (cell temperature, end of life, margins) included:
-#: every stage's results depend on them.
-_PROBLEM = ("route", "capsule", "cell", "propulsion", "pack", "thermal", "ageing", "margins")
+#: The problem's sections, service sizing (cell temperature, end of life, margins, the
+#: timetable's day and its life) included: every stage's results depend on them.
+_PROBLEM = ("route", "capsule", "cell", "propulsion", "pack", "thermal", "ageing", "margins",
+            "timetable", "life")
 #: Every stage by its name in a reuse key: the one place each is described.
 STAGES = {
     "explorer": Stage("nsga2", (
