@@ -530,10 +530,11 @@ DAY_STEPS, DAY_RADIUS, DAY_RADIUS_MIN, DAY_CPU_S = 12, 0.05, 1e-3, 120.0
 
 def day_solves(experiment: Experiment, nlp: WeightedSumNLP, log: Log, name: str, n: int,
                accel_m_s2, label: str, first: Callable[[Departures], Solve]) -> list[Solve]:
-    """With a timetable, the epsilon solves at Np ``n`` from the profile ``accel_m_s2``:
-    ``first(departures)`` the first solve, on the start's own day (:func:`departures`).
-    Without a life that is all. With one, the aged cell's capacity and resistance factors
-    are steep functions of the profile (the design's own day, ten years of it): the NLP
+    """The epsilon solves at Np ``n`` from the profile ``accel_m_s2``: ``first()`` the
+    first solve; without a timetable that is all. With one, ``first(departures)``, on the
+    start's own day (:func:`departures`); without a life that is all. With one, the aged
+    cell's capacity and resistance factors are steep functions of the profile (the
+    design's own day, ten years of it): the NLP
     takes them linearised about a design, and a trust region keeps each solve near the
     best design the kernel flies (the start or the first solve's; none: the first solve
     is all), each acceleration within a radius of its value. A solve that the kernel
@@ -541,6 +542,8 @@ def day_solves(experiment: Experiment, nlp: WeightedSumNLP, log: Log, name: str,
     doubled); any other halves the radius. It stops after :data:`DAY_STEPS` solves after
     the first or below :data:`DAY_RADIUS_MIN`. (From a design the kernel does not fly,
     a solve linearised about it, without a trust region, ran into IPOPT's time limit.)"""
+    if experiment.timetable is None:
+        return [log(name, first)]
     start = departures(experiment, accel_m_s2, n)
     s = log(name, lambda: first(start))
     solves = [s]
@@ -633,12 +636,9 @@ def constant_starts(experiment: Experiment, nlp: WeightedSumNLP, n: int, log: Lo
             def first(day=None, a=a):
                 return nlp.solve(EPSILON_W, a, 0.0, n_parallel=n, start=f"constant {a:g}",
                                  day=day)
-            if experiment.timetable is None:
-                found = [log(constant_name(n, a), first)]
-            else:
-                found = day_solves(experiment, warm or nlp, log, constant_name(n, a), n,
-                                   np.clip(np.full(len(nlp.lo), a), nlp.lo, nlp.hi),
-                                   f"constant {a:g}", first)
+            found = day_solves(experiment, warm or nlp, log, constant_name(n, a), n,
+                               np.clip(np.full(len(nlp.lo), a), nlp.lo, nlp.hi),
+                               f"constant {a:g}", first)
             solved[n] += [(f"IPOPT from {s.start}", s.accel_m_s2) for s in found if s.success]
     return solved[n]
 
@@ -763,9 +763,8 @@ def epsilon_grid_solves(experiment: Experiment, log: Log, n_parallel, reference)
                 def first(day=None, n=n, label=label, accel=accel):
                     return warm_nlp.solve(EPSILON_W, 0.0, 0.0, n_parallel=n, accel=accel,
                                           start=label, day=day, radius=DAY_RADIUS)
-                found = ([log(warm_name(n, label), first)] if experiment.timetable is None
-                         else day_solves(experiment, warm_nlp, log, warm_name(n, label), n,
-                                         accel, label, first))
+                found = day_solves(experiment, warm_nlp, log, warm_name(n, label), n, accel,
+                                   label, first)
                 candidates += [(f"IPOPT from {s.start}", s.accel_m_s2)
                                for s in found if s.success]
             best = feasible_best(experiment, candidates, n)
