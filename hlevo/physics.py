@@ -21,6 +21,7 @@ __all__ = [
     "cell_temperature_C",
     "drag_force_N",
     "max_cell_power_W",
+    "rc_voltage_V",
     "ocv_V",
     "open_circuit_energy_Wh",
     "regen_current_limit_A",
@@ -150,6 +151,15 @@ def ocv_V(soc, soc_table, v_table, slope_table, k):
 
 
 @njit(cache=True, error_model="numpy")
+def rc_voltage_V(v_prev_V, i_cell_A, r_ohm, tau_s, dt_s):
+    """An RC pair's voltage [V] after a step of ``dt`` [s] at current ``I`` [A] (discharge
+    positive) from ``v_prev``: ``dv/dt = (R I - v) / tau`` solved exactly for a current held
+    over the step, ``v = v_prev e + R I (1 - e)``, ``e = exp(-dt / tau)``."""
+    e = math.exp(-dt_s / tau_s)
+    return v_prev_V * e + r_ohm * i_cell_A * (1.0 - e)
+
+
+@njit(cache=True, error_model="numpy")
 def regen_current_limit_A(v_ocv_V, r_cell_ohm, v_charge_max_V):
     """Largest charging current [A] that keeps the cell's terminal voltage
     ``V_oc + R I`` at or below its charge-voltage limit ``v_charge_max`` [V]."""
@@ -160,10 +170,11 @@ def regen_current_limit_A(v_ocv_V, r_cell_ohm, v_charge_max_V):
 
 @njit(cache=True, error_model="numpy")
 def cell_temperature_C(t_prev_C, i_cell_A, r_cell_ohm, dt_s, g_th_W_K, t_coolant_C,
-                       heat_capacity_J_K):
+                       heat_capacity_J_K, rc_heat_W=0.0):
     """Cell temperature [degC] at the end of a step of ``dt`` [s] at current ``I`` [A]:
-    the lumped heat balance ``m c_p dT/dt = I^2 R - (T - T_coolant) / R_th`` stepped
+    the lumped heat balance ``m c_p dT/dt = I^2 R + Q_RC - (T - T_coolant) / R_th`` stepped
     like the SoC (explicit Euler from the step's start), ``g_th = 1 / R_th`` [W/K] (0:
-    adiabatic), ``heat_capacity = m_cell c_p`` [J/K]."""
-    heat_W = i_cell_A * i_cell_A * r_cell_ohm - g_th_W_K * (t_prev_C - t_coolant_C)
+    adiabatic), ``heat_capacity = m_cell c_p`` [J/K], ``rc_heat = sum v_i^2 / R_i`` [W] the
+    Thevenin cell's RC pairs' heat at the step's start (0: the paper's cell)."""
+    heat_W = i_cell_A * i_cell_A * r_cell_ohm + rc_heat_W - g_th_W_K * (t_prev_C - t_coolant_C)
     return t_prev_C + dt_s * heat_W / heat_capacity_J_K

@@ -23,12 +23,12 @@ def simulate_naive(exp, accel, n_parallel, n_series=None):
     """Return ``(metrics, violations, profile)`` for one design, as plain Python values.
 
     ``profile`` is one row per step that moves (position, time, speed, acceleration,
-    traction power, cell current, cell voltage, SoC, cell temperature; then the
+    traction power, cell current, cell voltage, SoC, cell temperature, cell heat; then the
     end-of-life cell's current, voltage, SoC and temperature where the experiment ages the
     cell), without the row at rest.
     """
     cell = exp.cell
-    new = _trip(exp, accel, n_parallel, n_series, cell.capacity_Ah, cell.r_cell_ohm)
+    new = _trip(exp, accel, n_parallel, n_series, cell.capacity_Ah, _r0(cell))
     metrics, violations, rows = new["metrics"], new["violations"], new["rows"]
     if exp.ageing is None:
         metrics.update({f"eol_{key}": math.nan for key in CELL_METRICS})
@@ -36,7 +36,7 @@ def simulate_naive(exp, accel, n_parallel, n_series=None):
         return metrics, violations, rows
     aged = _trip(exp, accel, n_parallel, n_series,
                  cell.capacity_Ah * exp.ageing.capacity_fraction,
-                 cell.r_cell_ohm * exp.ageing.resistance_factor)
+                 _r0(cell) * exp.ageing.resistance_factor, exp.ageing.resistance_factor)
     assert len(aged["rows"]) == len(rows)  # the motion is the same
     metrics.update({f"eol_{key}": aged["metrics"][key] for key in CELL_METRICS})
     violations = {key: max(value, aged["violations"][key]) for key, value in violations.items()}
@@ -46,9 +46,15 @@ def simulate_naive(exp, accel, n_parallel, n_series=None):
     return metrics, violations, rows
 
 
-def _trip(exp, accel, n_parallel, n_series, C, R, start=None):
-    """One trip of the design with cells of capacity ``C`` [Ah] and resistance ``R`` [ohm],
-    from ``start`` (SoC, temperature [degC]; default SoC_max and the thermal start)."""
+def _r0(cell):
+    """The resistance in series with the OCV: the cell's, or its Thevenin model's R0."""
+    return cell.r_cell_ohm if cell.rc is None else cell.rc.r0_ohm
+
+
+def _trip(exp, accel, n_parallel, n_series, C, R, factor=1.0, start=None):
+    """One trip of the design with cells of capacity ``C`` [Ah] and resistance ``R`` [ohm]
+    (and a Thevenin cell's RC pairs, their resistances ``factor`` times the file's), from
+    ``start`` (SoC, temperature [degC]; default SoC_max and the thermal start)."""
     route, cell, cap, prop, pack = exp.route, exp.cell, exp.capsule, exp.propulsion, exp.pack
     soc_table = [s / 100 for s in cell.ocv_soc_percent]
 
@@ -64,7 +70,16 @@ def _trip(exp, accel, n_parallel, n_series, C, R, start=None):
         n_series = pack.n_series or math.ceil(pack.v_pack_target_V / ocv(soc_max) - 1e-9)
     n_cells = n_series * n_parallel
     # the capsule (and its propulsion, sized for the new cell) is the same for every cell
-    p_max_cell = (ocv(soc_max) - cell.r_cell_ohm * cell.i_max_A) * cell.i_max_A
+    p_max_cell = (ocv(soc_max) - _r0(cell) * cell.i_max_A) * cell.i_max_A
+    # the RC pairs: resistance, time constant, voltage (discharge positive)
+    pairs = [] if cell.rc is None else [[r * factor, tau, 0.0]
+                                          for r, tau in zip(cell.rc.r_ohm, cell.rc.tau_s)]
+
+    def relax(current, dt):
+        """Each pair's dv/dt = (R_i I - v_i) / tau_i, exact for a current held over dt."""
+        for pair in pairs:
+            r_i, tau, v_i = pair
+            pair[2] = r_i * current + (v_i - r_i * current) * math.exp(-dt / tau)
     k = (prop.k_motor_kg_per_kW + prop.k_inverter_kg_per_kW) / 1000
     eta = prop.efficiency
     m0 = cap.passengers * cap.mass_per_passenger_kg + cap.mechanics_mass_kg
@@ -85,12 +100,16 @@ def _trip(exp, accel, n_parallel, n_series, C, R, start=None):
         T = math.nan
     temperatures = [T]
 
+    def heat(current):
+        """The cell's heat [W]: I^2 R0 and the RC pairs' v_i^2 / R_i."""
+        return current**2 * R + sum(v_i**2 / r_i for r_i, _, v_i in pairs)
+
     def heated(T, current, dt):
-        """Explicit Euler step of m c_p dT/dt = I^2 R - (T - T_coolant) / R_th."""
+        """Explicit Euler step of m c_p dT/dt = heat - (T - T_coolant) / R_th."""
         if thermal is None:
             return math.nan
         cooling = 0.0 if thermal.r_th_K_W is None else (T - thermal.t_coolant_C) / thermal.r_th_K_W
-        return T + dt * (current**2 * R - cooling) / heat_capacity
+        return T + dt * (heat(current) - cooling) / heat_capacity
 
     def drag(v):
         return (0.5 * cap.frontal_area_m2 * cap.drag_coefficient * route.tube_air_density_kg_m3
@@ -112,7 +131,7 @@ def _trip(exp, accel, n_parallel, n_series, C, R, start=None):
         F = m * a + drag(v)
         P_tr = F * v
         p_cell = P_tr / (eta * n_cells)
-        V_oc = ocv(soc)
+        V_oc = ocv(soc) - sum(pair[2] for pair in pairs)  # behind the RC pairs
         rad = V_oc**2 - 4 * R * p_cell
         if rad < 0:
             power_violation = max(power_violation, -rad)
@@ -120,7 +139,8 @@ def _trip(exp, accel, n_parallel, n_series, C, R, start=None):
         else:
             current = (V_oc - math.sqrt(rad)) / (2 * R)
         soc = soc - current * dt / (3600 * C)
-        T = heated(T, current, dt)
+        T, q = heated(T, current, dt), heat(current)
+        relax(current, dt)
         temperatures.append(T)
         E_out += n_cells * p_cell * dt
         t += dt
@@ -129,7 +149,7 @@ def _trip(exp, accel, n_parallel, n_series, C, R, start=None):
         socs.append(soc)
         thrusts.append(F)
         voltages.append(V_oc - R * current)
-        rows.append(((len(speeds)) * dx, t, v, a, P_tr, current, V_oc - R * current, soc, T))
+        rows.append(((len(speeds)) * dx, t, v, a, P_tr, current, V_oc - R * current, soc, T, q))
         v_prev = v
     soc_end_cruise = soc
     n_q = len(speeds)
@@ -139,20 +159,21 @@ def _trip(exp, accel, n_parallel, n_series, C, R, start=None):
         for i in range(N - len(accel)):
             v = math.sqrt(max(0.0, v_prev**2 + 2 * a_b * dx)) if i < N - len(accel) - 1 else 0.0
             dt = 2 * dx / (v_prev + v)
-            V_oc = ocv(soc)
+            V_oc = ocv(soc) - sum(pair[2] for pair in pairs)
             v_bar = (v_prev + v) / 2
             # up to the charge current, and to the current at which V_oc + R I = v_max_V
             I_ch = min(cell.i_charge_max_A,
                        eta * max(0.0, m * abs(a_b) - drag(v)) * v_bar / (n_cells * V_oc),
                        max(0.0, (cell.v_max_V - V_oc) / R))
             soc = soc + I_ch * dt / (3600 * C)
-            T = heated(T, -I_ch, dt)
+            T, q = heated(T, -I_ch, dt), heat(-I_ch)
+            relax(-I_ch, dt)
             temperatures.append(T)
             E_in += n_cells * (V_oc + R * I_ch) * I_ch * dt
             t += dt
             speeds.append(v)
             rows.append((len(speeds) * dx, t, v, a_b, (m * a_b + drag(v)) * v, -I_ch,
-                         V_oc + R * I_ch, soc, T))
+                         V_oc + R * I_ch, soc, T, q))
             v_prev = v
 
     peak_T = max(temperatures) if thermal is not None else math.nan
@@ -260,7 +281,7 @@ def day_naive(exp, accel, n_parallel, n_series=None):
     for trip in range(1, table.trips_per_day + 1):
         flown = _trip(exp, accel, n_parallel, n_series, C, R, start=state[1:])["rows"]
         t0 = state[0]
-        for _, t, v, _, _, i, volts, soc, T in flown:
+        for _, t, v, _, _, i, volts, soc, T, _ in flown:
             rows.append((t0 + t, trip, "trip", v, soc, i, volts, T))
         state = (rows[-1][0], rows[-1][4], rows[-1][7])
         if trip < table.trips_per_day:

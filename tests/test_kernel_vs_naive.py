@@ -182,8 +182,8 @@ def test_profile_equals_naive_and_batch_in_service(gz, r_th_K_W):
     for accel, n_parallel in random_designs(exp, rng, 12):
         sim = hlevo.simulate(exp, accel, n_parallel)
         _, _, rows = simulate_naive(exp, accel, n_parallel)
-        assert list(sim.profile)[-5:] == ["cell_temperature_C", "eol_cell_current_A",
-                                          "eol_cell_voltage_V", "eol_soc",
+        assert list(sim.profile)[-6:] == ["cell_temperature_C", "cell_heat_W",
+                                          "eol_cell_current_A", "eol_cell_voltage_V", "eol_soc",
                                           "eol_cell_temperature_C"]
         np.testing.assert_allclose(sim.profile.to_numpy()[1:], np.array(rows), rtol=RTOL, atol=1e-9)
         rest = sim.profile.iloc[0]  # at rest at the station: both cells full, at t_start

@@ -86,7 +86,7 @@ def _kernel_params(experiment: Experiment) -> kernel.Params:
         half_rho_s_cd_kg_m=0.5 * route.tube_air_density_kg_m3 * capsule.frontal_area_m2
         * capsule.drag_coefficient,
         efficiency=experiment.propulsion.efficiency,
-        r_cell_ohm=cell.r_cell_ohm,
+        r_cell_ohm=cell.r_series_ohm,
         i_max_A=cell.i_max_A,
         i_charge_max_A=cell.i_charge_max_A,
         capacity_As=cell.capacity_As,
@@ -110,8 +110,8 @@ def _service_params(experiment: Experiment) -> dict:
     cell, thermal, ageing = experiment.cell, experiment.thermal, experiment.ageing
     margins = experiment.margins
     out = {"heat_capacity_J_K": 0.0, "g_th_W_K": 0.0, "t_coolant_C": 0.0, "t_start_C": 0.0,
-           "t_max_C": np.inf, "n_scenarios": 1, "eol_r_cell_ohm": cell.r_cell_ohm,
-           "eol_capacity_As": cell.capacity_As}
+           "t_max_C": np.inf, "n_scenarios": 1, "eol_r_cell_ohm": cell.r_series_ohm,
+           "eol_capacity_As": cell.capacity_As, **_rc_params(cell, 1.0)}
     if thermal is not None:
         out |= {"heat_capacity_J_K": cell.mass_kg * cell.specific_heat_J_kgK,
                 "g_th_W_K": 0.0 if thermal.r_th_K_W is None else 1.0 / thermal.r_th_K_W,
@@ -119,11 +119,24 @@ def _service_params(experiment: Experiment) -> dict:
                 "t_max_C": cell.t_max_C}
     if ageing is not None:
         out |= {"n_scenarios": 2,
-                "eol_r_cell_ohm": cell.r_cell_ohm * ageing.resistance_factor,
-                "eol_capacity_As": cell.capacity_As * ageing.capacity_fraction}
+                "eol_r_cell_ohm": cell.r_series_ohm * ageing.resistance_factor,
+                "eol_capacity_As": cell.capacity_As * ageing.capacity_fraction,
+                **_rc_params(cell, ageing.resistance_factor)}
     if margins is not None:
         out |= {"i_max_A": experiment.current_limit_A, "soc_min": experiment.soc_limit}
     return out
+
+
+def _rc_params(cell, eol_factor: float) -> dict:
+    """The kernel's RC pairs of a Thevenin cell (none for the paper's cell): the new cell's
+    resistances, the end-of-life cell's ``eol_factor`` times them, and the time constants."""
+    r = np.zeros((2, kernel.RC_MAX))
+    tau = np.ones(kernel.RC_MAX)
+    n = 0 if cell.rc is None else len(cell.rc.r_ohm)
+    if n:
+        r[0, :n], tau[:n] = cell.rc.r_ohm, cell.rc.tau_s
+        r[1, :n] = r[0, :n] * eol_factor
+    return {"n_rc": n, "rc_r_ohm": r, "rc_tau_s": tau}
 
 
 @dataclass(frozen=True)
@@ -492,11 +505,41 @@ def blend_linearised(experiment: Experiment, genes, knots, n_parallel, step: flo
     if down.shape != u.shape:
         raise UserError(f"down must give each of the {len(u)} genes a flag, got shape "
                          f"{down.shape}")
-    raw, draw = _blend_tangents(experiment, u, np.ascontiguousarray(down),
-                                (left, right, weight), n_cells[0], mass[0])
-    moved = np.concatenate([raw + step * draw, raw - step * draw])
+    if kernel_params(experiment).n_rc:
+        moved = _blend_differences(experiment, u, down, (left, right, weight), step,
+                                   n_cells[0], mass[0])
+    else:
+        raw, draw = _blend_tangents(experiment, u, np.ascontiguousarray(down),
+                                    (left, right, weight), n_cells[0], mass[0])
+        moved = np.concatenate([raw + step * draw, raw - step * draw])
     n = len(moved)
     return _metrics(experiment, moved, np.repeat(n_series, n), np.repeat(n_parallel, n))
+
+
+def _blend_differences(experiment, u, down, knots, step, n_cells, mass) -> np.ndarray:
+    """:func:`blend_linearised`'s rows for a Thevenin cell, whose RC pairs the forward mode
+    does not carry: the raw results of the designs themselves, ``u + step e_g`` in row ``g``
+    and ``u - step e_g`` in row ``genes + g`` (central differences, one kernel pass), a
+    gene at a bound or ``down`` moved by ``2 step`` on one side and not on the other."""
+    n_g = len(u)
+    up, dn = np.minimum(u + step, 1.0), np.maximum(u - step, 0.0)
+    one_sided = down | (u + step > 1.0)
+    up, dn = np.where(one_sided, u, up), np.where(one_sided, u - 2 * step, dn)
+    low = ~one_sided & (u - step < 0.0)
+    up, dn = np.where(low, u + 2 * step, up), np.where(low, u, dn)
+    genes = np.repeat(u[None, :], 2 * n_g, axis=0)
+    genes[np.arange(n_g), np.arange(n_g)] = up
+    genes[n_g + np.arange(n_g), np.arange(n_g)] = dn
+    left, right, weight = knots
+    share = np.clip(genes[:, left] * (1.0 - weight) + genes[:, right] * weight, 0.0, 1.0)
+    params = kernel_params(experiment)
+    raw = np.empty((2 * n_g, params.n_scenarios, len(kernel.RAW)))
+    viol = np.empty((2 * n_g, params.n_scenarios, len(kernel.VIOLATIONS)))
+    kernel.batch(params, kernel.Designs(np.empty((2 * n_g, 0)), np.full(2 * n_g, n_cells),
+                                        np.full(2 * n_g, mass), np.ascontiguousarray(share)),
+                 _bounds(experiment, _decode_v_cutoff(experiment, params)), kernel.BLEND,
+                 raw, viol)
+    return raw
 
 
 def _blend_tangents(experiment, u, down, knots, n_cells, mass

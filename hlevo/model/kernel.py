@@ -39,6 +39,7 @@ from ..physics import (
     cell_temperature_C,
     drag_force_N,
     ocv_V,
+    rc_voltage_V,
     regen_current_limit_A,
     step_speed_m_s,
     step_time_s,
@@ -62,7 +63,7 @@ VIOLATIONS = ("speed", "current", "power", "soc", "time", "trip_time", "traction
               "thrust", "voltage", "temperature")
 #: Per-step columns of profile mode; each step's values are at its end.
 TRACE = ("position_m", "time_s", "speed_m_s", "accel_m_s2", "traction_power_W",
-         "cell_current_A", "cell_voltage_V", "soc", "cell_temperature_C")
+         "cell_current_A", "cell_voltage_V", "soc", "cell_temperature_C", "cell_heat_W")
 _N_TRACE = len(TRACE)
 
 
@@ -97,6 +98,13 @@ class Params(NamedTuple):
     n_scenarios: int             # 1: the new cell; 2: and the end-of-life cell
     eol_r_cell_ohm: float        # the end-of-life cell's resistance and capacity
     eol_capacity_As: float
+    n_rc: int                    # RC pairs of the Thevenin cell (0: the paper's cell)
+    rc_r_ohm: np.ndarray         # (2, RC_MAX) each scenario's pairs' resistances [ohm]
+    rc_tau_s: np.ndarray         # (RC_MAX,) their time constants [s] (1 where unused)
+
+
+#: Most RC pairs the kernel carries (hlevo.problem.parts.RC_PAIRS_MAX).
+RC_MAX = 2
 
 
 class Designs(NamedTuple):
@@ -187,10 +195,13 @@ _N_K = 19 * BLOCK
 # Each scenario of the cell's (``cel``): SoC, its lowest while propelled, temperature, the
 # per-scenario results, the SoC at the braking zone, the OCV at the step's start, the
 # step's current and terminal voltage, and the OCV table's segment the SoC is in:
-# V_oc = v0 + slope (SoC - x0) for lo <= SoC < hi.
+# V_oc = v0 + slope (SoC - x0) for lo <= SoC < hi; the Thevenin cell's RC pairs: their
+# voltages' sum and their heat [W] at the step's start (0 without pairs), the heat they
+# gave the step just done, and each pair's voltage.
 _C_SOC, _C_LOW, _C_TEMP, _C_MIN_V, _C_PEAK_I, _C_E_IN, _C_PEAK_T, _C_POWER, _C_CRUISE, \
-    _C_VOC, _C_CUR, _C_VT, _C_X0, _C_V0, _C_SLOPE, _C_LO, _C_HI = range(0, 17 * BLOCK, BLOCK)
-_N_C = 17 * BLOCK
+    _C_VOC, _C_CUR, _C_VT, _C_X0, _C_V0, _C_SLOPE, _C_LO, _C_HI, _C_VRC, _C_QRC, _C_QSTEP, \
+    _C_V1 = range(0, 21 * BLOCK, BLOCK)
+_N_C = (21 + RC_MAX - 1) * BLOCK
 # The decoding's (:func:`_decode_lanes`): the caps, what the step takes (0: the lower bound,
 # no decoding; 1: the upper bound; 2: the lower bound, no power; 3: the power's root), the
 # cubic's coefficients, the root and whether its iterations go on, the root's acceleration
@@ -299,7 +310,7 @@ def _discharge(kin, cel, n, r, inv_cap):
     left = 0
     for b in range(n):
         go = kin[_K_GO + b] != 0.0
-        voc, dt = cel[_C_VOC + b], kin[_K_DT + b]
+        voc, dt = cel[_C_VOC + b] - cel[_C_VRC + b], kin[_K_DT + b]  # behind the RC pairs
         i, radicand = cell_current_A(voc, r, kin[_K_PTR + b] * kin[_K_IEC + b])
         cel[_C_POWER + b] = (max(cel[_C_POWER + b], -radicand) if go & (radicand < 0.0)
                                else cel[_C_POWER + b])
@@ -322,7 +333,7 @@ def _charge(kin, cel, n, r, inv_cap, i_charge_max, v_charge_max):
     left = 0
     for b in range(n):
         go = kin[_K_GO + b] != 0.0
-        voc, dt, cells = cel[_C_VOC + b], kin[_K_DT + b], kin[_K_CELLS + b]
+        voc, dt, cells = cel[_C_VOC + b] - cel[_C_VRC + b], kin[_K_DT + b], kin[_K_CELLS + b]
         i = -min(min(i_charge_max, kin[_K_PREG + b] / (cells * voc)),
                  regen_current_limit_A(voc, r, v_charge_max))
         cel[_C_E_IN + b] = cel[_C_E_IN + b] - cells * (voc - r * i) * i * dt if go \
@@ -336,13 +347,34 @@ def _charge(kin, cel, n, r, inv_cap, i_charge_max, v_charge_max):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _heat(kin, cel, n, r, g_th, t_coolant, heat_capacity):
-    """A scenario's cells' temperature (``cel``) at the end of the step."""
+    """A scenario's cells' temperature (``cel``) at the end of the step: the heat of R and
+    of the RC pairs at the step's start."""
     for b in range(n):
         go = kin[_K_GO + b] != 0.0
         t = cell_temperature_C(cel[_C_TEMP + b], cel[_C_CUR + b], r, kin[_K_DT + b], g_th,
-                               t_coolant, heat_capacity)
+                               t_coolant, heat_capacity, cel[_C_QRC + b])
         cel[_C_TEMP + b] = t if go else cel[_C_TEMP + b]
         cel[_C_PEAK_T + b] = max(cel[_C_PEAK_T + b], t) if go else cel[_C_PEAK_T + b]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _relax(kin, cel, n, rc_r, rc_tau, n_rc):
+    """A scenario's cells' RC pairs (``cel``) at the end of the step, at the step's current
+    (:func:`hlevo.physics.rc_voltage_V`, exact for a current held over the step): each
+    pair's voltage, their sum and their heat ``sum v_i^2 / R_i`` for the next step; the
+    heat they gave this one."""
+    for b in range(n):
+        go = kin[_K_GO + b] != 0.0
+        i, dt = cel[_C_CUR + b], kin[_K_DT + b]
+        cel[_C_QSTEP + b] = cel[_C_QRC + b] if go else 0.0
+        total, heat = 0.0, 0.0
+        for k in range(n_rc):
+            v = rc_voltage_V(cel[_C_V1 + k * BLOCK + b], i, rc_r[k], rc_tau[k], dt)
+            v = v if go else cel[_C_V1 + k * BLOCK + b]
+            cel[_C_V1 + k * BLOCK + b] = v
+            total += v
+            heat += v * v / rc_r[k]
+        cel[_C_VRC + b], cel[_C_QRC + b] = total, heat
 
 
 @njit(cache=True, error_model="numpy")
@@ -468,8 +500,10 @@ def _propelled_steps(p, d, bounds, mode, out, kin, cells, dec, n):
                 _look_up(cel, n, ocv_soc, ocv_v, ocv_slope)
             if thermal:
                 _heat(kin, cel, n, r, p.g_th_W_K, p.t_coolant_C, p.heat_capacity_J_K)
+            if p.n_rc:
+                _relax(kin, cel, n, p.rc_r_ohm[s], p.rc_tau_s, p.n_rc)
         if record:
-            _record(trace, kin, cells, n, j, dx, thermal)
+            _record(trace, kin, cells, n, j, dx, thermal, resistance)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -494,8 +528,10 @@ def _braking_steps(p, bounds, out, kin, cells, n):
                 _look_up(cel, n, ocv_soc, ocv_v, ocv_slope)
             if thermal:
                 _heat(kin, cel, n, r, p.g_th_W_K, p.t_coolant_C, p.heat_capacity_J_K)
+            if p.n_rc:
+                _relax(kin, cel, n, p.rc_r_ohm[s], p.rc_tau_s, p.n_rc)
         if record:
-            _record(trace, kin, cells, n, j, dx, thermal)
+            _record(trace, kin, cells, n, j, dx, thermal, resistance)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -512,10 +548,10 @@ def _load_tile(tile, given, n, j, n_prop, arcs):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _record(trace, kin, cells, n, j, dx, thermal):
+def _record(trace, kin, cells, n, j, dx, thermal, resistance):
     """Step ``j``'s end-of-step values (TRACE) of the designs still moving into ``trace``
     (designs, scenarios, TRACE, steps), design by design; the temperature NaN unless
-    ``thermal``."""
+    ``thermal``; the step's heat from each scenario's ``resistance`` and its RC pairs'."""
     for b in range(n):
         if kin[_K_GO + b] != 0.0:
             for s in range(cells.shape[0]):
@@ -529,6 +565,8 @@ def _record(trace, kin, cells, n, j, dx, thermal):
                 trace[b, s, 6, j] = cel[_C_VT + b]
                 trace[b, s, 7, j] = cel[_C_SOC + b]
                 trace[b, s, 8, j] = cel[_C_TEMP + b] if thermal else np.nan
+                i = cel[_C_CUR + b]
+                trace[b, s, 9, j] = i * i * resistance[s] + cel[_C_QSTEP + b]
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -595,7 +633,7 @@ def _decode_lanes(kin, worst, dec, tile, t, n, lo, hi, mode, r_worst, dx, half_r
     roots = 0
     for b in range(n):
         given, v, m = tile[t, b], kin[_K_V + b], kin[_K_MASS + b]
-        p_max, f_cap = _caps(given if mode == SHARE else 1.0, worst[_C_VOC + b],
+        p_max, f_cap = _caps(given if mode == SHARE else 1.0, worst[_C_VOC + b] - worst[_C_VRC + b],
                              kin[_K_IEC + b], r_worst, i_max, p_tr_max, f_max, v_cutoff)
         wanted = (kin[_K_GO + b] != 0.0) & ((mode == FRACTIONS) | (given > 0.0))
         case = 0.0 if not wanted else (

@@ -156,6 +156,10 @@ class Experiment(FromDict):
         if self.cells:
             self._check_cells(err)
             return  # each cell's experiment checked whole
+        if self.cell.rc is not None and self.timetable is not None:
+            err("timetable", f"the cell {self.cell.name} has RC pairs (its file's rc), whose "
+                "voltages the day does not yet carry through the station; remove the "
+                "timetable, or fly the paper's cell: --set cell.rc=null")
         self._check_service(err)
         if self.margins is not None:
             soc_min = self.cell.soc_min_percent + self.margins.soc_reserve_percent
@@ -282,7 +286,7 @@ class Experiment(FromDict):
         cell = self.cell
         if self.life is not None:
             return False
-        r = cell.r_cell_ohm * (1.0 if self.ageing is None else self.ageing.resistance_factor)
+        r = cell.r_steady_ohm * (1.0 if self.ageing is None else self.ageing.resistance_factor)
         if self.ageing is None and self.margins is None:
             return cell.v_cutoff_implied
         return bool(cell.ocv_at(self.soc_limit) - r * self.current_limit_A >= cell.v_cutoff_V)
@@ -315,7 +319,8 @@ class Experiment(FromDict):
     def max_cell_power_W(self) -> float:
         """P_maxCell [W], paper (3) at I_max and SoC_max: what the propulsion is sized for."""
         cell = self.cell
-        return max_cell_power_W(float(cell.ocv_at(cell.soc_max)), cell.r_cell_ohm, cell.i_max_A)
+        return max_cell_power_W(float(cell.ocv_at(cell.soc_max)), cell.r_series_ohm,
+                                cell.i_max_A)
 
     def masses_kg(self, n_cells):
         """``(capsule, BESS, propulsion system)`` masses [kg] for ``n_cells`` (scalar or

@@ -16,8 +16,10 @@ import numpy as np
 
 from .schema import FromDict, num
 
-__all__ = ["AGEING_MODELS", "BLAST_LITE_MODELS", "Ageing", "AgeingModel", "Capsule", "Cell",
-           "CellOption", "Life", "Margins", "Pack", "Propulsion", "R_TH_MIN_K_W", "Route",
+__all__ = ["AGEING_MODELS", "BLAST_LITE_MODELS", "RC_PAIRS_MAX", "Ageing", "AgeingModel",
+           "Capsule", "Cell", "CellOption", "Life", "Margins", "PYBAMM_SETS", "Pack", "Propulsion",
+           "R_TH_MIN_K_W",
+           "RCPairs", "Route",
            "TIME_LIMITS", "Thermal", "Timetable", "Zone"]
 
 
@@ -36,9 +38,53 @@ def _read_only(array: np.ndarray) -> np.ndarray:
     return array
 
 
+#: PyBaMM 25.12's parameter sets of whole lithium-ion cells (``pybamm.parameter_sets``, the
+#: half-cell, ECM and MSMR examples left out): what a cell's ``pybamm_parameter_set`` may name.
+PYBAMM_SETS = ("Ai2020", "Chayambuka2022", "Chen2020", "Chen2020_composite", "Ecker2015",
+               "Marquis2019", "Mohtat2020", "NCA_Kim2011", "OKane2022", "ORegan2022",
+               "Prada2013", "Ramadass2004", "Sulzer2019", "Xu2019")
+
+#: Most RC pairs a cell's Thevenin model may have (the kernel's fixed state).
+RC_PAIRS_MAX = 2
+
+
+@dataclass(frozen=True)
+class RCPairs(FromDict):
+    """A cell's Thevenin model (docs/model.md, The Thevenin cell): the ohmic resistance
+    ``r0_ohm`` in series with RC pairs, pair ``i`` a resistance ``r_ohm[i]`` in parallel with
+    a capacitance of time constant ``tau_s[i]``; where its values come from (``source``) and
+    whether they are another cell's (``proxy``, like ``ocv_proxy``)."""
+
+    r0_ohm: float = num(0, 1.0, hint="give ohm, not milliohm")
+    r_ohm: tuple[float, ...] = ()
+    tau_s: tuple[float, ...] = ()
+    source: str = ""
+    proxy: bool = False
+
+    def _check(self, err):
+        if len(self.r_ohm) != len(self.tau_s) or len(self.r_ohm) > RC_PAIRS_MAX:
+            err("r_ohm", f"needs one tau_s per resistance, at most {RC_PAIRS_MAX} pairs; got "
+                f"{len(self.r_ohm)} resistances and {len(self.tau_s)} time constants")
+        for key in ("r_ohm", "tau_s"):
+            for k, x in enumerate(getattr(self, key)):
+                if not 0 < x <= (1.0 if key == "r_ohm" else 1e6):
+                    err(f"{key}[{k}]", f"{x:g} is outside (0, {1 if key == 'r_ohm' else 1e6:g}]"
+                        + (" (give ohm, not milliohm)" if key == "r_ohm" else " (give s)"))
+        if not self.source.strip():
+            err("source", "say where the values come from (a pulse test, a fit and its "
+                "script); a value no source gives is left out")
+
+    @property
+    def r_total_ohm(self) -> float:
+        """R0 plus the pairs' resistances [ohm]: the cell's resistance to a long, steady
+        current."""
+        return self.r0_ohm + sum(self.r_ohm)
+
+
 @dataclass(frozen=True)
 class Cell(FromDict):
-    """A battery cell: equivalent circuit (OCV source + series resistance) and limits."""
+    """A battery cell: equivalent circuit (OCV source + series resistance, and optionally
+    RC pairs: ``rc``) and limits."""
 
     name: str
     capacity_Ah: float = num(0, 1e4, hint="give Ah, not mAh")
@@ -66,8 +112,19 @@ class Cell(FromDict):
     #: BLAST-Lite class name), and whether it is another cell's (a proxy, like ocv_proxy).
     ageing_model: str | None = None
     ageing_proxy: bool = False
+    #: PyBaMM's parameter set of this cell, or of its closest twin (``pybamm_proxy``), that
+    #: ``hlevo verify`` drives PyBaMM's DFN with (:data:`PYBAMM_SETS`).
+    pybamm_parameter_set: str | None = None
+    pybamm_proxy: bool = False
+    #: The Thevenin model (:class:`RCPairs`): its R0 replaces ``r_cell_ohm`` in the model,
+    #: and its RC pairs' voltages are carried through the trip. None: the paper's cell.
+    rc: RCPairs | None = None
 
     def _check(self, err):
+        if (self.pybamm_parameter_set is not None
+                and self.pybamm_parameter_set not in PYBAMM_SETS):
+            err("pybamm_parameter_set", f"{self.pybamm_parameter_set!r} is not a lithium-ion "
+                f"parameter set of PyBaMM 25.12; allowed: {', '.join(PYBAMM_SETS)}")
         if self.ageing_model is not None and self.ageing_model not in BLAST_LITE_MODELS:
             err("ageing_model", f"{self.ageing_model!r} is not a BLAST-Lite 1.1.1 model; "
                 f"allowed: {', '.join(BLAST_LITE_MODELS)}")
@@ -100,7 +157,7 @@ class Cell(FromDict):
         if self.ocv_at(self.soc_max) > self.v_max_V + 1e-9:
             err("ocv_V", f"OCV at SoC_max ({self.ocv_at(self.soc_max):g} V) exceeds "
                 f"v_max_V = {self.v_max_V:g} V")
-        if self.r_cell_ohm * self.i_max_A >= self.ocv_at(self.soc_max):
+        if self.r_series_ohm * self.i_max_A >= self.ocv_at(self.soc_max):
             err("i_max_A", "R_cell * I_max must stay below the OCV at SoC_max")
         if self.v_cutoff_V >= self.ocv_at(self.soc_min):
             err("v_cutoff_V", f"{self.v_cutoff_V:g} V is not below the OCV at SoC_min "
@@ -112,8 +169,22 @@ class Cell(FromDict):
         """Whether the cut-off follows from SoC_min and I_max: the terminal voltage of a step
         that starts at SoC >= SoC_min and draws at most I_max is at least
         ``OCV(SoC_min) - R I_max`` (the OCV is non-decreasing), so when that is not below
-        ``v_cutoff_V`` no design that meets the SoC and current limits can cross it."""
-        return bool(self.ocv_at(self.soc_min) - self.r_cell_ohm * self.i_max_A >= self.v_cutoff_V)
+        ``v_cutoff_V`` no design that meets the SoC and current limits can cross it. With RC
+        pairs the resistance is R0 and the pairs' (a pair's voltage stays below ``R_i I_max``)."""
+        return bool(self.ocv_at(self.soc_min) - self.r_steady_ohm * self.i_max_A
+                    >= self.v_cutoff_V)
+
+    @property
+    def r_series_ohm(self) -> float:
+        """The resistance in series with the OCV source in the model [ohm]: ``r_cell_ohm``,
+        or with RC pairs their R0."""
+        return self.r_cell_ohm if self.rc is None else self.rc.r0_ohm
+
+    @property
+    def r_steady_ohm(self) -> float:
+        """The cell's resistance to a steady current [ohm]: ``r_cell_ohm``, or with RC pairs
+        R0 plus theirs."""
+        return self.r_cell_ohm if self.rc is None else self.rc.r_total_ohm
 
     #: Plausible specific energy of a cell [Wh/kg]: lead-acid cells store about 30, the best
     #: lithium-ion about 300; a mass in g or a capacity in mAh is off by a factor 1000.

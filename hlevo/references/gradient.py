@@ -267,6 +267,9 @@ class WeightedSumNLP:
             ocv = ocv + float(p.ocv_slope[k]) * (ca.fmin(ca.fmax(soc_prev, x0), x1) - x0)
         soc_low = p.soc_min + BACKOFF * (p.soc_start - p.soc_min)
         states = [(i, 0.0, (1 - BACKOFF) * p.i_max_A), (soc, soc_low, p.soc_start)]
+        pairs, pair_rows, rc = self._pair_rows(ca, eol, i, v, v_prev)
+        if pairs:  # the source behind R0: the OCV less the RC pairs' voltages
+            ocv = ocv - sum(ca.vertcat(0, v_k[:-1]) for v_k, _, _ in pairs)
         equations = [
             ((p.efficiency * n_cells * (ocv - r_cell * i) * i - traction_W) / 1e6, 0.0, 0.0),
             (((soc_prev - soc) * capacity_As * (v_prev + v) - 2 * dx * i) / 1e4, 0.0, 0.0)]
@@ -277,8 +280,30 @@ class WeightedSumNLP:
         if p.heat_capacity_J_K > 0:
             temp = ca.MX.sym(f"T{name}", n)
             states.append((temp, -np.inf, self._t_high))
-            rows += self._thermal_rows(ca, temp, t_start, i, r_cell, v, v_prev)
-        return _Cell(states, equations, rows, ocv - r_cell * i)
+            rows += self._thermal_rows(ca, temp, t_start, i, r_cell, v, v_prev, rc)
+        return _Cell(states + pairs, equations + pair_rows, rows, ocv - r_cell * i)
+
+    def _pair_rows(self, ca, eol: bool, i, v, v_prev) -> tuple[list, list, tuple | None]:
+        """A Thevenin cell's RC pairs (docs/model.md, The Thevenin cell): each pair's voltage
+        per propelled step (states, unbounded), its exact update at the step's current
+        (rows), and the pairs' heat ``sum v_i^2 / R_i`` at each step's start with the sum
+        of their resistances and the bound of their heat in braking (:meth:`_thermal_rows`);
+        none, and None, for the paper's cell."""
+        p, dx = self._p, self.experiment.route.dx_m
+        name = "_eol" if eol else ""
+        dt = 2 * dx / ca.fmax(v_prev + v, 1e-3)  # (IPOPT may try a capsule at rest)
+        pairs, rows, heat, decay = [], [], None, 0
+        for k in range(p.n_rc):
+            r_k, tau_k = float(p.rc_r_ohm[1 if eol else 0, k]), float(p.rc_tau_s[k])
+            v_k = ca.MX.sym(f"v_rc{k}{name}", self._n)
+            before = ca.vertcat(0, v_k[:-1])
+            e = ca.exp(-dt / tau_k)
+            pairs.append((v_k, -np.inf, np.inf))
+            rows.append((v_k - before * e - r_k * i * (1 - e), 0.0, 0.0))
+            heat = before**2 / r_k if heat is None else heat + before**2 / r_k
+            decay = decay + v_k[-1]**2 * tau_k / r_k
+        r_sum = float(np.sum(p.rc_r_ohm[1 if eol else 0, :p.n_rc]))
+        return pairs, rows, None if heat is None else (heat, r_sum, decay)
 
     @property
     def _t_high(self) -> float:
@@ -286,7 +311,7 @@ class WeightedSumNLP:
         p = self._p
         return p.t_max_C - BACKOFF * (p.t_max_C - p.t_start_C)
 
-    def _thermal_rows(self, ca, temp, t_start, i, r_cell, v, v_prev) -> list:
+    def _thermal_rows(self, ca, temp, t_start, i, r_cell, v, v_prev, rc=None) -> list:
         """The kernel's heat balance on every propelled step, ``(T_j - T_{j-1}) m c_p
         (v_{j-1} + v_j) = 2 dx (R I_j^2 - g_th (T_{j-1} - T_coolant))`` (no division by the
         speed), and the braking zone's heating bounded in closed form.
@@ -305,17 +330,30 @@ class WeightedSumNLP:
         row ``(T_high - T_q) v_q >= (Q - g_th (T_q - T_coolant)) 2 L_b / m c_p``. The
         braking steps' largest ``dt`` is the last one's, ``tau / v_q``: ``beta <= 1`` is
         the row ``v_q >= g_th tau / m c_p`` (far from binding on any capsule that moves).
+        A Thevenin cell's RC pairs (``rc``: their heat, the sum of their resistances, and
+        ``sum v_i,q^2 tau_i / R_i`` of their voltages at the braking's start) add their heat
+        to each propelled step's; in braking a pair's voltage relaxes from ``v_i,q`` towards
+        ``-R_i I``, ``v_i^2 <= 2 v_i,q^2 e^(-2t/tau_i) + 2 (R_i I_charge_max)^2``, so their
+        heat over the braking is below ``sum v_i,q^2 tau_i / R_i`` plus ``2 R_i
+        I_charge_max^2`` each in ``Q``; the rise's row is then there whatever the steady
+        state.
         With a timetable (the resistance a parameter) the rise's row is there whatever the
         steady state: it bounds the rise in either case."""
         p, route = self._p, self.experiment.route
         dx, c_th, g_th = route.dx_m, p.heat_capacity_J_K, p.g_th_W_K
         t_prev = ca.vertcat(t_start, temp[:-1])
-        heat = r_cell * i**2 - g_th * (t_prev - p.t_coolant_C)
+        joule = r_cell * i**2 if rc is None else r_cell * i**2 + rc[0]
+        heat = joule - g_th * (t_prev - p.t_coolant_C)
         rows = [(((temp - t_prev) * c_th * (v_prev + v) - 2 * dx * heat) / 1e4, 0.0, 0.0)]
         brake_m = (route.n_steps - self._n) * dx
         q_w = r_cell * p.i_charge_max_A**2
-        if self._day is not None or g_th == 0 or p.t_coolant_C + q_w / g_th > self._t_high:
+        if rc is not None:
+            q_w += 2 * rc[1] * p.i_charge_max_A**2
+        if (rc is not None or self._day is not None or g_th == 0
+                or p.t_coolant_C + q_w / g_th > self._t_high):
             rise = (q_w - g_th * (temp[-1] - p.t_coolant_C)) * 2 * brake_m / c_th
+            if rc is not None:
+                rise = rise + rc[2] * v[-1] / c_th
             rows.append((((self._t_high - temp[-1]) * v[-1] - rise) / 1e2, 0.0, np.inf))
         if g_th > 0:
             s = np.concatenate([[1.0], route.braking_speed_fractions()])
@@ -359,9 +397,9 @@ class WeightedSumNLP:
             if p.heat_capacity_J_K > 0:
                 states.append(padded(np.minimum(prop[f"{prefix}cell_temperature_C"]
                                                 .to_numpy(), self._t_high), p.t_start_C))
-            return states
+            return states + _pair_states(p, 1 if prefix else 0, states[0], v, dx)
 
-        v = padded(prop.speed_m_s.to_numpy(), 1.0)
+        v, dx = padded(prop.speed_m_s.to_numpy(), 1.0), self.experiment.route.dx_m
         new = cell("")
         if self.profile == "spline":
             frac = (accel - self.lo) / np.where(self.hi > self.lo, self.hi - self.lo, 1.0)
@@ -421,6 +459,22 @@ class WeightedSumNLP:
                      float(self._objective(x, w)), time.perf_counter() - t0, float(x[0]),
                      accel, coef, start)
 
+
+
+def _pair_states(p, scenario: int, current, v, dx: float) -> list[np.ndarray]:
+    """A Thevenin cell's RC pairs' voltages [V] on the propelled steps of currents
+    ``current`` [A] and speeds ``v`` [m/s] (the NLP's start; none for the paper's cell):
+    the kernel's exact update, step by step."""
+    dt = 2 * dx / (np.concatenate([[0.0], v[:-1]]) + v)
+    out = []
+    for k in range(p.n_rc):
+        e = np.exp(-dt / p.rc_tau_s[k])
+        v_k = np.empty(len(current))
+        before = 0.0
+        for j, (i, e_j) in enumerate(zip(current, e)):
+            before = v_k[j] = before * e_j + p.rc_r_ohm[scenario, k] * i * (1 - e_j)
+        out.append(v_k)
+    return out
 
 
 #: The NLP's parameters with a timetable: the new cell's lowest SoC [-] and highest

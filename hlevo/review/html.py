@@ -358,12 +358,13 @@ def energy_breakdown(experiment: Experiment, sim: Simulation) -> list[tuple[str,
     power has it: ``sum m dv^2 / 2`` more than the kinetic energy) and the work against drag
     ``sum F_drag(v) v dt``; the pack delivers ``sum P / eta dt`` at its terminals, the rest
     being the motor and inverter's losses; the cells' resistive loss is ``sum Ns Np I^2 R
-    dt`` (the new cell, whole trip); braking from ``v_q`` takes the kinetic energy
-    ``m v_q^2 / 2``, of which drag takes ``sum F_drag(v) dx`` and the pack recovers
-    ``-sum Ns Np V I dt`` at its terminals (negative current), the rest not recovered (the
-    motor and inverter's losses and braking beyond the cell's charge-current and voltage
-    limits). The net energy from the pack, divided by the charging efficiency, is the
-    metric ``energy_Wh_per_pax_km`` times passengers and km.
+    dt`` (the new cell, whole trip; a Thevenin cell's adds its RC pairs' ``v_i^2 / R_i``);
+    braking from ``v_q`` takes the kinetic energy ``m v_q^2 / 2``, of which drag takes
+    ``sum F_drag(v) dx`` and the pack recovers ``-sum Ns Np V I dt`` at its terminals
+    (negative current), the rest not recovered (the motor and inverter's losses and braking
+    beyond the cell's charge-current and voltage limits). The net energy from the pack,
+    divided by the charging efficiency, is the metric ``energy_Wh_per_pax_km`` times
+    passengers and km.
     """
     p, m = sim.profile, sim.metrics
     route, capsule = experiment.route, experiment.capsule
@@ -395,8 +396,8 @@ def energy_breakdown(experiment: Experiment, sim: Simulation) -> list[tuple[str,
          traction - against_drag),
         ("drive", "kinetic energy at peak speed (m v² / 2)",
          0.5 * mass * m["peak_speed_m_s"] ** 2),
-        ("cells", "resistive losses in the cells (I² R, whole trip)",
-         float(n_cells * np.sum(current**2 * experiment.cell.r_cell_ohm * dt))),
+        ("cells", "resistive losses in the cells (I² R, and the RC pairs' v² / R, whole trip)",
+         float(n_cells * np.sum(p["cell_heat_W"].to_numpy()[1:] * dt))),
         ("braking", "kinetic energy when braking starts", kinetic_q),
         ("braking", "· of it, taken by drag", drag_brake),
         ("braking", "· of it, regenerated into the pack (at its terminals)", recovered),
