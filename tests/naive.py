@@ -28,7 +28,7 @@ def simulate_naive(exp, accel, n_parallel, n_series=None):
     cell), without the row at rest.
     """
     cell = exp.cell
-    new = _trip(exp, accel, n_parallel, n_series, cell.capacity_Ah, _r0(cell))
+    new = _trip(exp, accel, n_parallel, n_series, cell.capacity_Ah, _r0(exp))
     metrics, violations, rows = new["metrics"], new["violations"], new["rows"]
     if exp.ageing is None:
         metrics.update({f"eol_{key}": math.nan for key in CELL_METRICS})
@@ -36,7 +36,7 @@ def simulate_naive(exp, accel, n_parallel, n_series=None):
         return metrics, violations, rows
     aged = _trip(exp, accel, n_parallel, n_series,
                  cell.capacity_Ah * exp.ageing.capacity_fraction,
-                 _r0(cell) * exp.ageing.resistance_factor, exp.ageing.resistance_factor)
+                 _r0(exp) * exp.ageing.resistance_factor, exp.ageing.resistance_factor)
     assert len(aged["rows"]) == len(rows)  # the motion is the same
     metrics.update({f"eol_{key}": aged["metrics"][key] for key in CELL_METRICS})
     violations = {key: max(value, aged["violations"][key]) for key, value in violations.items()}
@@ -46,9 +46,14 @@ def simulate_naive(exp, accel, n_parallel, n_series=None):
     return metrics, violations, rows
 
 
-def _r0(cell):
+def _thevenin(exp):
+    """The cell's Thevenin model, if the experiment flies it (``cell_model: thevenin``)."""
+    return exp.cell.rc if exp.cell_model == "thevenin" else None
+
+
+def _r0(exp):
     """The resistance in series with the OCV: the cell's, or its Thevenin model's R0."""
-    return cell.r_cell_ohm if cell.rc is None else cell.rc.r0_ohm
+    return exp.cell.r_cell_ohm if _thevenin(exp) is None else _thevenin(exp).r0_ohm
 
 
 def _trip(exp, accel, n_parallel, n_series, C, R, factor=1.0, start=None):
@@ -70,10 +75,10 @@ def _trip(exp, accel, n_parallel, n_series, C, R, factor=1.0, start=None):
         n_series = pack.n_series or math.ceil(pack.v_pack_target_V / ocv(soc_max) - 1e-9)
     n_cells = n_series * n_parallel
     # the capsule (and its propulsion, sized for the new cell) is the same for every cell
-    p_max_cell = (ocv(soc_max) - _r0(cell) * cell.i_max_A) * cell.i_max_A
+    p_max_cell = (ocv(soc_max) - _r0(exp) * cell.i_max_A) * cell.i_max_A
     # the RC pairs: resistance, time constant, voltage (discharge positive)
-    pairs = [] if cell.rc is None else [[r * factor, tau, 0.0]
-                                          for r, tau in zip(cell.rc.r_ohm, cell.rc.tau_s)]
+    rc = _thevenin(exp)
+    pairs = [] if rc is None else [[r * factor, tau, 0.0] for r, tau in zip(rc.r_ohm, rc.tau_s)]
 
     def relax(current, dt):
         """Each pair's dv/dt = (R_i I - v_i) / tau_i, exact for a current held over dt."""

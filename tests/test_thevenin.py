@@ -22,8 +22,13 @@ PAIRS = {"r0_ohm": 0.0006, "r_ohm": [0.0004, 0.0006], "tau_s": [20.0, 300.0],
 
 
 def thevenin(exp, **rc):
-    """``exp`` with its cell given RC pairs (:data:`PAIRS`, or ``rc``)."""
-    return changed(exp, {"cell.rc": {**PAIRS, **rc}})
+    """``exp`` with its cell given RC pairs (:data:`PAIRS`, or ``rc``), flown by it."""
+    return changed(exp, {"cell.rc": {**PAIRS, **rc}, "cell_model": "thevenin"})
+
+
+def on_r0(exp):
+    """``exp`` with the paper's cell of R0 alone: the same cell without its pairs."""
+    return changed(exp, {"cell_model": "resistance", "cell.r_cell_ohm": PAIRS["r0_ohm"]})
 
 
 def test_rc_pair_update_is_the_exact_step_response():
@@ -46,8 +51,7 @@ def test_batch_kernel_equals_naive_with_rc_pairs(gz, service):
     for d, (a, p) in enumerate(designs):
         assert_equals_naive(exp, result, d, a, p)
     # the pairs matter: the same designs on R0 alone draw less and sag less
-    plain = hlevo.evaluate(changed(exp, {"cell.rc": None, "cell.r_cell_ohm": PAIRS["r0_ohm"]}),
-                           accel, n_parallel)
+    plain = hlevo.evaluate(on_r0(exp), accel, n_parallel)
     arrived = result.metrics["travel_time_s"] < model.NEVER_ARRIVES_S
     assert arrived.sum() > 20
     assert np.all(result.metrics["min_cell_voltage_V"][arrived]
@@ -77,7 +81,7 @@ def test_cutoff_binds_on_the_terminal_voltage_with_the_pairs(gz):
     # a cut-off that the SoC and current limits do not imply: decoding keeps the terminal
     # voltage with the pairs' voltage at it; a profile decoded on R0 alone crosses it
     exp = thevenin(changed(gz, {"cell.v_cutoff_V": 3.45}), r_ohm=[0.003, 0.004])
-    plain = changed(exp, {"cell.rc": None, "cell.r_cell_ohm": PAIRS["r0_ohm"]})
+    plain = on_r0(exp)
     assert not exp.v_cutoff_implied and not plain.v_cutoff_implied
     share = np.zeros((1, exp.route.n_propelled))
     share[0, exp.route.zone_slices()[0]] = 1.0  # full current through the first zone
@@ -89,16 +93,17 @@ def test_cutoff_binds_on_the_terminal_voltage_with_the_pairs(gz):
     free = hlevo.evaluate(loose, model.current_limited_accel(loose, share, [60]), [60])
     assert free.metrics["min_cell_voltage_V"][0] < 3.45
     assert free.metrics["accel_norm"][0] > result.metrics["accel_norm"][0]
-    on_r0 = model.current_limited_accel(plain, share, [60])
-    assert hlevo.evaluate(plain, on_r0, [60]).violations["voltage"][0] == 0.0
-    crossed = hlevo.evaluate(exp, on_r0, [60])
+    decoded_r0 = model.current_limited_accel(plain, share, [60])
+    assert hlevo.evaluate(plain, decoded_r0, [60]).violations["voltage"][0] == 0.0
+    crossed = hlevo.evaluate(exp, decoded_r0, [60])
     assert crossed.violations["voltage"][0] > 0.01
     assert crossed.violations["voltage"][0] == pytest.approx(
         3.45 - crossed.metrics["min_cell_voltage_V"][0], rel=1e-12)
 
 
 def test_no_pairs_is_the_paper_cell_bit_for_bit(gz):
-    exp = changed(gz, {"cell.rc": {"r0_ohm": gz.cell.r_cell_ohm, "source": "the file's R"}})
+    exp = changed(gz, {"cell.rc": {"r0_ohm": gz.cell.r_cell_ohm, "source": "the file's R"},
+                       "cell_model": "thevenin"})
     designs = random_designs(gz, np.random.default_rng(3), 40)
     accel = np.array([a for a, _ in designs])
     n_parallel = np.array([p for _, p in designs])
@@ -157,14 +162,24 @@ def test_the_nlp_with_rc_pairs_flies_in_the_kernel(gz):
     sim = hlevo.simulate(exp, s.accel_m_s2, 80)
     assert sim.metrics["feasible"], sim.violations
     assert sim.metrics["min_cell_voltage_V"] == pytest.approx(3.45, abs=5e-3)
-    on_r0 = hlevo.simulate(changed(exp, {"cell.rc": None, "cell.r_cell_ohm": PAIRS["r0_ohm"]}),
-                           s.accel_m_s2, 80)
-    assert on_r0.metrics["min_cell_voltage_V"] > 3.6
-    assert sim.metrics["peak_cell_temperature_C"] > on_r0.metrics["peak_cell_temperature_C"] + 5
+    alone = hlevo.simulate(on_r0(exp), s.accel_m_s2, 80)
+    assert alone.metrics["min_cell_voltage_V"] > 3.6
+    assert sim.metrics["peak_cell_temperature_C"] > alone.metrics["peak_cell_temperature_C"] + 5
 
 
 def test_a_timetable_does_not_take_rc_pairs_yet_and_says_so():
     timetable = hlevo.load_experiment("experiments/geneva_zurich_timetable.yaml")
-    with pytest.raises(ConfigError, match="--set cell.rc=null") as err:
+    with pytest.raises(ConfigError, match="set cell_model: resistance") as err:
         thevenin(timetable)
     assert err.value.key == "timetable"
+    # an rc block the experiment does not fly changes nothing (the file's cell, rc or not)
+    plain = changed(timetable, {"cell.rc": PAIRS})
+    assert plain.rc is None and plain.r_series_ohm == timetable.cell.r_cell_ohm
+
+
+def test_cell_model_names_what_it_needs(gz):
+    with pytest.raises(ConfigError, match="has no rc block") as err:
+        changed(gz, {"cell_model": "thevenin"})
+    assert err.value.key == "cell_model"
+    with pytest.raises(ConfigError, match="allowed: resistance") as err:
+        changed(gz, {"cell_model": "rc"})

@@ -86,7 +86,7 @@ def _kernel_params(experiment: Experiment) -> kernel.Params:
         half_rho_s_cd_kg_m=0.5 * route.tube_air_density_kg_m3 * capsule.frontal_area_m2
         * capsule.drag_coefficient,
         efficiency=experiment.propulsion.efficiency,
-        r_cell_ohm=cell.r_series_ohm,
+        r_cell_ohm=experiment.r_series_ohm,
         i_max_A=cell.i_max_A,
         i_charge_max_A=cell.i_charge_max_A,
         capacity_As=cell.capacity_As,
@@ -110,8 +110,8 @@ def _service_params(experiment: Experiment) -> dict:
     cell, thermal, ageing = experiment.cell, experiment.thermal, experiment.ageing
     margins = experiment.margins
     out = {"heat_capacity_J_K": 0.0, "g_th_W_K": 0.0, "t_coolant_C": 0.0, "t_start_C": 0.0,
-           "t_max_C": np.inf, "n_scenarios": 1, "eol_r_cell_ohm": cell.r_series_ohm,
-           "eol_capacity_As": cell.capacity_As, **_rc_params(cell, 1.0)}
+           "t_max_C": np.inf, "n_scenarios": 1, "eol_r_cell_ohm": experiment.r_series_ohm,
+           "eol_capacity_As": cell.capacity_As, **_rc_params(experiment.rc, 1.0)}
     if thermal is not None:
         out |= {"heat_capacity_J_K": cell.mass_kg * cell.specific_heat_J_kgK,
                 "g_th_W_K": 0.0 if thermal.r_th_K_W is None else 1.0 / thermal.r_th_K_W,
@@ -119,22 +119,23 @@ def _service_params(experiment: Experiment) -> dict:
                 "t_max_C": cell.t_max_C}
     if ageing is not None:
         out |= {"n_scenarios": 2,
-                "eol_r_cell_ohm": cell.r_series_ohm * ageing.resistance_factor,
+                "eol_r_cell_ohm": experiment.r_series_ohm * ageing.resistance_factor,
                 "eol_capacity_As": cell.capacity_As * ageing.capacity_fraction,
-                **_rc_params(cell, ageing.resistance_factor)}
+                **_rc_params(experiment.rc, ageing.resistance_factor)}
     if margins is not None:
         out |= {"i_max_A": experiment.current_limit_A, "soc_min": experiment.soc_limit}
     return out
 
 
-def _rc_params(cell, eol_factor: float) -> dict:
-    """The kernel's RC pairs of a Thevenin cell (none for the paper's cell): the new cell's
-    resistances, the end-of-life cell's ``eol_factor`` times them, and the time constants."""
+def _rc_params(rc, eol_factor: float) -> dict:
+    """The kernel's RC pairs of a Thevenin cell ``rc`` (None: the paper's cell, no pairs):
+    the new cell's resistances, the end-of-life cell's ``eol_factor`` times them, and the
+    time constants."""
     r = np.zeros((2, kernel.RC_MAX))
     tau = np.ones(kernel.RC_MAX)
-    n = 0 if cell.rc is None else len(cell.rc.r_ohm)
+    n = 0 if rc is None else len(rc.r_ohm)
     if n:
-        r[0, :n], tau[:n] = cell.rc.r_ohm, cell.rc.tau_s
+        r[0, :n], tau[:n] = rc.r_ohm, rc.tau_s
         r[1, :n] = r[0, :n] * eol_factor
     return {"n_rc": n, "rc_r_ohm": r, "rc_tau_s": tau}
 

@@ -99,6 +99,11 @@ class Baseline(FromDict):
 # ----------------------------------------------------------------------------- the experiment
 
 
+#: What an experiment's ``cell_model`` may be.
+CELL_MODELS = {"resistance": "the paper's: the OCV behind one series resistance r_cell_ohm",
+               "thevenin": "the cell file's rc: R0 and RC pairs"}
+
+
 @dataclass(frozen=True)
 class Experiment(FromDict):
     """What to run: the problem data composed with the design space and the search settings."""
@@ -119,6 +124,9 @@ class Experiment(FromDict):
     #: The cell as a design variable: the cells a design may take, each with its own Np
     #: bounds (:meth:`with_cell`); ``cell`` is then the first one's.
     cells: tuple[CellOption, ...] = ()
+    #: The cell's model (:data:`CELL_MODELS`): the paper's series resistance, or the
+    #: Thevenin cell of the cell file's ``rc`` (docs/model.md, The Thevenin cell).
+    cell_model: str = "resistance"
     output: str = "runs/{name}"
     source: Path | None = field(default=None, metadata={"internal": True})
     #: ``--set`` overrides applied to the file: ``(dotted key, value)`` pairs, in order
@@ -156,10 +164,16 @@ class Experiment(FromDict):
         if self.cells:
             self._check_cells(err)
             return  # each cell's experiment checked whole
-        if self.cell.rc is not None and self.timetable is not None:
-            err("timetable", f"the cell {self.cell.name} has RC pairs (its file's rc), whose "
-                "voltages the day does not yet carry through the station; remove the "
-                "timetable, or fly the paper's cell: --set cell.rc=null")
+        if self.cell_model not in CELL_MODELS:
+            err("cell_model", f"{self.cell_model!r} is not a cell model; allowed: "
+                + ", ".join(f"{k} ({v})" for k, v in CELL_MODELS.items()))
+        if self.cell_model == "thevenin" and self.cell.rc is None:
+            err("cell_model", f"thevenin needs the cell's RC pairs: the cell file of "
+                f"{self.cell.name} has no rc block (r0_ohm, r_ohm, tau_s, source; "
+                "docs/model.md, The Thevenin cell), or set cell_model: resistance")
+        if self.rc is not None and self.timetable is not None:
+            err("timetable", "a Thevenin cell's RC pair voltages are not yet carried through "
+                "the station's day; remove the timetable, or set cell_model: resistance")
         self._check_service(err)
         if self.margins is not None:
             soc_min = self.cell.soc_min_percent + self.margins.soc_reserve_percent
@@ -286,10 +300,28 @@ class Experiment(FromDict):
         cell = self.cell
         if self.life is not None:
             return False
-        r = cell.r_steady_ohm * (1.0 if self.ageing is None else self.ageing.resistance_factor)
-        if self.ageing is None and self.margins is None:
+        r = self.r_steady_ohm * (1.0 if self.ageing is None else self.ageing.resistance_factor)
+        if self.ageing is None and self.margins is None and self.rc is None:
             return cell.v_cutoff_implied
         return bool(cell.ocv_at(self.soc_limit) - r * self.current_limit_A >= cell.v_cutoff_V)
+
+    @property
+    def rc(self):
+        """The cell's Thevenin model that the experiment flies (``cell_model: thevenin``:
+        :class:`hlevo.problem.parts.RCPairs`), else None: the paper's cell."""
+        return self.cell.rc if self.cell_model == "thevenin" else None
+
+    @property
+    def r_series_ohm(self) -> float:
+        """The resistance in series with the OCV source [ohm]: the cell's ``r_cell_ohm``, or
+        a Thevenin cell's R0."""
+        return self.cell.r_cell_ohm if self.rc is None else self.rc.r0_ohm
+
+    @property
+    def r_steady_ohm(self) -> float:
+        """The cell's resistance to a steady current [ohm]: ``r_cell_ohm``, or a Thevenin
+        cell's R0 and its pairs' (a pair's voltage stays below ``R_i I``)."""
+        return self.cell.r_cell_ohm if self.rc is None else self.rc.r_total_ohm
 
     @property
     def current_limit_A(self) -> float:
@@ -319,7 +351,7 @@ class Experiment(FromDict):
     def max_cell_power_W(self) -> float:
         """P_maxCell [W], paper (3) at I_max and SoC_max: what the propulsion is sized for."""
         cell = self.cell
-        return max_cell_power_W(float(cell.ocv_at(cell.soc_max)), cell.r_series_ohm,
+        return max_cell_power_W(float(cell.ocv_at(cell.soc_max)), self.r_series_ohm,
                                 cell.i_max_A)
 
     def masses_kg(self, n_cells):

@@ -84,7 +84,7 @@ class RCPairs(FromDict):
 @dataclass(frozen=True)
 class Cell(FromDict):
     """A battery cell: equivalent circuit (OCV source + series resistance, and optionally
-    RC pairs: ``rc``) and limits."""
+    a Thevenin model's R0 and RC pairs: ``rc``) and limits."""
 
     name: str
     capacity_Ah: float = num(0, 1e4, hint="give Ah, not mAh")
@@ -116,8 +116,9 @@ class Cell(FromDict):
     #: ``hlevo verify`` drives PyBaMM's DFN with (:data:`PYBAMM_SETS`).
     pybamm_parameter_set: str | None = None
     pybamm_proxy: bool = False
-    #: The Thevenin model (:class:`RCPairs`): its R0 replaces ``r_cell_ohm`` in the model,
-    #: and its RC pairs' voltages are carried through the trip. None: the paper's cell.
+    #: The Thevenin model (:class:`RCPairs`), which an experiment's ``cell_model: thevenin``
+    #: flies: its R0 in place of ``r_cell_ohm``, its RC pairs' voltages carried through the
+    #: trip.
     rc: RCPairs | None = None
 
     def _check(self, err):
@@ -157,7 +158,7 @@ class Cell(FromDict):
         if self.ocv_at(self.soc_max) > self.v_max_V + 1e-9:
             err("ocv_V", f"OCV at SoC_max ({self.ocv_at(self.soc_max):g} V) exceeds "
                 f"v_max_V = {self.v_max_V:g} V")
-        if self.r_series_ohm * self.i_max_A >= self.ocv_at(self.soc_max):
+        if self.r_cell_ohm * self.i_max_A >= self.ocv_at(self.soc_max):
             err("i_max_A", "R_cell * I_max must stay below the OCV at SoC_max")
         if self.v_cutoff_V >= self.ocv_at(self.soc_min):
             err("v_cutoff_V", f"{self.v_cutoff_V:g} V is not below the OCV at SoC_min "
@@ -169,22 +170,8 @@ class Cell(FromDict):
         """Whether the cut-off follows from SoC_min and I_max: the terminal voltage of a step
         that starts at SoC >= SoC_min and draws at most I_max is at least
         ``OCV(SoC_min) - R I_max`` (the OCV is non-decreasing), so when that is not below
-        ``v_cutoff_V`` no design that meets the SoC and current limits can cross it. With RC
-        pairs the resistance is R0 and the pairs' (a pair's voltage stays below ``R_i I_max``)."""
-        return bool(self.ocv_at(self.soc_min) - self.r_steady_ohm * self.i_max_A
-                    >= self.v_cutoff_V)
-
-    @property
-    def r_series_ohm(self) -> float:
-        """The resistance in series with the OCV source in the model [ohm]: ``r_cell_ohm``,
-        or with RC pairs their R0."""
-        return self.r_cell_ohm if self.rc is None else self.rc.r0_ohm
-
-    @property
-    def r_steady_ohm(self) -> float:
-        """The cell's resistance to a steady current [ohm]: ``r_cell_ohm``, or with RC pairs
-        R0 plus theirs."""
-        return self.r_cell_ohm if self.rc is None else self.rc.r_total_ohm
+        ``v_cutoff_V`` no design that meets the SoC and current limits can cross it."""
+        return bool(self.ocv_at(self.soc_min) - self.r_cell_ohm * self.i_max_A >= self.v_cutoff_V)
 
     #: Plausible specific energy of a cell [Wh/kg]: lead-acid cells store about 30, the best
     #: lithium-ion about 300; a mass in g or a capacity in mAh is off by a factor 1000.

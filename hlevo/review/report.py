@@ -77,7 +77,7 @@ def design_figures(experiment: Experiment, sim: Simulation) -> dict:
     usable = open_circuit_energy_Wh(cell.capacity_Ah, cell.ocv_soc, cell.ocv_V, cell.soc_min,
                                     cell.soc_max)
     share = cell_power_share(sim.profile["cell_voltage_V"], sim.profile["cell_current_A"],
-                             cell.r_series_ohm)
+                             experiment.r_series_ohm)
     peak = np.nanmax([m["peak_cell_current_A"], m.get("eol_peak_cell_current_A", np.nan)])
     return {**m, "pack_energy_Wh": n_cells * per_cell, "usable_energy_Wh": n_cells * usable,
             "pack_voltage_V": m["n_series"] * float(cell.ocv_at(cell.soc_max)),
