@@ -101,6 +101,11 @@ _COMMANDS = {
         "--design": dict(required=True, metavar="NAME", help="a pick (O1, knee, ...) or a row"),
         "--with": dict(dest="with_experiment", metavar="EXPERIMENT", help="check against this "
                        "experiment's limits (its route and cell must be the run's)")}),
+    "verify": (commands.verify, "a finished run's design flown by PyBaMM's DFN", [], {
+        "run": dict(help="run folder (hlevo run)"),
+        "--design": dict(required=True, metavar="NAME", help="a pick (O1, knee, ...) or a row"),
+        "--python": dict(metavar="PATH", help="PyBaMM's Python (default: $HLEVO_PYBAMM_PYTHON, "
+                         "else .venv-dfn/bin/python)")}),
     "baseline": (commands.baseline, "the paper's weighted sum or epsilon front",
                  _RUN + ["cluster"], {
         "--method": dict(choices=tuple(BASELINE_METHODS), default="weighted-sum"),

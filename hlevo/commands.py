@@ -112,13 +112,18 @@ def report(args) -> int | None:
     print_picks(write_report(args.run, args.weights, args.base))
 
 
+def _file_safe(name) -> str:
+    """A design's name as part of a file name: letters, digits, - and _."""
+    return "".join(c if c.isalnum() or c in "-_" else "_" for c in str(name))
+
+
 def export(args) -> int | None:
     run = load_run(args.run)
     try:
         row = run.row(args.design)
     except UserError as exc:
         raise ConfigError(args.run, "--design", str(exc)) from None
-    safe = "".join(c if c.isalnum() or c in "-_" else "_" for c in str(args.design))
+    safe = _file_safe(args.design)
     kind = "day" if args.day else "profile"
     out = Path(args.out) if args.out else run.path / f"{kind}_{safe}.csv"
     if out.is_dir():
@@ -224,6 +229,19 @@ def check(args) -> int | None:
         f"{format_value(exp, m.limit.metric, abs(m.value - m.bound))} "
         f"{display_of(m.limit.metric).unit} ({100 * m.relative:+.1f} %)" for m in fails))
     return CHECK_FAILS
+
+
+def verify(args) -> int | None:
+    from .references.dfn import summary_lines
+    from .references.dfn import verify as dfn_verify
+
+    run = load_run(args.run)
+    table, summary = dfn_verify(run, args.design, args.python)
+    safe = _file_safe(args.design)
+    write_atomic(run.path / f"verify_{safe}.csv", table.to_csv(index=False))
+    write_atomic(run.path / f"verify_{safe}.json", json.dumps(summary, indent=2) + "\n")
+    print(*summary_lines(summary), sep="\n")
+    print(f"wrote {run.path}/: verify_{safe}.csv, verify_{safe}.json")
 
 
 def compare(args) -> int | None:

@@ -34,7 +34,7 @@ def unsourced(text: str) -> list[str]:
         if stripped.startswith("#"):
             block = True
             continue
-        match = re.match(r"([A-Za-z_]\w*):\s*([^#]*)(#.*)?$", line)
+        match = re.match(r"\s*([A-Za-z_]\w*):\s*([^#]*)(#.*)?$", line)  # (nested too)
         if not match:  # a continued comment, or a blank line (which ends a block)
             block = block and stripped != ""
             continue

@@ -639,6 +639,10 @@ def caveat_lines(run: Run) -> list[str]:
     proxies = [e.cell.name for e in exp.cell_experiments if e.cell.ocv_proxy]
     if proxies:
         missing.append("the cell's own OCV curve (a proxy for " + ", ".join(proxies) + ")")
+    dfn = dfn_checks(run).get("O1")
+    if dfn is None:
+        missing.append("the cell against a physics-based model (hlevo verify RUN --design O1 "
+                       "flies it through PyBaMM's DFN)")
     seed = run.info.get("seed")
     if seed is not None:
         missing.append(f"another seed (one search, seed {seed}: the front moves with the seed)")
@@ -647,8 +651,45 @@ def caveat_lines(run: Run) -> list[str]:
                f"{mg.soc_reserve_percent:g} % above SoC_min." if mg else
                "Margins applied: none (the designs may ride the cells' limits).")
     head = ("Not checked: " + "; ".join(missing) + "." if missing else
-            "Checked: heat, end of life, a day of service, the cell's own OCV curve.")
-    return [head, applied] + [f"Input warning: {w}" for w in exp.warnings]
+            "Checked: heat, end of life, a day of service, the cell's own OCV curve, the DFN.")
+    lines = [head, applied, "Cell model: " + cell_model_text(exp) + "."]
+    if dfn is not None:
+        lines.append("DFN check of O1: " + dfn_text(dfn) + ".")
+    return lines + [f"Input warning: {w}" for w in exp.warnings]
+
+
+def cell_model_text(exp: Experiment) -> str:
+    """The cell model an experiment flies, with its RC pairs' provenance."""
+    rc = exp.rc
+    if rc is None:
+        return (f"one series R of {exp.cell.r_cell_ohm * 1e3:.3g} mOhm (the paper's: no "
+                "polarisation, the cut-off on V_oc - R I)")
+    pairs = ", ".join(f"{r * 1e3:.3g} mOhm / {t:.3g} s" for r, t in zip(rc.r_ohm, rc.tau_s))
+    return (f"Thevenin, R0 {rc.r0_ohm * 1e3:.3g} mOhm and {len(rc.r_ohm)} RC pair(s) ({pairs}), "
+            f"from {rc.source}" + (" (a proxy: another cell's)" if rc.proxy else ""))
+
+
+def dfn_checks(run: Run) -> dict[str, dict]:
+    """The DFN checks of ``run``'s designs that ``hlevo verify`` wrote (RUN/verify_NAME.json),
+    by design name."""
+    import json
+
+    return {c["design"]: c for c in (json.loads(p.read_text())
+                                     for p in sorted(run.path.glob("verify_*.json")))}
+
+
+def dfn_text(check: dict) -> str:
+    """One DFN check (``dfn_checks``) in a sentence: the set, and what the current-driven
+    and power-driven runs found."""
+    c, p = check["current"], check["power"]
+
+    def end(m):
+        return ("completes the trip" if m["completed"] else
+                f"reaches the cut-off at {m['cutoff_time_s']:.1f} s of {check['trip_s']:.0f} s")
+    proxy = " (a proxy, at this cell's C-rate)" if check["proxy"] else ""
+    return (f"PyBaMM's DFN, set {check['parameter_set']}{proxy}: driven by the current it "
+            f"{end(c)}, V min {c['v_min_V']:.3f} V against hlevo's {c['ecm_v_min_V']:.3f} V, "
+            f"{c['v_rms_mV']:.0f} mV RMS from hlevo's voltage; by the power it {end(p)}")
 
 
 def summary_sections(run: Run, designs: list[Design], bound: pd.DataFrame,
@@ -799,7 +840,21 @@ def _report_text(run: Run, designs: list[Design], bound: pd.DataFrame,
     what-if, its overrides and the differences from its ``base``; with the cell as a gene,
     ``cells`` (:func:`which_cell_view`)."""
     return (_report_run(run, designs) + _which_cell_text(cells)
-            + _report_designs(run, designs, base, weights) + _report_front(run, designs, bound))
+            + _report_designs(run, designs, base, weights) + _dfn_section(run)
+            + _report_front(run, designs, bound))
+
+
+def _dfn_section(run: Run) -> str:
+    """report.md's DFN checks of the picks (``hlevo verify``), when any has been run."""
+    checks = dfn_checks(run)
+    if not checks:
+        return ""
+    rows = [f"- **{name}**: {dfn_text(c)}; heat {c['current']['heat_J']:.0f} J a cell "
+            f"against hlevo's {c['current']['ecm_heat_J']:.0f} J over the same span."
+            for name, c in checks.items()]
+    return ("## Checked by PyBaMM's DFN\n\n" + f"Cell model: {cell_model_text(run.experiment)}."
+            + " Each design's trip flown by `hlevo verify` (docs/methods.md): its step table "
+            "in `verify_NAME.csv`.\n\n" + "\n".join(rows) + "\n\n")
 
 
 def _report_run(run: Run, designs: list[Design]) -> str:

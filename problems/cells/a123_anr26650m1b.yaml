@@ -46,3 +46,7 @@ t_charge_max_C: 55.0        # datasheet: operating -30 to 55 degC, no separate c
 # 20-40 degC, 80-100 % DoD, up to 1C charge and 2C discharge); a proxy, not this cell's own ageing.
 ageing_model: Lfp_Gr_SonyMurata3Ah_Battery
 ageing_proxy: true          # the model above is another cell's, not this cell's own (see its comment)
+# PyBaMM's DFN check (hlevo verify): the "Prada2013" set, Prada et al., J. Electrochem. Soc.
+# 160 (2013) A616, parameterised on an A123 LFP 26650 cell; driven at this cell's C-rate.
+pybamm_parameter_set: Prada2013
+pybamm_proxy: false         # the set's cell is an A123 26650 LFP cell, taken as this one

@@ -23,3 +23,8 @@ t_max_C: 60.0               # Kokam SLPB cells: discharge -20 to 60 degC
 # 5 Ah Kokam NMC pouch (calibrated at 1C, 0-45 degC); a proxy, not this cell's own ageing.
 ageing_model: Nmc111_Gr_Kokam75Ah_Battery
 ageing_proxy: true          # the model above is another cell's, not this cell's own (see its comment)
+# PyBaMM's DFN check (hlevo verify): the "Ecker2015" set, Ecker et al., J. Electrochem. Soc.
+# 162 (2015) A1836 and A1849, parameterised on a Kokam SLPB 75106100 (7.5 Ah NMC pouch), the
+# maker's other cell and the source of the OCV proxy above; driven at this cell's C-rate.
+pybamm_parameter_set: Ecker2015
+pybamm_proxy: true          # another Kokam cell's set (see its comment)

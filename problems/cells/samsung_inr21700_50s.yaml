@@ -35,3 +35,8 @@ t_charge_max_C: 60.0        # datasheet: operating temperature (surface), charge
 # 21700 NMC cell (the same format and capacity); a proxy, not this cell's own ageing.
 ageing_model: Nmc811_GrSi_LGM50_5Ah_Battery
 ageing_proxy: true          # the model above is another cell's, not this cell's own (see its comment)
+# PyBaMM's DFN check (hlevo verify): the "Chen2020" set, Chen et al., J. Electrochem. Soc.
+# 167 (2020) 080534, of the LG M50 (5 Ah 21700, NMC811 / graphite-SiOx), the source of the OCV
+# proxy above; driven at this cell's C-rate.
+pybamm_parameter_set: Chen2020
+pybamm_proxy: true          # another maker's 21700 (see its comment)
