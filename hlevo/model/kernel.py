@@ -365,16 +365,17 @@ def _relax(kin, cel, n, rc_r, rc_tau, n_rc):
     heat they gave this one."""
     for b in range(n):
         go = kin[_K_GO + b] != 0.0
-        i, dt = cel[_C_CUR + b], kin[_K_DT + b]
         cel[_C_QSTEP + b] = cel[_C_QRC + b] if go else 0.0
-        total, heat = 0.0, 0.0
-        for k in range(n_rc):
-            v = rc_voltage_V(cel[_C_V1 + k * BLOCK + b], i, rc_r[k], rc_tau[k], dt)
-            v = v if go else cel[_C_V1 + k * BLOCK + b]
-            cel[_C_V1 + k * BLOCK + b] = v
-            total += v
-            heat += v * v / rc_r[k]
-        cel[_C_VRC + b], cel[_C_QRC + b] = total, heat
+        cel[_C_VRC + b], cel[_C_QRC + b] = 0.0, 0.0
+    for k in range(n_rc):  # pair by pair, each a SIMD loop over the designs
+        r, tau, row = rc_r[k], rc_tau[k], _C_V1 + k * BLOCK
+        for b in range(n):
+            go = kin[_K_GO + b] != 0.0
+            v = rc_voltage_V(cel[row + b], cel[_C_CUR + b], r, tau, kin[_K_DT + b])
+            v = v if go else cel[row + b]
+            cel[row + b] = v
+            cel[_C_VRC + b] += v
+            cel[_C_QRC + b] += v * v / r
 
 
 @njit(cache=True, error_model="numpy")
