@@ -59,7 +59,10 @@ def main() -> None:
                           - pv["Negative electrode OCP [V]"](pybamm.Scalar(sto_n)))
         pv.update({"Open-circuit voltage at 100% SOC [V]": float(ocv)})
     model = pybamm.lithium_ion.DFN(options={"thermal": "lumped"})
-    sim = pybamm.Simulation(model, parameter_values=pv)
+    # PyBaMM's default mesh, but 80 points in each particle (its 20 are coarse at these
+    # C-rates: hlevo/references/dfn_worker.py, PARTICLE_PTS)
+    mesh = dict(model.default_var_pts) | {"r_n": 80, "r_p": 80}
+    sim = pybamm.Simulation(model, parameter_values=pv, var_pts=mesh)
     t0 = time.perf_counter()
     sol = sim.solve(t_eval=[0.0, float(t[-1])], t_interp=knots, initial_soc=args.soc)
     wall = time.perf_counter() - t0

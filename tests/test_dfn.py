@@ -83,3 +83,21 @@ def test_a_set_pybamm_does_not_have_names_the_key(gz):
     with pytest.raises(hlevo.ConfigError) as err:
         changed(gz, {"cell.pybamm_parameter_set": "Ecker2016"})
     assert err.value.key == "cell.pybamm_parameter_set" and "Ecker2015" in str(err.value)
+
+
+def test_a_check_of_another_design_is_not_shown(kokam_run, tmp_path):
+    # a verify_O1.json left in the folder by an earlier run (another design at O1) is not
+    # this run's check: the caveats ask for one
+    import shutil
+
+    from hlevo.review.report import caveat_lines, dfn_checks
+
+    path = tmp_path / "copy"
+    shutil.copytree(kokam_run.path, path)
+    front = kokam_run.front.loc[kokam_run.row("O1")]
+    check = {"design": "O1", "row": int(kokam_run.row("O1")),
+             "n_parallel": int(front["n_parallel"]) + 1, "accel_norm": float(front["accel_norm"])}
+    (path / "verify_O1.json").write_text(json.dumps(check))
+    run = hlevo.load_run(path)
+    assert dfn_checks(run) == {}
+    assert any("hlevo verify RUN --design O1" in line for line in caveat_lines(run))

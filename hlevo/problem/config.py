@@ -499,8 +499,8 @@ def _cell_options(path: Path, data: dict) -> list:
 
 #: The sections of an experiment that state its problem (what is asked, not how it is
 #: searched): two runs of the same problem differ in none of them.
-PROBLEM_SECTIONS = ("route", "capsule", "cell", "cells", "propulsion", "pack", "thermal",
-                    "ageing", "margins", "timetable", "life")
+PROBLEM_SECTIONS = ("route", "capsule", "cell", "cells", "cell_model", "propulsion", "pack",
+                    "thermal", "ageing", "margins", "timetable", "life")
 
 
 def _flat(value, key: str, out: dict) -> dict:

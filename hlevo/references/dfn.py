@@ -132,6 +132,8 @@ def verify(run, design: str, python: str | None = None) -> tuple[pd.DataFrame, d
     table = _table(p, checks["current"].out)
     summary = {
         "design": str(design), "row": int(row), "cell": cell.name,
+        "n_parallel": int(run.front.loc[row, "n_parallel"]),
+        "accel_norm": float(run.front.loc[row, "accel_norm"]),
         "parameter_set": cell.pybamm_parameter_set, "proxy": bool(cell.pybamm_proxy),
         "scale": scale, "trip_s": float(time[-1]),
         "ecm": {"v_min_V": float(p["cell_voltage_V"].min()),

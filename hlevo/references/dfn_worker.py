@@ -7,7 +7,8 @@ library, numpy and pybamm)::
 
 The model is ``pybamm.lithium_ion.DFN(options={"thermal": "lumped"})`` (plus
 ``"operating mode": "power"`` in power mode) with the parameter set's own lumped heat
-transfer, PyBaMM's default mesh and ``pybamm.IDAKLUSolver``. Written for PyBaMM 25.12.
+transfer, ``pybamm.IDAKLUSolver`` and PyBaMM's default mesh but 80 points per particle
+(``PARTICLE_PTS``; ``var_pts`` overrides). Written for PyBaMM 25.12.
 
 IN.json
 -------
@@ -40,8 +41,9 @@ Optional:
   for "Open-circuit voltage at 0% SOC [V]" (a number);
 * ``rtol`` (1e-4), ``atol`` (1e-6), ``dt_init_s`` (0.03 s, at most a quarter of the
   shortest step), ``dt_max_s`` (none), ``idaklu_options`` (more ``IDAKLUSolver`` options),
-  ``var_pts`` (mesh points overriding PyBaMM's defaults, e.g. ``{"r_n": 40}``): for
-  accuracy checks;
+  ``var_pts`` (mesh points over PyBaMM's defaults: ``{"r_n": 80, "r_p": 80}`` is
+  within 1-3 mV of a converged particle mesh where the default 20 is tens of mV off, at
+  1-1.5x the time): for accuracy;
 * ``particle_mesh_stretch`` (none: uniform): an exponential particle mesh, denser towards
   the surface (``pybamm.Exponential1DSubMesh``, side "right"); accurate with few points
   at mid SoC but IDA stalled with it from ORegan2022's 100 % SoC: not the default;
@@ -80,12 +82,19 @@ the next (a run of equal values in one solve, its inner step ends as interpolati
 each change restarts IDA with a consistent initialisation of the algebraic states, which
 is what a jump in current is: nothing is ramped or smoothed. ``"stepping": "fast"`` calls
 the IDAKLU solver's compiled solve directly (``solver._setup["solver"].solve``, PyBaMM
-25.12's internals: about 11 ms a step on this machine) from the last state;
-``"public"`` uses ``solver.step(..., save=False)`` (the same numbers, about twice the time:
-PyBaMM's Python-side initialisation and post-processing of every step). A single solve of
-the duty as a ``pybamm.Interpolant`` on duplicated breakpoints (t_k, t_k + 1e-6 s), all of
-them in ``t_eval``, gave the same voltages within 0.15 mV but took 3-7 times as long and
-failed at tight tolerances (IDA in the 1e-6 s ramps).
+25.12's internals) from the last state, IDA's own consistent initialisation, and once
+more from PyBaMM's (CasADi Newton) where IDA's fails after a large jump: a 3000-step,
+1100 s duty in ~45 s on this machine (~13 ms a step). ``"public"`` uses
+``solver.step(..., save=False)``: the same numbers (0.02 mV), ~1.5x the time (PyBaMM's
+Python-side initialisation and post-processing of every step). A single solve of the duty
+as a ``pybamm.Interpolant`` on duplicated breakpoints (t_k, t_k + 1e-6 s), all of them in
+``t_eval``, gave the same voltages within 0.15 mV but took 3-7 times as long and failed at
+tight tolerances (IDA in the 1e-6 s ramps).
+
+Accuracy: rtol 1e-7, atol 1e-9, dt_max 0.05 s (or 1e-6, 1e-8, 0.1 s on the 3000 steps)
+change the voltage by at most 0.3 mV (0.07 mV), the temperature by < 1 mK, the heat by
+0.03 %. The particle mesh matters far more (``PARTICLE_PTS``). IDA is made to fail, not
+to creep, when 300 steps add up to under 1 ms (``num_steps_no_progress``).
 """
 
 import json
@@ -102,6 +111,13 @@ OUTPUTS = ("Voltage [V]", "Volume-averaged cell temperature [C]", "Total heating
            "Current [A]", HEAT_INT)
 KEYS = ("voltage_V", "temperature_C", "heat_W", "current_A", "heat_cum_J")
 V_COL = 0
+# 80 points in each particle (PyBaMM's default mesh elsewhere) unless ``var_pts`` says
+# otherwise. PyBaMM's default 20 are coarse: ORegan2022 against 160 (320) points per
+# particle, with 20 the voltage is off by up to 24-37 mV at 1-1.5C (RMS 6-19 mV), the heat
+# by 10 %, and a 5C cut-off comes at 39 s instead of 185 s; with 80 by 1-3 mV on a
+# capsule-like duty from 90 % SoC and up to 10 mV in a 1.5C pulse from 100 % SoC (160: 2.6
+# mV), the heat by 0.4 %, at 1-1.5x the cost of 20 (40 x-points instead of 20: 0.2 mV)
+PARTICLE_PTS = {"r_n": 80, "r_p": 80}
 
 
 class DutyError(ValueError):
@@ -307,10 +323,14 @@ class PublicStepper:
                 return np.array([t_now]), np.full((1, len(OUTPUTS)), np.nan), "failure", msg
             # the new value takes the voltage past a cut-off at once: the state after the
             # jump (PyBaMM's consistent initialisation, in built.y0) as the event's
-            y = self.built.y0
-            y = np.asarray(y.full() if hasattr(y, "full") else y, dtype=float).reshape(-1, 1)
-            row = [float(np.asarray(self.built.get_processed_variable(name).evaluate(
-                t=t_now, y=y, inputs=inputs)).reshape(-1)[0]) for name in OUTPUTS]
+            try:
+                y = self.built.y0
+                y = np.asarray(y.full() if hasattr(y, "full") else y,
+                               dtype=float).reshape(-1, 1)
+                row = [float(np.asarray(self.built.get_processed_variable(name).evaluate(
+                    t=t_now, y=y, inputs=inputs)).reshape(-1)[0]) for name in OUTPUTS]
+            except Exception:  # noqa: BLE001 - the state after the jump is only a report
+                row = [np.nan] * len(OUTPUTS)
             return np.array([t_now]), np.array([row]), "event", msg
         ts = np.asarray(step.t, dtype=float)
         cols = np.column_stack([np.asarray(step[name].entries, dtype=float).reshape(-1)
@@ -351,17 +371,42 @@ def simulate(cfg):
     changes = set_parameters(cfg, pv)
     drive_name = "Current function [A]" if mode == "current" else "Power function [W]"
     pv.update({drive_name: pybamm.InputParameter(DRIVE)}, check_already_exists=False)
-    var_pts = None
-    if cfg.get("var_pts"):
-        var_pts = dict(make_model(mode).default_var_pts)
-        var_pts.update({k: int(n) for k, n in cfg["var_pts"].items()})
+    var_pts = dict(make_model(mode).default_var_pts)
+    var_pts.update(PARTICLE_PTS)
+    var_pts.update({k: int(n) for k, n in (cfg.get("var_pts") or {}).items()})
+    stepper, kind, settings, sim, notes = make_stepper(cfg, pv, mode, soc0, t, var_pts,
+                                                       float(values[0] * scale))
+    pset = sim.parameter_values
+    run = run_duty(cfg, stepper, pset, t, values, scale)
+    out = {
+        "ok": True,
+        "parameter_set": cfg["parameter_set"],
+        "mode": mode,
+        "nominal_capacity_Ah": float(pset["Nominal cell capacity [A.h]"]),
+        "scale": scale,
+        **run,
+        "initial": initial_state(pset, soc0),
+        "parameter_changes": changes,
+        "pybamm_version": pybamm.__version__,
+        "solver": "IDAKLUSolver" if kind == "idaklu" else "CasadiSolver",
+        "solver_settings": settings,
+        "stepping": stepper.name,
+        "mesh_points": {k: int(v) for k, v in sim.var_pts.items()
+                        if k in ("x_n", "x_s", "x_p", "r_n", "r_p")},
+        "notes": notes,
+    }
+    return out
 
+
+def make_stepper(cfg, pv, mode, soc0, t, var_pts, drive0):
+    """The solver's stepper of the duty (IDAKLU's fast stepping, else its public stepping,
+    else CasADi's), and the solver's kind, settings, the simulation and notes on what was
+    tried."""
     kind = str(cfg.get("solver", "idaklu")).lower()
     if kind not in ("idaklu", "casadi"):
         raise DutyError(f"solver must be 'idaklu' or 'casadi', not {kind!r}")
     stepping = str(cfg.get("stepping", "fast")).lower()
     notes = []
-    drive0 = float(values[0] * scale)
     stepper = None
     if kind == "idaklu":
         try:
@@ -382,24 +427,35 @@ def simulate(cfg):
     if stepper is None:
         solver, settings, sim = build(cfg, kind, pv, mode, soc0, t, var_pts)
         stepper = PublicStepper(solver, sim.built_model, kind)
+    return stepper, kind, settings, sim, notes
 
-    pset = sim.parameter_values
-    v_lo = float(pset["Lower voltage cut-off [V]"])
-    v_hi = float(pset["Upper voltage cut-off [V]"])
-    initial = {
-        "soc": soc0,
-        "x_negative": pset["Initial concentration in negative electrode [mol.m-3]"]
-        / pset["Maximum concentration in negative electrode [mol.m-3]"],
-        "y_positive": pset["Initial concentration in positive electrode [mol.m-3]"]
-        / pset["Maximum concentration in positive electrode [mol.m-3]"],
-    }
+
+def initial_state(pset, soc0):
+    """The SoC, stoichiometries and the set's voltages and temperatures at t = 0."""
+    initial = {"soc": soc0}
+    try:
+        initial["x_negative"] = float(
+            pset["Initial concentration in negative electrode [mol.m-3]"]
+            / pset["Maximum concentration in negative electrode [mol.m-3]"])
+        initial["y_positive"] = float(
+            pset["Initial concentration in positive electrode [mol.m-3]"]
+            / pset["Maximum concentration in positive electrode [mol.m-3]"])
+    except (TypeError, KeyError):  # concentrations given as functions
+        pass
     for key in ("Open-circuit voltage at 0% SOC [V]", "Open-circuit voltage at 100% SOC [V]",
                 "Lower voltage cut-off [V]", "Upper voltage cut-off [V]",
                 "Initial temperature [K]", "Ambient temperature [K]",
                 "Total heat transfer coefficient [W.m-2.K-1]"):
         if key in pset.keys() and isinstance(pset[key], (int, float)):
             initial[key] = float(pset[key])
+    return initial
 
+
+def run_duty(cfg, stepper, pset, t, values, scale):
+    """The duty stepped run by run (consecutive equal values) to its end or a cut-off: the
+    OUT.json keys of the series and of how the run ended."""
+    v_lo = float(pset["Lower voltage cut-off [V]"])
+    v_hi = float(pset["Upper voltage cut-off [V]"])
     n = t.size
     duty = np.full((n, len(OUTPUTS)), np.nan)
     v_min, end = np.inf, None
@@ -442,22 +498,14 @@ def simulate(cfg):
             cutoff = t_stop
             break
         t_now = t_stop
-
-    out = {
-        "ok": True,
-        "parameter_set": cfg["parameter_set"],
-        "mode": mode,
-        "nominal_capacity_Ah": float(pset["Nominal cell capacity [A.h]"]),
-        "scale": scale,
-        "time_s": t[:done].tolist(),
-    }
+    out = {"time_s": t[:done].tolist()}
     for j, key in enumerate(KEYS):
         out[key] = duty[:done, j].tolist()
     end_d = {}
     if end is not None:
         end_d = {"time_s": end[0]}
         end_d.update({key: float(end[1][j]) for j, key in enumerate(KEYS)})
-    out.update({
+    return out | {
         "completed": done == n and cutoff is None,
         "termination": termination,
         "cutoff_time_s": cutoff,
@@ -465,17 +513,18 @@ def simulate(cfg):
         "v_min_V": None if v_min == np.inf else v_min,
         "heat_J": end_d.get("heat_cum_J"),
         "end": end_d,
-        "initial": initial,
-        "parameter_changes": changes,
-        "pybamm_version": pybamm.__version__,
-        "solver": "IDAKLUSolver" if kind == "idaklu" else "CasadiSolver",
-        "solver_settings": settings,
-        "stepping": stepper.name,
-        "mesh_points": {k: int(v) for k, v in sim.var_pts.items()
-                        if k in ("x_n", "x_s", "x_p", "r_n", "r_p")},
-        "notes": notes,
-    })
-    return out
+    }
+
+
+def finite(obj):
+    """``obj`` with NaN and infinities as None (valid JSON)."""
+    if isinstance(obj, dict):
+        return {k: finite(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [finite(v) for v in obj]
+    if isinstance(obj, float) and not np.isfinite(obj):
+        return None
+    return obj
 
 
 def main(argv):
@@ -498,7 +547,7 @@ def main(argv):
     out["wall_time_s"] = time.perf_counter() - start
     tmp = argv[2] + ".tmp"
     with open(tmp, "w", encoding="utf-8") as f:
-        json.dump(out, f)
+        json.dump(finite(out), f)
     os.replace(tmp, argv[2])
     return status
 

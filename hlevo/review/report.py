@@ -671,11 +671,20 @@ def cell_model_text(exp: Experiment) -> str:
 
 def dfn_checks(run: Run) -> dict[str, dict]:
     """The DFN checks of ``run``'s designs that ``hlevo verify`` wrote (RUN/verify_NAME.json),
-    by design name."""
-    import json
-
-    return {c["design"]: c for c in (json.loads(p.read_text())
-                                     for p in sorted(run.path.glob("verify_*.json")))}
+    by design name: those of the designs the run's front has now (a check left from an
+    earlier run in the folder is not its)."""
+    checks = {}
+    for path in sorted(run.path.glob("verify_*.json")):
+        c = json.loads(path.read_text())
+        try:
+            row = run.row(c["design"])
+        except UserError:
+            continue
+        f = run.front.loc[row]
+        if (row, int(f["n_parallel"]), float(f["accel_norm"])) == (
+                c["row"], c.get("n_parallel"), c.get("accel_norm")):
+            checks[c["design"]] = c
+    return checks
 
 
 def dfn_text(check: dict) -> str:

@@ -53,7 +53,7 @@ except ImportError:  # pragma: no cover - Windows: folders are not locked
     fcntl = None
 
 from ..model.spaces import ArcSpace, BlendSpace, SplineSpace
-from ..problem.config import Experiment, as_data
+from ..problem.config import PROBLEM_SECTIONS, Experiment, as_data
 from ..problem.schema import ConfigError
 
 __all__ = ["CHECKPOINT", "LOCK", "PICKLED_CHECKPOINT", "RUN_FILES", "STAGES",
@@ -83,10 +83,9 @@ class Stage:
     packages: tuple[str, ...]
 
 
-#: The problem's sections, service sizing (cell temperature, end of life, margins, the
-#: timetable's day and its life) included: every stage's results depend on them.
-_PROBLEM = ("route", "capsule", "cell", "cells", "propulsion", "pack", "thermal", "ageing",
-            "margins", "timetable", "life")
+#: The problem's sections (:data:`hlevo.problem.config.PROBLEM_SECTIONS`: service sizing, the
+#: timetable's day and its life, the cell model included): every stage's results depend on them.
+_PROBLEM = PROBLEM_SECTIONS
 #: Every stage by its name in a reuse key: the one place each is described.
 STAGES = {
     "explorer": Stage("nsga2", (

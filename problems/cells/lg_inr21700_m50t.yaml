@@ -51,16 +51,16 @@ ageing_proxy: false         # calibrated on the LG M50 of O'Regan et al., taken 
 pybamm_parameter_set: ORegan2022
 pybamm_proxy: false         # this cell's own set, as the OCV above (see its comment)
 # Thevenin model (docs/model.md, The Thevenin cell; flown with an experiment's cell_model:
-# thevenin): fitted by benchmarks/fit_rc.py to PyBaMM 25.12.2's DFN, lumped thermal, with the
-# ORegan2022 set above at this cell's C-rate, on pulse tests only (from 100 % SoC at the set's
-# initial concentrations, at 95, 80, 60, 40 and 25 % SoC: 0.5, 1 and 1.5C discharges of 180, 120,
-# 60 s and 0.3, 0.5, 0.7C charges of 30 s, each with 600 s of rest; no capsule trip), least
-# squares on the terminal voltage in hlevo's discretisation with the OCV table above. Its error
-# there: 10.9 mV RMS, 81 mV max (one pair: R0 24.3, R1 24.8 mOhm, tau 151 s, 13.5 / 97 mV; the
-# paper's one R: 35.2 mOhm, 25.6 / 171 mV).
+# thevenin): fitted by benchmarks/fit_rc.py to PyBaMM 25.12.2's DFN, lumped thermal, 80 points a
+# particle, with the ORegan2022 set above at this cell's C-rate, on pulse tests only (from 100 %
+# SoC at the set's initial concentrations, at 95, 80, 60, 40 and 25 % SoC: 0.5, 1 and 1.5C
+# discharges of 180, 120, 60 s and 0.3, 0.5, 0.7C charges of 30 s, each with 600 s of rest; no
+# capsule trip), least squares on the terminal voltage in hlevo's discretisation with the OCV
+# table above. Its error there: 10.6 mV RMS, 59 mV max (one pair: R0 25.4, R1 21.4 mOhm, tau
+# 167 s, 13.1 / 91 mV; the paper's one R: 34.3 mOhm, 22.8 / 152 mV).
 rc:
-  r0_ohm: 0.0177            # fit above: the ohmic and fast part (vs r_cell_ohm's PyECN 25 mOhm, another method and cell)
-  r_ohm: [0.0178, 0.0195]   # fit above: the two pairs' resistances
-  tau_s: [33.6, 618.0]      # fit above: their time constants
-  source: "benchmarks/fit_rc.py: PyBaMM 25.12.2 DFN, ORegan2022, pulse tests at 25 degC"
+  r0_ohm: 0.0189            # fit above: the ohmic and fast part (vs r_cell_ohm's PyECN 25 mOhm, another method and cell)
+  r_ohm: [0.0159, 0.0182]   # fit above: the two pairs' resistances
+  tau_s: [33.1, 809.0]      # fit above: their time constants
+  source: "benchmarks/fit_rc.py: PyBaMM 25.12.2 DFN, ORegan2022, 80 points a particle, pulse tests at 25 degC"
   proxy: false              # this cell's own DFN set (see pybamm_parameter_set)
