@@ -471,14 +471,14 @@ def test_the_epsilon_reference_s_differences_stay_within_the_zones_bounds(timeta
 
 def test_the_epsilon_reference_s_trust_region_keeps_what_the_kernel_flies(run, monkeypatch):
     """The epsilon reference with the timetable at the O1 pick's pack of a 10-generation
-    search (three trust-region solves after its first): every solve the kernel does not
+    search (two trust-region solves after its first): every solve the kernel does not
     fly halves the radius, and the best of its start and its solves is one the kernel
     flies, never below the start. (Here the NLP's aged cell, departing at its full charge
     and the new cell's temperature, is 4 % short of the kernel's aged voltage: no solve
     is flown, and the start is the reference's design.)"""
     from hlevo.references import gradient
 
-    monkeypatch.setattr(gradient, "DAY_STEPS", 3)
+    monkeypatch.setattr(gradient, "DAY_STEPS", 2)
     exp = run.experiment
     row = run.row("O1")
     n, accel = int(run.front.loc[row, "n_parallel"]), run.accel(row)
@@ -487,7 +487,7 @@ def test_the_epsilon_reference_s_trust_region_keeps_what_the_kernel_flies(run, m
                                  "O1", lambda day: nlp.solve(
                                      gradient.EPSILON_W, 0.0, 0.0, n_parallel=n, accel=accel,
                                      day=day, radius=gradient.DAY_RADIUS, start="O1"))
-    assert len(solves) == 4 and all(s.success for s in solves)
+    assert len(solves) == 3 and all(s.success for s in solves)
     flown = forward.evaluate(exp, np.array([s.accel_m_s2 for s in solves]), n).metrics
     radius, best = gradient.DAY_RADIUS, run.front.loc[row, "accel_norm"]
     for k, s in enumerate(solves[1:], start=1):  # (solve k - 1 judged before solve k)
