@@ -28,9 +28,12 @@ needs_pybamm = pytest.mark.skipif(not PYBAMM_PYTHON.exists(), reason=(
 @pytest.fixture(scope="module")
 def kokam_run(gz, tmp_path_factory):
     """A small run of the default Geneva-Zurich experiment (the Kokam cell, Ecker2015 its
-    set, a proxy), its O1 exported."""
+    set, a proxy) with a cut-off of 3.3 V, which the DFN reaches within the first
+    acceleration however the small search's O1 flies (the DFN sags hundreds of mV below
+    hlevo's one resistance at 30C), its O1 exported."""
     path = tmp_path_factory.mktemp("dfn") / "run"
-    run_explorer(small(gz, population=24, generations=6), path)
+    run_explorer(small(changed(gz, {"cell.v_cutoff_V": 3.3}), population=24, generations=6),
+                 path)
     assert main(["export", str(path), "--design", "O1"]) == 0
     return hlevo.load_run(path)
 
@@ -48,7 +51,7 @@ def test_verify_gives_the_independent_dfn_cut_off(kokam_run, capsys):
     cut = summary["current"]["cutoff_time_s"]
     assert cut is not None and 0 < cut < summary["trip_s"]
     # the table ends where the DFN did, on hlevo's step ends, its voltage above the cut-off
-    assert table.time_s.iloc[-1] <= cut and (table.v_dfn_V >= 2.7 - 1e-9).all()
+    assert table.time_s.iloc[-1] <= cut and (table.v_dfn_V >= 3.3 - 1e-9).all()
     # an independent run of the exported trip: another way of driving PyBaMM, the same
     # cut-off time within 1 s
     cell = run.experiment.cell
