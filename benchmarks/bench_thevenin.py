@@ -9,7 +9,8 @@ Prints the best of 5 repeats of: pymoo's F and G of a population of 300 random a
 for the paper's cell; for the Thevenin cell, two designs a gene in one kernel pass).
 """
 
-import time
+import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -17,15 +18,8 @@ import hlevo
 from hlevo.model.spaces import ArcSpace, BlendSpace
 from hlevo.problem.config import changed
 
-
-def best_of(f, n=5) -> float:
-    f()  # (compiled, warm)
-    times = []
-    for _ in range(n):
-        t0 = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t0)
-    return min(times)
+sys.path.insert(0, str(Path(__file__).parent))
+from bench_gradient import best  # noqa: E402  (the best time of repeats, after a warm call)
 
 
 def main() -> None:
@@ -38,10 +32,10 @@ def main() -> None:
         lo, hi = arcs.bounds
         X = lo + rng.uniform(size=(300, len(lo))) * (hi - lo)
         X[:, -1] = np.round(X[:, -1])
-        t_pop = best_of(lambda arcs=arcs, X=X: arcs.evaluate(X))
+        t_pop = best(lambda arcs=arcs, X=X: arcs.evaluate(X), 5)
         blend = BlendSpace(exp)
         x = np.append(np.full(blend.n_var - 1, 0.5), 140.0)
-        t_lin = best_of(lambda blend=blend, x=x: blend.linearised(x, 1e-6))
+        t_lin = best(lambda blend=blend, x=x: blend.linearised(x, 1e-6), 5)
         rows[name] = (t_pop, t_lin, blend.n_var - 1)
     for name, (t_pop, t_lin, genes) in rows.items():
         print(f"{name:<18}  population of 300: {1e3 * t_pop:7.1f} ms   edge gradient "

@@ -125,6 +125,25 @@ def protocol(cell_q_ah, socs, dis_c, dis_s, chg_c, chg_s, rest_s, pos_c):
     return np.array(currents), labels
 
 
+def stoichiometry_ends(set_name, ocv_100):
+    """The set's (negative, positive) electrode stoichiometries at 0 and at 100 % SoC, as
+    ``initial_soc`` sets them (with its "Open-circuit voltage at 100% SOC [V]" at
+    ``ocv_100`` when given)."""
+    import pybamm
+
+    ends = []
+    for soc in (0.0, 1.0):
+        p = pybamm.ParameterValues(set_name)
+        if ocv_100 is not None:
+            p.update({"Open-circuit voltage at 100% SOC [V]": ocv_100})
+        p.set_initial_state(soc)
+        ends.append((p["Initial concentration in negative electrode [mol.m-3]"]
+                     / p["Maximum concentration in negative electrode [mol.m-3]"],
+                     p["Initial concentration in positive electrode [mol.m-3]"]
+                     / p["Maximum concentration in positive electrode [mol.m-3]"]))
+    return ends
+
+
 def window_capacity_ah(set_name, ocv_100):
     """The set's capacity [Ah] between its 0 and 100 % SoC (the electrode-SoH window)."""
     import pybamm
@@ -133,13 +152,7 @@ def window_capacity_ah(set_name, ocv_100):
     if ocv_100 is not None:
         pv.update({"Open-circuit voltage at 100% SOC [V]": ocv_100})
     cn_max = pv["Maximum concentration in negative electrode [mol.m-3]"]
-    x = []
-    for soc in (0.0, 1.0):
-        p = pybamm.ParameterValues(set_name)
-        if ocv_100 is not None:
-            p.update({"Open-circuit voltage at 100% SOC [V]": ocv_100})
-        p.set_initial_state(soc)
-        x.append(p["Initial concentration in negative electrode [mol.m-3]"] / cn_max)
+    x = [x_n for x_n, _ in stoichiometry_ends(set_name, ocv_100)]
     area = (pv["Electrode height [m]"] * pv["Electrode width [m]"]
             * pv["Number of electrodes connected in parallel to make a cell"])
     q_n = (pv["Negative electrode active material volume fraction"]
@@ -153,16 +166,7 @@ def set_ocv_curve(set_name, ocv_100, n=401):
     import pybamm
 
     param = pybamm.LithiumIonParameters()
-    ends = []
-    for soc in (0.0, 1.0):
-        p = pybamm.ParameterValues(set_name)
-        if ocv_100 is not None:
-            p.update({"Open-circuit voltage at 100% SOC [V]": ocv_100})
-        p.set_initial_state(soc)
-        ends.append((p["Initial concentration in negative electrode [mol.m-3]"]
-                     / p["Maximum concentration in negative electrode [mol.m-3]"],
-                     p["Initial concentration in positive electrode [mol.m-3]"]
-                     / p["Maximum concentration in positive electrode [mol.m-3]"]))
+    ends = stoichiometry_ends(set_name, ocv_100)
     soc = np.linspace(0.0, 1.0, n)
     x = ends[0][0] + soc * (ends[1][0] - ends[0][0])
     y = ends[0][1] + soc * (ends[1][1] - ends[0][1])

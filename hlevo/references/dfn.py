@@ -18,7 +18,6 @@ import json
 import os
 import subprocess
 import tempfile
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -26,7 +25,7 @@ import pandas as pd
 
 from ..problem.schema import ConfigError, UserError
 
-__all__ = ["COLUMNS", "Check", "pybamm_python", "summary_lines", "verify"]
+__all__ = ["COLUMNS", "pybamm_python", "summary_lines", "verify"]
 
 #: The columns of RUN/verify_NAME.csv (the current-driven run).
 COLUMNS = ("time_s", "v_ecm_V", "v_dfn_V", "t_ecm_C", "t_dfn_C")
@@ -49,20 +48,6 @@ def pybamm_python(given: str | None = None) -> Path:
     raise UserError(f"no PyBaMM environment ({given or 'looked in $' + ENV + ' and .venv-dfn'})"
                     ": make one with python3 -m venv .venv-dfn && .venv-dfn/bin/pip install "
                     "pybamm==25.12.2, or give --python PATH")
-
-
-@dataclass(frozen=True)
-class Check:
-    """One DFN run of a design's duty: the worker's output (``out``: its keys, see
-    :mod:`hlevo.references.dfn_worker`) beside hlevo's own trip."""
-
-    mode: str            # "current" or "power": what drove the DFN
-    out: dict
-
-    @property
-    def cutoff_time_s(self) -> float | None:
-        """The trip time [s] at which the DFN reached the cut-off, None if it completed."""
-        return self.out["cutoff_time_s"]
 
 
 def _duty(sim, mode: str) -> np.ndarray:
@@ -126,10 +111,10 @@ def verify(run, design: str, python: str | None = None) -> tuple[pd.DataFrame, d
            "initial_soc": float(cell.soc_max), "t_start_C": t0, "scale": scale,
            "v_cutoff_V": float(cell.v_cutoff_V),
            "ocv_100_V": float(cell.ocv_at(1.0)), "ocv_0_V": float(cell.ocv_at(0.0))}
-    checks = {mode: Check(mode, _run_worker(python, {**job, "mode": mode,
-                                                     "values": _duty(sim, mode).tolist()}))
-              for mode in ("current", "power")}
-    table = _table(p, checks["current"].out)
+    # the worker's output of each drive (its keys: hlevo.references.dfn_worker)
+    runs = {mode: _run_worker(python, {**job, "mode": mode, "values": _duty(sim, mode).tolist()})
+            for mode in ("current", "power")}
+    table = _table(p, runs["current"])
     summary = {
         "design": str(design), "row": int(row), "cell": cell.name,
         "n_parallel": int(run.front.loc[row, "n_parallel"]),
@@ -140,8 +125,8 @@ def verify(run, design: str, python: str | None = None) -> tuple[pd.DataFrame, d
                 "heat_J": _heat_until(p, float(time[-1])),
                 "model": (f"Thevenin, R0 and {len(exp.rc.r_ohm)} RC pair(s)" if exp.rc
                           else "one series R (the paper's)")},
-        **{mode: _mode_summary(c, p, table if mode == "current" else None)
-           for mode, c in checks.items()}}
+        **{mode: _mode_summary(out, p, table if mode == "current" else None)
+           for mode, out in runs.items()}}
     return table, summary
 
 
@@ -163,12 +148,11 @@ def _table(profile: pd.DataFrame, out: dict) -> pd.DataFrame:
                          "t_dfn_C": np.asarray(out["temperature_C"], float)})
 
 
-def _mode_summary(check: Check, profile: pd.DataFrame, table: pd.DataFrame | None) -> dict:
+def _mode_summary(out: dict, profile: pd.DataFrame, table: pd.DataFrame | None) -> dict:
     """What one DFN run found, beside hlevo's ``profile`` over the same span (to the
     DFN's cut-off, if it reached one): its lowest voltage, cut-off time, heat (scaled from
     the set's cell to the design's by the capacities' ratio) against hlevo's, and with
     ``table`` the voltage difference over the steps both ran."""
-    out = check.out
     end = out["cutoff_time_s"] if out["cutoff_time_s"] is not None else out["time_s"][-1]
     heat, heat_ecm = out["heat_J"] / out["scale"], _heat_until(profile, end)
     upto = profile[profile["time_s"] <= end + 1e-9]
